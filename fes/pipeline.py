@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fes import (claims, feedforward, ident, model, reconstruction, robust, scenarios, simulate,
-                 synthesis, weights)
+from fes import (claims, feedforward, ident, model, observer, reconstruction, robust, scenarios,
+                 simulate, synthesis, weights)
 from fes.data import RigData
 from fes.params import (ForcePlantParameters, force_plant_parameters as from_process_model,
                         nominal_force_plant_parameters)
@@ -342,8 +342,73 @@ def experiment_values(rig: RigData) -> dict[str, float]:
     return values
 
 
+DEFAULT_PROCESS_NOISE_A = 0.01
+"""The observer's process noise when the folder has no logs to identify the friction from."""
+
+
+@dataclass(frozen=True)
+class ObserverStudy:
+    """Chapter 6.2: the 5 mm scenario with load-cell noise, without and with the force observer."""
+
+    observer: observer.ForceObserver
+    without: simulate.Run
+    with_observer: simulate.Run
+    monte_carlo_without: simulate.Run
+    monte_carlo_with: simulate.Run
+    hold_window: np.ndarray
+
+
+@functools.lru_cache(maxsize=8)
+def observer_study(rig: RigData) -> ObserverStudy:
+    """The Kalman force observer of :mod:`fes.observer` in the loop of section 5.1.
+
+    Its process noise is the friction current identified in section 3.3 (the largest torque the
+    linear model leaves out), or :data:`DEFAULT_PROCESS_NOISE_A` without logs. Both runs and the
+    Monte Carlo batches use the same noise sequence (seed :data:`MONTE_CARLO_SEED`).
+    """
+    result = simulations(rig)
+    setup, refs = result.setup, result.references_5mm
+    found = identification(rig)
+    process_noise = DEFAULT_PROCESS_NOISE_A if found is None else found.model.friction_current_A
+    chosen = observer.kalman_force_observer(setup.rig(), setup.sample_time_s, setup.noise_std_N,
+                                            process_noise)
+    kwargs = dict(noise=True, seed=MONTE_CARLO_SEED)
+    time = refs.time_s
+    return ObserverStudy(
+        chosen, result.runs["noise"], scenarios.run(setup, refs, observer=chosen, **kwargs),
+        result.runs["monte_carlo_noise"],
+        scenarios.run(setup, refs, delta=result.monte_carlo_delta, observer=chosen, **kwargs),
+        (time >= scenarios.DISTURBANCE_TIME_S - 0.5) & (time < scenarios.DISTURBANCE_TIME_S))
+
+
+def observer_values(rig: RigData) -> dict[str, float]:
+    """The key numbers of the observer demonstration (chapter 6.2): noise in the force the
+    controller acts on, in the current command and in the force itself over the 0.5 s hold before
+    the move; the 5 mm disturbance; the worst Monte Carlo deviation and unstable runs."""
+    study = observer_study(rig)
+    refs = simulations(rig).references_5mm
+    hold = study.hold_window
+    values = {"observer.process_noise_std_A": study.observer.process_noise_std_A,
+              "observer.predicted_noise_ratio": study.observer.estimate_noise_ratio}
+    for name, run, batch in (("without", study.without, study.monte_carlo_without),
+                             ("with", study.with_observer, study.monte_carlo_with)):
+        after = refs.time_s >= scenarios.DISTURBANCE_TIME_S
+        values.update({
+            f"observer.{name}.feedback_error_std_N": float(np.std(
+                run.feedback_force_N[0][hold] - run.force_N[0][hold])),
+            f"observer.{name}.current_std_A": float(np.std(run.current_cmd_A[0][hold])),
+            f"observer.{name}.force_std_N": float(np.std(run.force_N[0][hold])),
+            f"observer.{name}.disturbance_5mm_max_deviation_N": scenarios.step_metrics(
+                refs, run.force_N[0]).disturbance_deviation_N,
+            f"observer.{name}.monte_carlo_max_deviation_N": float(np.max(np.abs(
+                batch.force_N[:, after] - batch.force_ref_N[:, after]))),
+            f"observer.{name}.monte_carlo_unstable_runs": float(unstable_runs(batch)),
+        })
+    return values
+
+
 STAGES = {"model": model_values, "design": design_values, "robust": robustness_values,
-          "sim": simulation_values, "exp": experiment_values}
+          "sim": simulation_values, "exp": experiment_values, "observer": observer_values}
 """The value stages in pipeline order; a notebook computes only the stages it needs."""
 
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from fes import robust, simulate, synthesis
 from fes.feedforward import FeedforwardFilter
+from fes.observer import ForceObserver
 from fes.data import RigData
 from fes.params import TWO_PI, ForcePlantParameters
 from fes.weights import Weights
@@ -134,11 +135,11 @@ def references(setup: Setup, move_m: float = 5e-3, rate_limit: bool = True,
 
 def run(setup: Setup, refs: References, *, delta: np.ndarray | None = None, noise: bool = False,
         feedforward: float = 0.0, feedforward_filter: bool = False,
-        seed: int = 0) -> simulate.Run:
+        seed: int = 0, observer: "ForceObserver | None" = None) -> simulate.Run:
     """One scenario, nominal or batched over perturbations.
 
     ``feedforward`` is the constant of eq. (4.45); ``feedforward_filter`` uses Fs of eq. (4.44)
-    instead.
+    instead; ``observer`` feeds the controller a force estimate (:mod:`fes.observer`).
     """
     return simulate.simulate(setup.rig(delta), setup.force_controller, setup.position_controller,
                              refs.force_ref_N, refs.position_ref_m, setup.sample_time_s,
@@ -146,7 +147,7 @@ def run(setup: Setup, refs: References, *, delta: np.ndarray | None = None, nois
                              force_current_limit_A=setup.force_current_limit_A,
                              feedforward_gain=feedforward,
                              feedforward_filter=setup.feedforward_filter if feedforward_filter
-                             else None)
+                             else None, force_observer=observer)
 
 
 @dataclass(frozen=True)

@@ -22,12 +22,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike
 
 from fes.params import TWO_PI
+
+if TYPE_CHECKING:
+    from fes.observer import ForceObserver
 
 
 @dataclass(frozen=True)
@@ -251,6 +255,8 @@ class Run:
     position_ref_m: np.ndarray
     position_m: np.ndarray
     position_current_cmd_A: np.ndarray
+    feedback_force_N: np.ndarray
+    """The force the controller acted on: the load cell's reading, or the observer's estimate."""
 
 
 def simulate(rig: CoupledRig, force_controller: DiscreteController,
@@ -260,7 +266,8 @@ def simulate(rig: CoupledRig, force_controller: DiscreteController,
              force_current_limit_A: float = math.inf,
              position_current_limit_A: float = math.inf,
              feedforward_gain: float = 0.0,
-             feedforward_filter: DiscreteController | None = None) -> Run:
+             feedforward_filter: DiscreteController | None = None,
+             force_observer: "ForceObserver | None" = None) -> Run:
     """Run the sampled closed loops of both parts on the coupled rig, for every parameter sample.
 
     Each sample: the load cell reads F plus Gaussian noise; the force controller acts on the
@@ -269,6 +276,11 @@ def simulate(rig: CoupledRig, force_controller: DiscreteController,
     (eq. 4.44, discretized), is added to the force part's; both
     currents are clipped to their limits and held over the sample (zero-order hold) while the
     plant advances exactly.
+
+    With ``force_observer`` (:mod:`fes.observer`) the controller acts on the observer's estimate
+    instead of the reading: the estimate is corrected with the reading of the same sample, then
+    predicted to the next sample with both applied currents. The observer runs on its own
+    (nominal) model for every parameter sample.
     """
     force_ref = np.asarray(force_ref_N, dtype=float)
     position_ref = np.asarray(position_ref_m, dtype=float)
@@ -284,12 +296,17 @@ def simulate(rig: CoupledRig, force_controller: DiscreteController,
     xf = np.zeros((count, force_controller.order))
     xp = np.zeros((count, position_controller.order))
     xff = np.zeros((count, feedforward_filter.order)) if feedforward_filter else None
+    xo = np.zeros((count, force_observer.order)) if force_observer else None
     out = {name: np.empty((count, steps)) for name in
-           ("force", "measured", "current", "position", "position_current")}
+           ("force", "measured", "current", "position", "position_current", "feedback")}
     for t in range(steps):
         force = spring_force_N(rig, x)
         measured = force if noise is None else force + noise[t]
-        error_f = force_ref[t] - measured
+        feedback = measured
+        if force_observer is not None:
+            xo = xo + (measured - xo @ force_observer.C)[:, None] * force_observer.gain[None, :]
+            feedback = xo @ force_observer.C
+        error_f = force_ref[t] - feedback
         error_p = angle_ref[t] - x[:, 2]
         current_p = np.clip(xp @ position_controller.C + position_controller.D * error_p,
                             -position_current_limit_A, position_current_limit_A)
@@ -301,14 +318,17 @@ def simulate(rig: CoupledRig, force_controller: DiscreteController,
                             -force_current_limit_A, force_current_limit_A)
         out["force"][:, t] = force
         out["measured"][:, t] = measured
+        out["feedback"][:, t] = feedback
         out["current"][:, t] = current_f
         out["position"][:, t] = c_p * x[:, 2]
         out["position_current"][:, t] = current_p
         inputs = np.stack([current_f, current_p], axis=1)
+        if force_observer is not None:
+            xo = xo @ force_observer.A.T + inputs @ force_observer.B.T
         x = np.einsum("sij,sj->si", ad, x) + np.einsum("sij,sj->si", bd, inputs)
         xf = xf @ force_controller.A.T + error_f[:, None] * force_controller.B[None, :]
         xp = xp @ position_controller.A.T + error_p[:, None] * position_controller.B[None, :]
     time = np.arange(steps) * sample_time_s
     tile = lambda v: np.broadcast_to(v, (count, steps))  # noqa: E731
     return Run(time, tile(force_ref), out["force"], out["measured"], out["current"],
-               tile(position_ref), out["position"], out["position_current"])
+               tile(position_ref), out["position"], out["position_current"], out["feedback"])

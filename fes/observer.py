@@ -1,0 +1,103 @@
+"""A Kalman force observer for the force loop: the second item of the thesis's future work (6.2).
+
+The load cell's noise (variance 10 N², section 5.1) reaches the force controller unfiltered and,
+through its high-frequency gain, the motor current. An observer that knows the rig's model and
+both motor currents (the position part's current is known too: the feedforward of eq. 4.45
+already uses it) can predict the spring force from one sample to the next and correct the
+prediction with the load cell only as much as the noise warrants.
+
+The model is the coupled rig of :mod:`fes.simulate` without its common rotation, which the load
+cell cannot see (both screws turning together leave the spring unchanged). Its states are the
+spring's stretch and the two motor speeds,
+
+    delta' = c_f omega_f - c_p omega_p,           F = k delta,
+    J   omega_f' = kt (i_f + w_f) - B omega_f - c_f k delta,
+    J_p omega_p' = kt (i_p + w_p) - B_p omega_p + c_p k delta,
+
+with c = l / 2 pi. The process noise w, a current on each motor, stands for everything the linear
+model leaves out (friction, parameter error); the measurement noise is the load cell's. The
+steady-state Kalman filter in its filtered (measurement-update) form gives the estimate of the
+current sample from the current reading, so the observer adds no delay to the loop.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from fes.params import TWO_PI
+from fes.simulate import CoupledRig, zero_order_hold
+
+
+@dataclass(frozen=True)
+class ForceObserver:
+    """x_post = x_prior + gain (y - C x_prior); F_hat = C x_post; x_prior' = A x_post + B u.
+
+    States ``[stretch_m, omega_f, omega_p]``, inputs ``[i_f, i_p]`` in A, the measurement y in N.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    gain: np.ndarray
+    process_noise_std_A: float
+    measurement_noise_std_N: float
+
+    @property
+    def order(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def estimate_noise_ratio(self) -> float:
+        """Standard deviation of the steady-state estimate's error over that of the load cell,
+        from the filter's a-posteriori covariance (the design-time prediction)."""
+        return float(np.sqrt(self.C @ self.posterior_covariance @ self.C)
+                     / self.measurement_noise_std_N)
+
+    @property
+    def posterior_covariance(self) -> np.ndarray:
+        q = self.process_noise_std_A ** 2 * self.B @ self.B.T
+        r = self.measurement_noise_std_N ** 2
+        prior = scipy.linalg.solve_discrete_are(self.A.T, self.C[:, None], q, np.array([[r]]))
+        return prior - np.outer(self.gain, self.C @ prior)
+
+
+def stretch_model(rig: CoupledRig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Continuous A (3, 3), B (3, 2) and the force row C (3,) of the observable part of the
+    nominal coupled rig (its first parameter sample)."""
+    kt = float(np.atleast_1d(rig.torque_constant_Nm_per_A)[0])
+    j = float(np.atleast_1d(rig.inertia_kg_m2)[0])
+    b = float(np.atleast_1d(rig.damping_N_m_s)[0])
+    k = float(np.atleast_1d(rig.spring_constant_N_per_m)[0])
+    c_f, c_p = rig.lead_m / TWO_PI, rig.position_lead_m / TWO_PI
+    j_p, b_p = rig.position_inertia_kg_m2, rig.position_damping_N_m_s
+    a = np.array([[0.0, c_f, -c_p],
+                  [-c_f * k / j, -b / j, 0.0],
+                  [c_p * k / j_p, 0.0, -b_p / j_p]])
+    bm = np.array([[0.0, 0.0], [kt / j, 0.0], [0.0, kt / j_p]])
+    return a, bm, np.array([k, 0.0, 0.0])
+
+
+def kalman_force_observer(rig: CoupledRig, sample_time_s: float, measurement_noise_std_N: float,
+                          process_noise_std_A: float) -> ForceObserver:
+    """The steady-state Kalman filter for the force, on the ZOH-sampled :func:`stretch_model`.
+
+    The process noise is a white current of standard deviation ``process_noise_std_A`` on each
+    motor, held over the sample like the commands; the gain solves the discrete Riccati equation.
+
+    >>> from fes.simulate import coupled_rig
+    >>> rig = coupled_rig(0.1, 8e-5, 1.5e-3, 3.2e5, 0.005, 700.0, 0.05, 0.005)
+    >>> observer = kalman_force_observer(rig, 1e-3, 3.0, 0.05)
+    >>> 0.0 < observer.estimate_noise_ratio < 1.0
+    True
+    """
+    a, b, c = stretch_model(rig)
+    ad, bd = zero_order_hold(a, b, sample_time_s)
+    q = process_noise_std_A ** 2 * bd @ bd.T
+    r = measurement_noise_std_N ** 2
+    prior = scipy.linalg.solve_discrete_are(ad.T, c[:, None], q, np.array([[r]]))
+    gain = prior @ c / (c @ prior @ c + r)
+    return ForceObserver(ad, bd, c, gain, float(process_noise_std_A),
+                         float(measurement_noise_std_N))
