@@ -31,7 +31,7 @@ html:
   use_repository_button: true
   use_issues_button: true
   use_edit_page_button: false
-  use_multitoc_numbering: true
+  use_multitoc_numbering: false  # chapters are not numbered; false lets Sphinx read in parallel
   home_page_in_navbar: true
 
 launch_buttons:
@@ -41,7 +41,6 @@ launch_buttons:
 sphinx:
   extra_extensions:
     - sphinx_exercise
-    - sphinx_proof
   recursive_update: true
   config:
     # An execution error fails the build, not just a report under _build/html/reports/.
@@ -60,3 +59,8 @@ sphinx:
       repository_url: https://github.com/fes-thesis-companion/fes-book
       repository_branch: main
       path_to_docs: ""
+
+latex:
+  # The book is published as HTML; without this PDF-only extension Sphinx can read the
+  # notebooks in parallel (tools/build_book.py).
+  use_jupyterbook_latex: false

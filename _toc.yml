@@ -12,9 +12,11 @@ parts:
       - file: book/ch04_robustness
       - file: book/ch05_simulation
       - file: book/ch05_experiments
+      - file: book/ch06_conclusions
   - caption: Appendices
     chapters:
       - file: book/appA_reconstruction
+      - file: book/appB_own_rig
   - caption: Reproduction
     chapters:
       - file: book/ledger

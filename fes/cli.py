@@ -62,6 +62,8 @@ def _parser() -> argparse.ArgumentParser:
             ("--level", rig.Excitation().level_A, "RBS current level, A"),
             ("--duration", rig.Excitation().duration_s, "length of each record, s")):
         make.add_argument(option, type=float, default=None, help=f"{text} (default {default:g})")
+    make.add_argument("--no-experiments", action="store_true",
+                      help="write only rig.toml and the identification logs (chapter 3), faster")
     make.add_argument("--overwrite", action="store_true",
                       help="replace the rig.toml and logs of an existing rig folder")
     return parser
@@ -169,7 +171,8 @@ def _make_rig(arguments: argparse.Namespace) -> int:
                              friction=arguments.friction, spring=arguments.spring,
                              level=arguments.level, duration=arguments.duration)
     try:
-        written = rig.write_data_folder(arguments.out, recipe, overwrite=arguments.overwrite)
+        written = rig.write_data_folder(arguments.out, recipe, overwrite=arguments.overwrite,
+                                       experiments=not arguments.no_experiments)
     except rig.OutputExists as error:
         print(f"fes: error: {error}", file=sys.stderr)
         return EXIT_BAD_DATA

@@ -398,17 +398,21 @@ def experiment_texts(folder: Path, recipe: RigRecipe) -> dict[str, str]:
     return texts
 
 
-def folder_files(recipe: RigRecipe) -> dict[str, str]:
+def folder_files(recipe: RigRecipe, experiments: bool = True) -> dict[str, str]:
     """Relative path to text of every file of the recipe's data folder.
 
     The identification logs are made first; the experiments are then run with a controller
     designed from their identification, as a lab would do it (:func:`experiment_texts`).
+    ``experiments=False`` stops after the identification logs (a folder for chapter 3 only, in a
+    fraction of the time).
     """
     import tempfile
 
     records = make_records(recipe)
     total = {role: recipe.roles.count(role) for role in set(recipe.roles)}
     files = {record.file_name: log_text(record, recipe, total) for record in records}
+    if not experiments:
+        return {"rig.toml": rig_toml_text(recipe, records), **files}
     with tempfile.TemporaryDirectory() as scratch:
         root = Path(scratch)
         (root / "rig.toml").write_text(rig_toml_text(recipe, records), encoding="utf-8")
@@ -424,7 +428,8 @@ class OutputExists(FileExistsError):
     """The output folder already holds a rig; the virtual rig never overwrites one unasked."""
 
 
-def write_data_folder(out: str | Path, recipe: RigRecipe, overwrite: bool = False) -> list[Path]:
+def write_data_folder(out: str | Path, recipe: RigRecipe, overwrite: bool = False,
+                      experiments: bool = True) -> list[Path]:
     """Write the recipe's data folder to ``out`` and return the files written.
 
     Refuses a folder that already has a ``rig.toml`` unless ``overwrite`` is set; files of the
@@ -434,7 +439,7 @@ def write_data_folder(out: str | Path, recipe: RigRecipe, overwrite: bool = Fals
     if (root / "rig.toml").exists() and not overwrite:
         raise OutputExists(f"{root}: already holds a rig.toml; pass --overwrite to replace it")
     written = []
-    for name, text in folder_files(recipe).items():
+    for name, text in folder_files(recipe, experiments).items():
         path = root / name
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(text, encoding="utf-8")

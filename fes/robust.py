@@ -429,8 +429,9 @@ def robust_stability(p: ForcePlantParameters, uncertainty: Uncertainty, controll
                      weights: Weights, omega_rad_s: ArrayLike | None = None) -> StabilityReport:
     """mu of M = N11 for diag(delta_kt, delta_B, delta_k), and the robuststab report.
 
-    A coarse sweep, then a dense one around its peak: real mu peaks sharply at the frequency
-    where a real perturbation puts closed-loop poles on the imaginary axis.
+    A coarse sweep, then a dense one around its peak, then a denser one around the new peak:
+    real mu peaks sharply at the frequency where a real perturbation puts closed-loop poles on
+    the imaginary axis, and a peak missed between grid points would overstate the margin.
     """
     omega = robustness_grid() if omega_rad_s is None else np.asarray(omega_rad_s, dtype=float)
 
@@ -442,10 +443,11 @@ def robust_stability(p: ForcePlantParameters, uncertainty: Uncertainty, controll
         return m, upper.mu, lower.mu, lower.delta
 
     m, upper, lower, delta = sweep(omega, 301)
-    fine = _local_grid(omega, int(np.argmax(upper)), 151)
-    m_fine, upper_fine, lower_fine, delta_fine = sweep(fine, 1001)
-    omega, m, upper, lower, delta = _merge(omega, fine, (m, m_fine), (upper, upper_fine),
-                                           (lower, lower_fine), (delta, delta_fine))
+    for points in (151, 41):
+        fine = _local_grid(omega, int(np.argmax(upper)), points)
+        m_fine, upper_fine, lower_fine, delta_fine = sweep(fine, 1001)
+        omega, m, upper, lower, delta = _merge(omega, fine, (m, m_fine), (upper, upper_fine),
+                                               (lower, lower_fine), (delta, delta_fine))
     peak = int(np.argmax(lower))
     worst = delta[peak]
     values = perturbed_parameters(p, uncertainty, worst)
