@@ -5,7 +5,7 @@ author: "FES thesis companion contributors, after the MSc thesis of Burak Denizh
 copyright: "2026"
 logo: ""
 only_build_toc_files: true
-exclude_patterns: [_build, "**.ipynb_checkpoints", "**/.*", README.md, data, tests, fes, bench, "*.egg-info", LICENSE, CITATION.cff]
+exclude_patterns: [_build, tools, "book/_static", "**.ipynb_checkpoints", "**/.*", README.md, data, tests, fes, bench, "*.egg-info", LICENSE, CITATION.cff]
 
 execute:
   # Every build runs every notebook. jupyter-cache keys on code cells only, so a changed data
@@ -51,6 +51,13 @@ sphinx:
     numfig_secnum_depth: 0
     bibtex_reference_style: author_year
     bibtex_default_style: plain
+    # MathJax is served with the book (book/_static/mathjax/README.md), so equations render
+    # offline; the path is relative to the built site's _static folder.
+    html_static_path: ["book/_static"]
+    mathjax_path: mathjax/tex-chtml-full.js
+    # The live panel of section 4.9 needs a kernel; its output is removed from the page, so
+    # the site loads no widget JavaScript from a CDN.
+    nb_ipywidgets_js: {}
     html_theme_options:
       use_download_button: true
       use_source_button: true

@@ -10,6 +10,7 @@ parts:
       - file: book/ch03_identification
       - file: book/ch04_design
       - file: book/ch04_robustness
+      - file: book/ch04_explore
       - file: book/ch05_simulation
       - file: book/ch05_experiments
       - file: book/ch06_conclusions

@@ -449,3 +449,15 @@ def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
                         f" ours {result.ours}")
     if problems:
         raise AssertionError("claims out of line with the registry:\n  " + "\n  ".join(problems))
+
+
+def headline(counts: Mapping[str, int]) -> str:
+    """The ledger's counts in one line, as the README and the ledger page state them.
+
+    >>> headline({"reproduced": 2, "differs": 1, "pending": 0, "n/a": 0})
+    '3 claims: 2 reproduced, 1 differs, 0 pending, 0 n/a'
+    """
+    total = sum(counts.values())
+    parts = ", ".join(f"{counts.get(status, 0)} {status}"
+                      for status in ("reproduced", "differs", "pending", "n/a"))
+    return f"{total} claims: {parts}"

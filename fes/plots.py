@@ -232,3 +232,131 @@ def rig_schematic(*, title: str = "The test rig (after thesis Figure 3.2)"):
     axis.set_title(title)
     axis.legend(loc="lower right", frameon=False)
     return figure, axis
+
+
+EXPLORATION_LIMITS = {"omega_rad_s": (1e-1, 1e5), "magnitude": (1e-4, 1e2),
+                      "gain_dB": (-80.0, 80.0), "phase_deg": (-360.0, 90.0),
+                      "mu_omega_rad_s": (1e-1, 1e4), "mu": (1e-3, 3.0)}
+"""Fixed axes of the exploration figure: a slider moves the curves, never the axes."""
+
+
+def exploration(result, figure=None, *, live: bool = False):
+    """The three views of :func:`fes.explore.explore`: the closed-loop maps against their weight
+    bounds, the loop gain (magnitude and phase) with its margins, and the robust-stability mu
+    bracket.
+
+    Pass the ``figure`` this function returned before to redraw it in place. With ``live`` the
+    axes, ticks and labels are drawn once and kept as a bitmap; an update then redraws only the
+    curves and titles on top of it (blitting), which is what lets a slider follow. A live figure
+    is read with :func:`exploration_png`, not ``savefig``.
+    """
+    limits = EXPLORATION_LIMITS
+    if figure is None:
+        # A fixed layout: the book's constrained layout would be recomputed on every redraw.
+        if live:
+            # Outside pyplot, on its own Agg canvas: the panel shows it as an image, and the
+            # notebook's inline backend neither displays nor owns it.
+            from matplotlib.backends.backend_agg import FigureCanvasAgg
+            from matplotlib.figure import Figure
+
+            figure = Figure(figsize=(12.0, 3.9), layout="none")
+            FigureCanvasAgg(figure)
+            axes = figure.subplots(1, 3)
+        else:
+            figure, axes = plt.subplots(1, 3, figsize=(12.0, 3.9), layout="none")
+        figure.subplots_adjust(left=0.055, right=0.945, bottom=0.14, top=0.8, wspace=0.62)
+        lines = {}
+        maps, gain, mu = axes
+        for key, label, colour, style in (
+                ("S", "|S|", "#1f4e79", "-"), ("T", "|T|", "#c0504d", "-"),
+                ("KS", "|KS| (A/N)", "#4f8a3c", "-"), ("W1", "gamma/|W1|", "#1f4e79", ":"),
+                ("W3", "gamma/|W3|", "#c0504d", ":"), ("W2", "gamma/|W2|", "#4f8a3c", ":")):
+            lines[key], = maps.plot([], [], style, color=colour, label=label, lw=1.3)
+        maps.set(xscale="log", yscale="log", xlim=limits["omega_rad_s"],
+                 ylim=limits["magnitude"], xlabel="Frequency (rad/s)", ylabel="Magnitude")
+        maps.legend(loc="lower left", fontsize=7, ncol=2)
+        lines["L"], = gain.plot([], [], color="#1f4e79", label="|L| (dB)")
+        gain.axhline(0.0, color="k", lw=0.6)
+        gain.set(xscale="log", xlim=limits["omega_rad_s"], ylim=limits["gain_dB"],
+                 xlabel="Frequency (rad/s)", ylabel="|L| (dB)")
+        phase = gain.twinx()
+        lines["phase"], = phase.plot([], [], color="#c0504d", lw=1.0, label="phase of L (deg)")
+        phase.axhline(-180.0, color="#c0504d", lw=0.6, ls="--")
+        phase.set(ylim=limits["phase_deg"], ylabel="Phase of L (deg)")
+        phase.grid(False)
+        gain.legend(handles=[lines["L"], lines["phase"]], loc="lower left", fontsize=7)
+        lines["mu_upper"], = mu.plot([], [], color="#8064a2", label="complex upper bound")
+        lines["mu_lower"], = mu.plot([], [], color="#f79646", label="real lower bound")
+        mu.axhline(1.0, color="k", lw=0.6, ls="--")
+        mu.set(xscale="log", yscale="log", xlim=limits["mu_omega_rad_s"], ylim=limits["mu"],
+               xlabel="Frequency (rad/s)", ylabel="mu (robust stability)")
+        mu.legend(loc="upper left", fontsize=7)
+        texts = {"maps": maps.set_title("Closed-loop maps and weight bounds"),
+                 "gain": gain.set_title(" "), "mu": mu.set_title(" "),
+                 "figure": figure.suptitle(" ", fontsize=10)}
+        for axis in (maps, gain, phase, mu):
+            # Major ticks only: the minor ones of log axes cost most of a redraw.
+            axis.minorticks_off()
+        figure.fes_lines, figure.fes_texts = lines, texts
+        figure.fes_axes = (maps, gain, phase, mu)
+        figure.fes_background = None
+        if live:
+            for artist in (*lines.values(), texts["gain"], texts["mu"], texts["figure"]):
+                artist.set_animated(True)
+            figure.canvas.draw()
+            figure.fes_background = figure.canvas.copy_from_bbox(figure.bbox)
+    lines, texts = figure.fes_lines, figure.fes_texts
+    t = result.tuning
+    if not result.feasible:
+        for line in lines.values():
+            line.set_data([], [])
+        texts["gain"].set_text(" ")
+        texts["mu"].set_text(" ")
+        texts["figure"].set_text(f"gamma = {t.gamma:.3g} is below the optimum for these "
+                                 "weights: no controller")
+        texts["figure"].set_color("#c0504d")
+    else:
+        omega = result.omega_rad_s
+        for key, values in (("S", result.sensitivity), ("T", result.complementary),
+                            ("KS", result.control_sensitivity)):
+            lines[key].set_data(omega, np.abs(values))
+        for key in ("W1", "W2", "W3"):
+            lines[key].set_data(omega, result.bounds[key])
+        lines["L"].set_data(omega, magnitude_dB(result.loop_gain))
+        lines["phase"].set_data(omega, phase_deg(result.loop_gain))
+        lines["mu_upper"].set_data(result.mu_omega_rad_s, result.mu_upper_complex)
+        lines["mu_lower"].set_data(result.mu_omega_rad_s, np.maximum(result.mu_lower_real, 1e-6))
+        m = result.margins
+        texts["gain"].set_text(f"Loop gain: GM {m.gain_margin_dB:.1f} dB, "
+                               f"PM {m.phase_margin_deg:.1f} deg")
+        low, high = result.rs_margin_bracket_pct
+        texts["mu"].set_text(f"Robust stability: {low:.0f} % to {high:.0f} %")
+        texts["figure"].set_text(
+            f"W1 x {t.w1_gain:.2g}, W2 x {t.w2_gain:.2g}, W3 x {t.w3_gain:.2g}, "
+            f"gamma = {t.gamma:.3g}: bandwidth {result.bandwidth_Hz:.1f} Hz, "
+            f"{'stable' if result.stable else 'UNSTABLE'} closed loop")
+        texts["figure"].set_color("k")
+    if figure.fes_background is not None:
+        canvas = figure.canvas
+        canvas.restore_region(figure.fes_background)
+        maps, gain, phase, mu = figure.fes_axes
+        for axis, keys in ((maps, ("S", "T", "KS", "W1", "W2", "W3")), (gain, ("L",)),
+                           (phase, ("phase",)), (mu, ("mu_upper", "mu_lower"))):
+            for key in keys:
+                axis.draw_artist(lines[key])
+        for key in ("gain", "mu", "figure"):
+            figure.draw_artist(texts[key])
+    return figure
+
+
+def exploration_png(figure) -> bytes:
+    """PNG bytes of a live exploration figure as last blitted (no full redraw)."""
+    import io
+
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    Image.frombuffer("RGBA", figure.canvas.get_width_height(),
+                     bytes(figure.canvas.buffer_rgba()), "raw", "RGBA", 0, 1).save(
+        buffer, format="png", compress_level=1)
+    return buffer.getvalue()

@@ -77,14 +77,21 @@ def report(own_rig) -> dict:
 
 
 @pytest.fixture(scope="module")
-def executed(own_rig) -> dict[str, dict[str, object]]:
-    """Every notebook run on the own rig: its glued values by notebook name."""
+def executed(own_rig, tmp_path_factory) -> dict[str, dict[str, object]]:
+    """Every notebook run on the own rig: its glued values by notebook name.
+
+    The notebooks run from a scratch copy of ``book/``, so that what they write beside the book
+    (the ledger page's ``_build/ledger.json``) stays out of the repository's build.
+    """
     import time
+
+    scratch_book = tmp_path_factory.mktemp("scratch") / "book"
+    scratch_book.mkdir()
 
     def run(path: Path) -> tuple[str, dict[str, object]]:
         notebook = nbformat.read(path, as_version=4)
         NotebookClient(notebook, timeout=600, kernel_name="python3",
-                       resources={"metadata": {"path": str(path.parent)}}).execute()
+                       resources={"metadata": {"path": str(scratch_book)}}).execute()
         return path.stem, glued(notebook)
 
     previous = os.environ.get(data.ENVIRONMENT_VARIABLE)

@@ -1,0 +1,200 @@
+"""Retune the mixed-sensitivity design and see the loop at once (the interactive page of ch. 4).
+
+One call of :func:`explore` does what chapter 4 does for one choice of weights and gamma, cut to
+what a slider can follow: the central controller at ``gamma`` (SLICOT SB10AD), the closed-loop
+maps against their weight bounds (eq. 4.7), the loop's margins and bandwidth (section 4.6), and a
+bracket on the robust-stability mu of section 4.7 over a coarse grid: the complex D-scaling upper
+bound (which also bounds the real mu from above) and the exact real lower bound. The full
+AB13MD sweep of chapter 4.7 takes seconds; this bracket takes milliseconds.
+
+The weights are the thesis's (eq. 4.26-4.28) times a gain each; ``W1``'s gain scales its
+low-frequency gain of 250 (and its whole shape with it).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+
+from fes import freq, loop, robust, synthesis
+from fes.params import ForcePlantParameters
+from fes.weights import Weights
+
+
+@dataclass(frozen=True)
+class Tuning:
+    """A choice of the design knobs: a gain on each thesis weight, and the bound gamma."""
+
+    w1_gain: float = 1.0
+    w2_gain: float = 1.0
+    w3_gain: float = 1.0
+    gamma: float = 0.9807
+
+    def weights(self, base: Weights) -> Weights:
+        """The thesis's weights scaled by this tuning (the prefilter is left alone)."""
+        return dataclasses.replace(base, W1=self.w1_gain * base.W1, W2=self.w2_gain * base.W2,
+                                   W3=self.w3_gain * base.W3)
+
+
+@dataclass(frozen=True)
+class Exploration:
+    """What one tuning gives. ``feasible`` is false when gamma is below the optimum for these
+    weights (no central controller exists); the responses are then ``None``."""
+
+    tuning: Tuning
+    feasible: bool
+    omega_rad_s: np.ndarray = field(repr=False)
+    loop_gain: np.ndarray | None = field(repr=False, default=None)
+    sensitivity: np.ndarray | None = field(repr=False, default=None)
+    complementary: np.ndarray | None = field(repr=False, default=None)
+    control_sensitivity: np.ndarray | None = field(repr=False, default=None)
+    bounds: dict | None = field(repr=False, default=None)
+    margins: loop.Margins | None = None
+    bandwidth_Hz: float = float("nan")
+    stable: bool = False
+    mu_omega_rad_s: np.ndarray | None = field(repr=False, default=None)
+    mu_upper_complex: np.ndarray | None = field(repr=False, default=None)
+    mu_lower_real: np.ndarray | None = field(repr=False, default=None)
+    compute_ms: float = float("nan")
+
+    @property
+    def rs_margin_bracket_pct(self) -> tuple[float, float]:
+        """Robust stability holds up to at least the first and fails by the second (% of the
+        uncertainty of section 4.7.3)."""
+        if not self.feasible:
+            return (float("nan"), float("nan"))
+        return (100.0 / float(np.max(self.mu_upper_complex)),
+                100.0 / max(float(np.max(self.mu_lower_real)), 1e-12))
+
+
+def default_grids() -> tuple[np.ndarray, np.ndarray]:
+    """The loop-shape grid (1000 points, 0.1 to 1e5 rad/s) and the mu grid (150 points)."""
+    return freq.frequency_grid(1e-1, 1e5, 1000), robust.robustness_grid(150)
+
+
+def explore(plant: ForcePlantParameters, plant_tf: control.TransferFunction,
+            uncertainty: robust.Uncertainty, base: Weights, tuning: Tuning,
+            omega_rad_s: np.ndarray | None = None,
+            mu_omega_rad_s: np.ndarray | None = None) -> Exploration:
+    """Design the central controller for ``tuning`` and evaluate it (see the module docstring).
+
+    >>> from fes import data, model, pipeline, weights
+    >>> rig = data.load()
+    >>> p = pipeline.force_plant_parameters(rig)
+    >>> result = explore(p, model.force_plant_tf(p), pipeline.uncertainty(rig),
+    ...                  weights.thesis_weights(), Tuning())
+    >>> result.feasible, round(result.margins.gain_margin_dB, 1)
+    (True, 10.3)
+    >>> explore(p, model.force_plant_tf(p), pipeline.uncertainty(rig),
+    ...         weights.thesis_weights(), Tuning(gamma=0.3)).feasible
+    False
+    """
+    start = time.perf_counter()
+    default_omega, default_mu_omega = default_grids()
+    omega = default_omega if omega_rad_s is None else np.asarray(omega_rad_s, dtype=float)
+    mu_omega = default_mu_omega if mu_omega_rad_s is None else np.asarray(mu_omega_rad_s, float)
+    chosen = tuning.weights(base)
+    try:
+        controller = synthesis.central_controller(
+            synthesis.generalized_plant(plant_tf, chosen), tuning.gamma)
+    except ValueError:
+        return Exploration(tuning, False, omega, compute_ms=1e3 * (time.perf_counter() - start))
+    p_response = freq.siso_response(plant_tf, omega)
+    k_response = freq.siso_response(controller, omega)
+    loop_gain = p_response * k_response
+    sensitivity = 1.0 / (1.0 + loop_gain)
+    complementary = loop_gain * sensitivity
+    control_sensitivity = k_response * sensitivity
+    bounds = {name: tuning.gamma / np.abs(freq.siso_response(weight, omega))
+              for name, weight in (("W1", chosen.W1), ("W2", chosen.W2), ("W3", chosen.W3))}
+    closed = complementary * freq.siso_response(chosen.prefilter, omega)
+    poles = synthesis.closed_loop_poles(plant_tf, controller)
+    m = robust.interconnection(plant, uncertainty, controller, chosen, mu_omega)[:, :3, :3]
+    upper = robust.complex_d_scaling_bound(m, (1, 1, 1))
+    lower = robust.real_mu_lower_bound(m, mu_omega, radius=3.0 / np.maximum(upper, 1e-6),
+                                       points=101).mu
+    return Exploration(
+        tuning, True, omega, loop_gain, sensitivity, complementary, control_sensitivity, bounds,
+        loop.stability_margins(omega, loop_gain), synthesis.bandwidth_Hz(omega, closed),
+        bool(np.all(poles.real < 0)), mu_omega, upper, lower,
+        compute_ms=1e3 * (time.perf_counter() - start))
+
+
+PRESETS = {
+    "the thesis's weights, gamma 0.9807": Tuning(),
+    "W1 x 3, gamma 1.5": Tuning(w1_gain=3.0, gamma=1.5),
+    "W2 x 4, gamma 0.9807": Tuning(w2_gain=4.0),
+    "W3 x 3, gamma 1.3": Tuning(w3_gain=3.0, gamma=1.3),
+}
+"""The tunings the static page shows, for readers without a kernel."""
+
+
+@dataclass
+class Panel:
+    """The live panel: sliders for the three weight gains and gamma, and the redrawn figure.
+
+    ``timings_ms`` keeps (compute, draw) of every update, so the page can say how fast it is.
+    Build it with :func:`panel`; show ``panel.widget`` in a notebook.
+    """
+
+    widget: object
+    sliders: dict
+    timings_ms: list
+
+    def set(self, **values: float) -> None:
+        """Move sliders programmatically (as a reader would), e.g. ``set(gamma=1.2)``."""
+        for name, value in values.items():
+            self.sliders[name].value = value
+
+
+def panel(plant: ForcePlantParameters, plant_tf: control.TransferFunction,
+          uncertainty: robust.Uncertainty, base: Weights, start: Tuning = Tuning()) -> Panel:
+    """An ipywidgets panel around :func:`explore` (needs a live kernel to be interactive).
+
+    Each slider move designs the controller again and redraws the three views of
+    :func:`fes.plots.exploration` in place; the status line shows the time it took.
+    """
+    import ipywidgets as widgets
+
+    from fes import plots
+
+    def log_slider(description: str, value: float) -> widgets.FloatLogSlider:
+        return widgets.FloatLogSlider(value=value, base=10, min=-1, max=1, step=0.02,
+                                      description=description, continuous_update=True,
+                                      readout_format=".2f")
+
+    sliders = {
+        "w1_gain": log_slider("W1 gain", start.w1_gain),
+        "w2_gain": log_slider("W2 gain", start.w2_gain),
+        "w3_gain": log_slider("W3 gain", start.w3_gain),
+        "gamma": widgets.FloatSlider(value=start.gamma, min=0.3, max=3.0, step=0.01,
+                                     description="gamma", continuous_update=True,
+                                     readout_format=".3f"),
+    }
+    image = widgets.Image(format="png")
+    status = widgets.HTML()
+    state = {"figure": None}
+    timings: list = []
+    omega, mu_omega = default_grids()
+
+    def update(_change=None) -> None:
+        tuning = Tuning(**{name: float(slider.value) for name, slider in sliders.items()})
+        result = explore(plant, plant_tf, uncertainty, base, tuning, omega, mu_omega)
+        begin = time.perf_counter()
+        state["figure"] = plots.exploration(result, state["figure"], live=True)
+        image.value = plots.exploration_png(state["figure"])
+        draw_ms = 1e3 * (time.perf_counter() - begin)
+        timings.append((result.compute_ms, draw_ms))
+        status.value = (f"design and analysis {result.compute_ms:.0f} ms, "
+                        f"drawing {draw_ms:.0f} ms")
+
+    for slider in sliders.values():
+        slider.observe(update, names="value")
+    update()
+    box = widgets.VBox([widgets.HBox([sliders["w1_gain"], sliders["w2_gain"]]),
+                        widgets.HBox([sliders["w3_gain"], sliders["gamma"]]), status, image])
+    return Panel(box, sliders, timings)

@@ -1,0 +1,80 @@
+"""Put the ledger's headline counts from the last book build into README.md.
+
+The ledger page writes ``_build/ledger.json`` (the data folder, its fingerprint, the counts and
+every claim) each time it runs. This script renders the counts into the block of README.md
+between ``<!-- ledger:start -->`` and ``<!-- ledger:end -->``::
+
+    python tools/readme_ledger.py           # rewrite the block from _build/ledger.json
+    python tools/readme_ledger.py --check   # exit 1 if README.md does not match the build
+
+CI runs ``--check`` after building the book, so the README never shows counts the build did not
+produce. Only a build on the thesis reference data may be written into the README.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+README = ROOT / "README.md"
+LEDGER_JSON = ROOT / "_build" / "ledger.json"
+BLOCK = re.compile(r"(<!-- ledger:start -->\n)(.*?)(<!-- ledger:end -->)", re.S)
+
+
+def render(document: dict) -> str:
+    """The README block for a ledger document."""
+    sys.path.insert(0, str(ROOT))
+    from fes.claims import headline
+
+    counts = document["counts"]
+    differing = [claim for claim in document["claims"] if claim["status"] == "differs"]
+    lines = [f"**{headline(counts)}** (from the last build of the book on the thesis reference "
+             f"data, `{document['fingerprint'][:12]}`).", ""]
+    relation = {"=": "", "<=": "at most ", ">=": "at least "}
+    if differing:
+        lines.append("The claims that differ (the ledger and chapter 6 give the reason for each):")
+        lines.append("")
+        for claim in differing:
+            unit = f" {claim['unit']}" if claim["unit"] else ""
+            lines.append(f"- `{claim['id']}` ({claim['where']}): thesis "
+                         f"{relation[claim['relation']]}{claim['thesis']:g}{unit}, ours "
+                         f"{claim['ours']:.6g}{unit}")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--check", action="store_true", help="compare instead of writing")
+    arguments = parser.parse_args(argv)
+    if not LEDGER_JSON.exists():
+        print(f"readme ledger: {LEDGER_JSON} is missing; build the book first", file=sys.stderr)
+        return 2
+    document = json.loads(LEDGER_JSON.read_text(encoding="utf-8"))
+    if not document["reference"]:
+        print("readme ledger: the last build used a data folder other than the thesis "
+              "reference; rebuild on data/ first", file=sys.stderr)
+        return 2
+    text = README.read_text(encoding="utf-8")
+    match = BLOCK.search(text)
+    if match is None:
+        print("readme ledger: README.md has no ledger block", file=sys.stderr)
+        return 2
+    wanted = render(document)
+    if arguments.check:
+        if match.group(2) != wanted:
+            print("readme ledger: README.md does not match the build; run "
+                  "python tools/readme_ledger.py", file=sys.stderr)
+            return 1
+        print(f"readme ledger: README.md matches the build ({document['headline']})")
+        return 0
+    README.write_text(text[:match.start(2)] + wanted + text[match.end(2):], encoding="utf-8")
+    print(f"readme ledger: wrote {document['headline']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,280 @@
+"""Check the built site as a reader sees it, in headless Chromium.
+
+Serves ``_build/html`` on localhost, opens every page of the book in Debian's ``chromium``
+(driven over the DevTools protocol on a pipe, so nothing beyond the standard library is needed),
+and checks on each page that
+
+* every equation was typeset by MathJax, without a TeX error;
+* every image loaded;
+* no notebook output shows a traceback, an error or text written to stderr;
+* the page asked for nothing outside localhost, so the site works offline (JavaScript
+  exceptions are listed as notes: those seen come from the theme's scripts);
+
+and on the ledger page that the table lists every claim of the registry. Screenshots of the
+landing page and of one chapter are written under ``_build/screenshots/``. Usage::
+
+    python tools/site_check.py [--html _build/html] [--chromium /usr/bin/chromium]
+
+Exits 1 and lists every failure if any check fails.
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import functools
+import http.server
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from urllib.parse import urlparse
+
+ROOT = Path(__file__).resolve().parent.parent
+CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                  "--no-first-run", "--disable-background-networking",
+                  "--disable-component-update", "--disable-sync", "--hide-scrollbars",
+                  "--remote-debugging-pipe")
+SCREENSHOTS = {"index": "book/index.html", "chapter": "book/ch04_design.html"}
+
+PAGE_REPORT = r"""
+(() => {
+  const maths = Array.from(document.querySelectorAll('.math'));
+  const untypeset = maths.filter(m => !m.querySelector('mjx-container')).length;
+  const texErrors = document.querySelectorAll('mjx-merror').length;
+  const images = Array.from(document.querySelectorAll('article img, main img'));
+  const broken = images.filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.src);
+  const outputs = Array.from(document.querySelectorAll('.cell_output, .output'));
+  const tracebacks = outputs.filter(o => /Traceback \(most recent call last\)|Error:|Exception:/
+                                         .test(o.innerText)).length;
+  const stderr = document.querySelectorAll('.output.stderr, .stderr').length;
+  const tables = Array.from(document.querySelectorAll('table'));
+  const ledgerRows = Math.max(0, ...tables.map(t => t.querySelectorAll('tbody tr').length));
+  return JSON.stringify({title: document.title, maths: maths.length, untypeset, texErrors,
+                         images: images.length, broken, tracebacks, stderr, ledgerRows,
+                         text: document.body.innerText.length});
+})()
+"""
+
+
+class Chromium:
+    """A headless Chromium driven over ``--remote-debugging-pipe`` (fd 3 in, fd 4 out)."""
+
+    def __init__(self, executable: str):
+        self._profile = tempfile.mkdtemp(prefix="fes-chromium-")
+        to_browser_read, self._to_browser = os.pipe()
+        self._from_browser, from_browser_write = os.pipe()
+
+        def wire_pipes() -> None:
+            # Chromium reads commands on fd 3 and writes replies on fd 4. Copy both ends out of
+            # the way first, so that neither dup2 overwrites the other's source.
+            read_end, write_end = os.dup(to_browser_read), os.dup(from_browser_write)
+            os.dup2(read_end, 3)
+            os.dup2(write_end, 4)
+
+        self._process = subprocess.Popen(
+            [executable, *CHROMIUM_FLAGS, f"--user-data-dir={self._profile}",
+             "--window-size=1300,900", "about:blank"],
+            pass_fds=(3, 4, to_browser_read, from_browser_write), stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL, preexec_fn=wire_pipes)
+        os.close(to_browser_read)
+        os.close(from_browser_write)
+        self._buffer = b""
+        self._next_id = 0
+        self.events: list[dict] = []
+
+    def send(self, method: str, params: dict | None = None, session: str | None = None,
+             timeout_s: float = 60.0) -> dict:
+        self._next_id += 1
+        message = {"id": self._next_id, "method": method, "params": params or {}}
+        if session:
+            message["sessionId"] = session
+        os.write(self._to_browser, json.dumps(message).encode() + b"\0")
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            reply = self._read()
+            if reply.get("id") == self._next_id:
+                if "error" in reply:
+                    raise RuntimeError(f"{method}: {reply['error']}")
+                return reply.get("result", {})
+            self.events.append(reply)
+        raise TimeoutError(method)
+
+    def _read(self) -> dict:
+        while b"\0" not in self._buffer:
+            chunk = os.read(self._from_browser, 1 << 20)
+            if not chunk:
+                raise RuntimeError("chromium closed the pipe")
+            self._buffer += chunk
+        raw, self._buffer = self._buffer.split(b"\0", 1)
+        return json.loads(raw)
+
+    def close(self) -> None:
+        try:
+            self.send("Browser.close", timeout_s=5)
+        except Exception:  # noqa: BLE001 - the browser may already be gone
+            pass
+        self._process.wait(timeout=10)
+        shutil.rmtree(self._profile, ignore_errors=True)
+
+
+@dataclass
+class PageResult:
+    path: str
+    report: dict
+    external_requests: list[str] = field(default_factory=list)
+    failed_requests: list[str] = field(default_factory=list)
+    exceptions: list[str] = field(default_factory=list)
+
+    def failures(self, claims_expected: int | None) -> list[str]:
+        r, problems = self.report, []
+        if r["untypeset"]:
+            problems.append(f"{r['untypeset']} of {r['maths']} equations not typeset by MathJax")
+        if r["texErrors"]:
+            problems.append(f"{r['texErrors']} TeX errors")
+        if r["broken"]:
+            problems.append(f"images not loaded: {r['broken']}")
+        if r["tracebacks"]:
+            problems.append(f"{r['tracebacks']} outputs show an error or traceback")
+        if r["stderr"]:
+            problems.append(f"{r['stderr']} outputs written to stderr")
+        if self.external_requests:
+            problems.append(f"requests outside localhost: {self.external_requests[:5]}")
+        if self.failed_requests:
+            problems.append(f"failed requests: {self.failed_requests[:5]}")
+        if r["text"] < 200:
+            problems.append("the page is (nearly) empty")
+        if claims_expected is not None and r["ledgerRows"] < claims_expected:
+            problems.append(f"ledger table has {r['ledgerRows']} rows, expected {claims_expected}")
+        return problems
+
+
+def serve(directory: Path) -> tuple[http.server.ThreadingHTTPServer, str]:
+    handler = functools.partial(_QuietHandler, directory=str(directory))
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    return server, f"http://127.0.0.1:{server.server_address[1]}"
+
+
+class _QuietHandler(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *args) -> None:
+        pass
+
+
+def pages(html: Path) -> list[str]:
+    """Every page of the book: the built notebooks and Markdown pages under ``book/``."""
+    return sorted(str(p.relative_to(html)) for p in (html / "book").glob("*.html"))
+
+
+def check_page(browser: Chromium, base: str, path: str, settle_s: float = 20.0,
+               screenshot: Path | None = None) -> PageResult:
+    target = browser.send("Target.createTarget", {"url": "about:blank"})["targetId"]
+    session = browser.send("Target.attachToTarget",
+                           {"targetId": target, "flatten": True})["sessionId"]
+    for domain in ("Page", "Runtime", "Network"):
+        browser.send(f"{domain}.enable", session=session)
+    browser.send("Emulation.setDeviceMetricsOverride",
+                 {"width": 1300, "height": 900, "deviceScaleFactor": 1, "mobile": False},
+                 session=session)
+    browser.events.clear()
+    browser.send("Page.navigate", {"url": f"{base}/{path}"}, session=session)
+    # Wait for the load event, then for MathJax to finish typesetting.
+    deadline = time.monotonic() + settle_s
+    wait_for_math = """(async () => {
+        if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
+            await MathJax.startup.promise; }
+        return document.readyState; })()"""
+    while time.monotonic() < deadline:
+        state = browser.send("Runtime.evaluate", {"expression": wait_for_math,
+                                                  "awaitPromise": True, "returnByValue": True},
+                             session=session)["result"].get("value")
+        if state == "complete":
+            break
+        time.sleep(0.2)
+    time.sleep(0.5)
+    report = json.loads(browser.send("Runtime.evaluate", {"expression": PAGE_REPORT,
+                                                         "returnByValue": True},
+                                     session=session)["result"]["value"])
+    result = PageResult(path, report)
+    host = urlparse(base).netloc
+    requests = {}
+    for event in browser.events:
+        if event.get("sessionId") != session:
+            continue
+        method, params = event.get("method"), event.get("params", {})
+        if method == "Network.requestWillBeSent":
+            url = params["request"]["url"]
+            requests[params["requestId"]] = url
+            if urlparse(url).scheme in ("http", "https") and urlparse(url).netloc != host:
+                result.external_requests.append(url)
+        elif method == "Network.loadingFailed":
+            result.failed_requests.append(requests.get(params["requestId"], "?"))
+        elif (method == "Network.responseReceived" and params["response"]["status"] >= 400
+              and not params["response"]["url"].endswith("/favicon.ico")):
+            # (A browser asks for /favicon.ico by itself; the book does not link one.)
+            result.failed_requests.append(f"{params['response']['status']} "
+                                          f"{params['response']['url']}")
+        elif method == "Runtime.exceptionThrown":
+            details = params["exceptionDetails"]
+            description = details.get("exception", {}).get("description", "")
+            result.exceptions.append(f"{details.get('text', '?')} {description}".strip()[:300])
+    if screenshot is not None:
+        shot = browser.send("Page.captureScreenshot", {"format": "png"}, session=session)
+        screenshot.write_bytes(base64.b64decode(shot["data"]))
+    browser.send("Target.closeTarget", {"targetId": target})
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--html", type=Path, default=ROOT / "_build" / "html")
+    parser.add_argument("--chromium", default=shutil.which("chromium") or "/usr/bin/chromium")
+    arguments = parser.parse_args(argv)
+    if not (arguments.html / "book" / "index.html").exists():
+        print(f"site check: no built book under {arguments.html}; build it first", file=sys.stderr)
+        return 2
+    sys.path.insert(0, str(ROOT))
+    from fes import claims
+
+    screenshots = arguments.html.parent / "screenshots"
+    screenshots.mkdir(exist_ok=True)
+    server, base = serve(arguments.html)
+    browser = Chromium(arguments.chromium)
+    failures = 0
+    start = time.perf_counter()
+    try:
+        for path in pages(arguments.html):
+            name = next((key for key, value in SCREENSHOTS.items() if value == path), None)
+            result = check_page(browser, base, path,
+                                screenshot=screenshots / f"{name}.png" if name else None)
+            expected = len(claims.CLAIMS) if path.endswith("ledger.html") else None
+            problems = result.failures(expected)
+            r = result.report
+            print(f"{'FAIL' if problems else 'ok  '} {path}: {r['maths']} equations, "
+                  f"{r['images']} images" + (f", ledger rows {r['ledgerRows']}" if expected
+                                            else ""))
+            for problem in problems:
+                print(f"       - {problem}")
+            for exception in result.exceptions:
+                # Reported, not failed: the ones seen come from the theme's own scripts
+                # (sphinx-thebe declares its config twice; sphinx-book-theme's scroll observer
+                # expects a secondary table of contents), not from this book's content.
+                print(f"       note: JavaScript exception: {exception.splitlines()[0]}")
+            failures += bool(problems)
+    finally:
+        browser.close()
+        server.shutdown()
+    print(f"site check: {len(pages(arguments.html)) - failures} of "
+          f"{len(pages(arguments.html))} pages pass in {time.perf_counter() - start:.0f} s; "
+          f"screenshots in {screenshots}")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
