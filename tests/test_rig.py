@@ -97,3 +97,16 @@ def test_rig_command_writes_a_loadable_folder_and_refuses_to_overwrite(tmp_path)
     assert second.returncode == 2 and "already holds a rig.toml" in second.stderr
     assert len(second.stderr.strip().splitlines()) == 1
     assert (out / "rig.toml").read_text() == before
+
+
+def test_rig_without_experiments_writes_only_the_identification(tmp_path):
+    """``--no-experiments`` (a chapter 3 folder, fast) gives the same logs as the full folder."""
+    short = tmp_path / "short"
+    recipe = rig.recipe_with(11, duration=2.0)
+    rig.write_data_folder(short, recipe, experiments=False)
+    assert not (short / "experiments").exists()
+    folder = data.load(short)
+    assert folder.experiments == {} and len(folder.identification) == 3
+    files = rig.folder_files(recipe)
+    for log in folder.identification:
+        assert (short / log.name).read_text() == files[log.name]
