@@ -57,6 +57,18 @@ TIMINGS: dict[str, str] = {}
 """Durations that tests record for the terminal summary (measured, never asserted)."""
 
 
+def pytest_sessionfinish(session):
+    """Under pytest-xdist, a worker hands its timings to the controller, which prints them."""
+    workeroutput = getattr(session.config, "workeroutput", None)
+    if workeroutput is not None:
+        workeroutput["fes_timings"] = json.dumps(TIMINGS)
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_testnodedown(node, error):
+    TIMINGS.update(json.loads(getattr(node, "workeroutput", {}).get("fes_timings", "{}")))
+
+
 def pytest_terminal_summary(terminalreporter):
     if TIMINGS:
         terminalreporter.section("fes timings")
