@@ -53,24 +53,40 @@ def nominal_rig_folder(rig_folder: Path) -> Path:
     return rig_folder
 
 
-TIMINGS: dict[str, str] = {}
-"""Durations that tests record for the terminal summary (measured, never asserted)."""
+TIMINGS_KEY = pytest.StashKey[dict]()
+"""Where the run keeps the durations that tests record (measured, never asserted)."""
+
+
+def pytest_configure(config):
+    config.stash[TIMINGS_KEY] = {}
+
+
+@pytest.fixture(scope="session")
+def timings(pytestconfig) -> dict[str, str]:
+    """A test writes ``timings[name] = text``; the terminal summary prints them ("fes timings").
+
+    Kept on the pytest config rather than in a module, so that every worker and the controller
+    of pytest-xdist see one dict however the test modules were imported.
+    """
+    return pytestconfig.stash[TIMINGS_KEY]
 
 
 def pytest_sessionfinish(session):
     """Under pytest-xdist, a worker hands its timings to the controller, which prints them."""
     workeroutput = getattr(session.config, "workeroutput", None)
     if workeroutput is not None:
-        workeroutput["fes_timings"] = json.dumps(TIMINGS)
+        workeroutput["fes_timings"] = json.dumps(session.config.stash[TIMINGS_KEY])
 
 
 @pytest.hookimpl(optionalhook=True)
 def pytest_testnodedown(node, error):
-    TIMINGS.update(json.loads(getattr(node, "workeroutput", {}).get("fes_timings", "{}")))
+    found = json.loads(getattr(node, "workeroutput", {}).get("fes_timings", "{}"))
+    node.config.stash[TIMINGS_KEY].update(found)
 
 
 def pytest_terminal_summary(terminalreporter):
-    if TIMINGS:
+    recorded = terminalreporter.config.stash.get(TIMINGS_KEY, {})
+    if recorded:
         terminalreporter.section("fes timings")
-        for name, text in TIMINGS.items():
+        for name, text in sorted(recorded.items()):
             terminalreporter.write_line(f"{name}: {text}")

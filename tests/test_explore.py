@@ -5,7 +5,6 @@ import statistics
 import numpy as np
 import pytest
 
-from conftest import TIMINGS
 from fes import data, explore, model, pipeline, plots, weights
 
 
@@ -57,7 +56,7 @@ def test_scaled_weights():
     assert scaled.prefilter is base.prefilter
 
 
-def test_panel_redraws_on_every_slider_move(arguments):
+def test_panel_redraws_on_every_slider_move(arguments, timings):
     live = explore.panel(*arguments)
     first = live.widget.children[-1].value
     for gamma in (1.2, 1.5, 2.0, 0.3, 0.9807):
@@ -68,7 +67,7 @@ def test_panel_redraws_on_every_slider_move(arguments):
     assert live.widget.children[-1].value[:8] == b"\x89PNG\r\n\x1a\n"
     compute = statistics.median(t[0] for t in live.timings_ms[1:])
     draw = statistics.median(t[1] for t in live.timings_ms[1:])
-    TIMINGS["design panel update"] = (f"{compute:.0f} ms design and analysis + {draw:.0f} ms "
+    timings["design panel update"] = (f"{compute:.0f} ms design and analysis + {draw:.0f} ms "
                                       "drawing (median of 6 slider moves)")
     live.widget.close_all()
 

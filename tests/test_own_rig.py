@@ -23,7 +23,6 @@ import yaml
 from nbclient import NotebookClient
 
 from fes import claims, data, pipeline
-from conftest import TIMINGS
 
 ROOT = Path(__file__).resolve().parent.parent
 OWN_RIG = ("--seed", "7", "--kp", "600", "--tp", "0.07", "--spring", "250")
@@ -77,7 +76,7 @@ def report(own_rig) -> dict:
 
 
 @pytest.fixture(scope="module")
-def executed(own_rig, tmp_path_factory) -> dict[str, dict[str, object]]:
+def executed(own_rig, tmp_path_factory, timings) -> dict[str, dict[str, object]]:
     """Every notebook run on the own rig: its glued values by notebook name.
 
     The notebooks run from a scratch copy of ``book/``, so that what they write beside the book
@@ -105,7 +104,7 @@ def executed(own_rig, tmp_path_factory) -> dict[str, dict[str, object]]:
             del os.environ[data.ENVIRONMENT_VARIABLE]
         else:
             os.environ[data.ENVIRONMENT_VARIABLE] = previous
-    TIMINGS["every notebook on the own rig"] = (f"{time.perf_counter() - start:.0f} s in "
+    timings["every notebook on the own rig"] = (f"{time.perf_counter() - start:.0f} s in "
                                                 f"{KERNEL_WORKERS} kernels at a time")
     return results
 

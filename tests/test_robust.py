@@ -7,7 +7,6 @@ import time
 import numpy as np
 import pytest
 
-from conftest import TIMINGS
 from fes import data, freq, lft, model, pipeline, robust, weights
 
 RNG = np.random.default_rng(7)
@@ -91,7 +90,7 @@ def test_nominal_performance_block_is_the_mixed_sensitivity_map(setting):
                                rtol=1e-9)
 
 
-def test_mu_bounds_bracket_brute_force_for_robust_stability(setting):
+def test_mu_bounds_bracket_brute_force_for_robust_stability(setting, timings):
     p, uncertainty, controller, chosen = setting
     start = time.perf_counter()
     report = robust.robust_stability(p, uncertainty, controller, chosen)
@@ -103,11 +102,11 @@ def test_mu_bounds_bracket_brute_force_for_robust_stability(setting):
     on_axis = report.destabilized_poles[np.argmin(np.abs(report.destabilized_poles.real))]
     assert abs(on_axis.real) < 1e-6 * abs(on_axis)
     assert abs(abs(on_axis.imag) - report.critical_frequency_rad_s) < 1e-6 * abs(on_axis)
-    TIMINGS["robust stability sweep"] = (f"{stability_seconds:.2f} s for "
+    timings["robust stability sweep"] = (f"{stability_seconds:.2f} s for "
                                          f"{report.omega_rad_s.size} frequencies")
 
 
-def test_mu_bounds_bracket_brute_force_for_robust_performance(setting):
+def test_mu_bounds_bracket_brute_force_for_robust_performance(setting, timings):
     p, uncertainty, controller, chosen = setting
     start = time.perf_counter()
     report = robust.robust_performance(p, uncertainty, controller, chosen)
@@ -117,7 +116,7 @@ def test_mu_bounds_bracket_brute_force_for_robust_performance(setting):
     assert report.margin_lower_pct / 100 <= level * (1 + 1e-6)
     assert np.all(report.mu_lower <= report.mu_upper * (1 + 1e-6))
     assert np.max(report.nominal_performance) < 1.0
-    TIMINGS["robust performance sweep"] = (f"{performance_seconds:.2f} s for "
+    timings["robust performance sweep"] = (f"{performance_seconds:.2f} s for "
                                            f"{report.omega_rad_s.size} frequencies")
 
 
