@@ -451,6 +451,16 @@ def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
         raise AssertionError("claims out of line with the registry:\n  " + "\n  ".join(problems))
 
 
+def thesis_text(relation: str, value: str, unit: str) -> str:
+    """A thesis value in words, as chapter 6 and the README state it.
+
+    >>> thesis_text(">=", "0.707", ""), thesis_text("<=", "10", "%"), thesis_text("=", "750", "N")
+    ('at least 0.707', 'at most 10 %', '750 N')
+    """
+    words = {"=": "", "<=": "at most ", ">=": "at least "}[relation]
+    return f"{words}{value}{f' {unit}' if unit else ''}"
+
+
 def headline(counts: Mapping[str, int]) -> str:
     """The ledger's counts in one line, as the README and the ledger page state them.
 

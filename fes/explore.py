@@ -94,9 +94,10 @@ def explore(plant: ForcePlantParameters, plant_tf: control.TransferFunction,
     False
     """
     start = time.perf_counter()
-    default_omega, default_mu_omega = default_grids()
-    omega = default_omega if omega_rad_s is None else np.asarray(omega_rad_s, dtype=float)
-    mu_omega = default_mu_omega if mu_omega_rad_s is None else np.asarray(mu_omega_rad_s, float)
+    if omega_rad_s is None or mu_omega_rad_s is None:
+        omega_rad_s, mu_omega_rad_s = default_grids()
+    omega = np.asarray(omega_rad_s, dtype=float)
+    mu_omega = np.asarray(mu_omega_rad_s, dtype=float)
     chosen = tuning.weights(base)
     try:
         controller = synthesis.central_controller(
@@ -105,13 +106,14 @@ def explore(plant: ForcePlantParameters, plant_tf: control.TransferFunction,
         return Exploration(tuning, False, omega, compute_ms=1e3 * (time.perf_counter() - start))
     p_response = freq.siso_response(plant_tf, omega)
     k_response = freq.siso_response(controller, omega)
+    maps = synthesis.closed_loop_maps(p_response, k_response,
+                                      freq.siso_response(chosen.prefilter, omega))
     loop_gain = p_response * k_response
-    sensitivity = 1.0 / (1.0 + loop_gain)
-    complementary = loop_gain * sensitivity
-    control_sensitivity = k_response * sensitivity
+    # S, T and KS are the maps from the sensor noise to e, y and u, up to sign (eq. 4.7).
+    sensitivity, complementary, control_sensitivity = (
+        -maps[("e", "n")], -maps[("y", "n")], -maps[("u", "n")])
     bounds = {name: tuning.gamma / np.abs(freq.siso_response(weight, omega))
               for name, weight in (("W1", chosen.W1), ("W2", chosen.W2), ("W3", chosen.W3))}
-    closed = complementary * freq.siso_response(chosen.prefilter, omega)
     poles = synthesis.closed_loop_poles(plant_tf, controller)
     m = robust.interconnection(plant, uncertainty, controller, chosen, mu_omega)[:, :3, :3]
     upper = robust.complex_d_scaling_bound(m, (1, 1, 1))
@@ -119,7 +121,7 @@ def explore(plant: ForcePlantParameters, plant_tf: control.TransferFunction,
                                        points=101).mu
     return Exploration(
         tuning, True, omega, loop_gain, sensitivity, complementary, control_sensitivity, bounds,
-        loop.stability_margins(omega, loop_gain), synthesis.bandwidth_Hz(omega, closed),
+        loop.stability_margins(omega, loop_gain), synthesis.bandwidth_Hz(omega, maps[("y", "r")]),
         bool(np.all(poles.real < 0)), mu_omega, upper, lower,
         compute_ms=1e3 * (time.perf_counter() - start))
 

@@ -42,6 +42,8 @@ class ForceObserver:
     B: np.ndarray
     C: np.ndarray
     gain: np.ndarray
+    posterior_covariance: np.ndarray
+    """Steady-state covariance of the estimate's error after the measurement update."""
     process_noise_std_A: float
     measurement_noise_std_N: float
 
@@ -55,13 +57,6 @@ class ForceObserver:
         from the filter's a-posteriori covariance (the design-time prediction)."""
         return float(np.sqrt(self.C @ self.posterior_covariance @ self.C)
                      / self.measurement_noise_std_N)
-
-    @property
-    def posterior_covariance(self) -> np.ndarray:
-        q = self.process_noise_std_A ** 2 * self.B @ self.B.T
-        r = self.measurement_noise_std_N ** 2
-        prior = scipy.linalg.solve_discrete_are(self.A.T, self.C[:, None], q, np.array([[r]]))
-        return prior - np.outer(self.gain, self.C @ prior)
 
 
 def stretch_model(rig: CoupledRig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -99,5 +94,5 @@ def kalman_force_observer(rig: CoupledRig, sample_time_s: float, measurement_noi
     r = measurement_noise_std_N ** 2
     prior = scipy.linalg.solve_discrete_are(ad.T, c[:, None], q, np.array([[r]]))
     gain = prior @ c / (c @ prior @ c + r)
-    return ForceObserver(ad, bd, c, gain, float(process_noise_std_A),
-                         float(measurement_noise_std_N))
+    return ForceObserver(ad, bd, c, gain, prior - np.outer(gain, c @ prior),
+                         float(process_noise_std_A), float(measurement_noise_std_N))

@@ -355,7 +355,6 @@ class ObserverStudy:
     with_observer: simulate.Run
     monte_carlo_without: simulate.Run
     monte_carlo_with: simulate.Run
-    hold_window: np.ndarray
 
 
 @functools.lru_cache(maxsize=8)
@@ -373,12 +372,10 @@ def observer_study(rig: RigData) -> ObserverStudy:
     chosen = observer.kalman_force_observer(setup.rig(), setup.sample_time_s, setup.noise_std_N,
                                             process_noise)
     kwargs = dict(noise=True, seed=MONTE_CARLO_SEED)
-    time = refs.time_s
     return ObserverStudy(
         chosen, result.runs["noise"], scenarios.run(setup, refs, observer=chosen, **kwargs),
         result.runs["monte_carlo_noise"],
-        scenarios.run(setup, refs, delta=result.monte_carlo_delta, observer=chosen, **kwargs),
-        (time >= scenarios.DISTURBANCE_TIME_S - 0.5) & (time < scenarios.DISTURBANCE_TIME_S))
+        scenarios.run(setup, refs, delta=result.monte_carlo_delta, observer=chosen, **kwargs))
 
 
 def observer_values(rig: RigData) -> dict[str, float]:
@@ -387,21 +384,19 @@ def observer_values(rig: RigData) -> dict[str, float]:
     the move; the 5 mm disturbance; the worst Monte Carlo deviation and unstable runs."""
     study = observer_study(rig)
     refs = simulations(rig).references_5mm
-    hold = study.hold_window
     values = {"observer.process_noise_std_A": study.observer.process_noise_std_A,
               "observer.predicted_noise_ratio": study.observer.estimate_noise_ratio}
     for name, run, batch in (("without", study.without, study.monte_carlo_without),
                              ("with", study.with_observer, study.monte_carlo_with)):
-        after = refs.time_s >= scenarios.DISTURBANCE_TIME_S
+        noise = scenarios.noise_metrics(run)
         values.update({
-            f"observer.{name}.feedback_error_std_N": float(np.std(
-                run.feedback_force_N[0][hold] - run.force_N[0][hold])),
-            f"observer.{name}.current_std_A": float(np.std(run.current_cmd_A[0][hold])),
-            f"observer.{name}.force_std_N": float(np.std(run.force_N[0][hold])),
+            f"observer.{name}.feedback_error_std_N": noise.feedback_error_std_N,
+            f"observer.{name}.current_std_A": noise.current_std_A,
+            f"observer.{name}.force_std_N": noise.force_std_N,
             f"observer.{name}.disturbance_5mm_max_deviation_N": scenarios.step_metrics(
                 refs, run.force_N[0]).disturbance_deviation_N,
-            f"observer.{name}.monte_carlo_max_deviation_N": float(np.max(np.abs(
-                batch.force_N[:, after] - batch.force_ref_N[:, after]))),
+            f"observer.{name}.monte_carlo_max_deviation_N": simulate.largest_deviation(
+                batch.time_s, batch.force_N, batch.force_ref_N, scenarios.DISTURBANCE_TIME_S),
             f"observer.{name}.monte_carlo_unstable_runs": float(unstable_runs(batch)),
         })
     return values

@@ -188,6 +188,36 @@ def step_metrics(refs: References, force_N: np.ndarray) -> StepMetrics:
                                                         RECOVERY_THRESHOLD_N))
 
 
+HOLD_S = 0.5
+"""The part of the 1000 N hold before the move over which noise is measured."""
+
+
+def hold_window(time_s: np.ndarray, length_s: float = HOLD_S) -> np.ndarray:
+    """Samples of the last ``length_s`` of the hold, before the position part moves."""
+    time = np.asarray(time_s)
+    return (time >= DISTURBANCE_TIME_S - length_s) & (time < DISTURBANCE_TIME_S)
+
+
+@dataclass(frozen=True)
+class NoiseMetrics:
+    """Standard deviations over the hold (:func:`hold_window`) of one run with load-cell noise."""
+
+    feedback_error_std_N: float
+    """Of the force the controller acted on minus the true force (the noise that reaches it)."""
+    current_std_A: float
+    """Of the force motor's current command."""
+    force_std_N: float
+    """Of the true spring force."""
+
+
+def noise_metrics(run: simulate.Run, sample: int = 0) -> NoiseMetrics:
+    """How much load-cell noise reaches the controller, the motor and the load in one run."""
+    hold = hold_window(run.time_s)
+    force = run.force_N[sample][hold]
+    return NoiseMetrics(float(np.std(run.feedback_force_N[sample][hold] - force)),
+                        float(np.std(run.current_cmd_A[sample][hold])), float(np.std(force)))
+
+
 def fit_sine(time_s: np.ndarray, signal: np.ndarray, frequency_Hz: float) -> tuple[float, float]:
     """Amplitude and phase (rad) of the sine of a given frequency that best fits a signal.
 

@@ -229,9 +229,10 @@ def settling_time_s(time_s: np.ndarray, response: np.ndarray, reference_done_s: 
 
 def largest_deviation(time_s: np.ndarray, response: np.ndarray, reference: np.ndarray,
                       start_s: float) -> float:
-    """Largest |response - reference| after ``start_s``."""
+    """Largest |response - reference| after ``start_s``; over every run of a batch (S, T) too."""
     after = np.asarray(time_s) >= start_s
-    return float(np.max(np.abs(np.asarray(response)[after] - np.asarray(reference)[after])))
+    return float(np.max(np.abs(np.asarray(response)[..., after]
+                               - np.asarray(reference)[..., after])))
 
 
 def recovery_time_s(time_s: np.ndarray, response: np.ndarray, reference: np.ndarray,

@@ -72,8 +72,8 @@ def test_panel_redraws_on_every_slider_move(arguments, timings):
     live.widget.close_all()
 
 
-def test_live_figure_matches_the_static_one(arguments):
-    """The blitted panel image shows what a full redraw shows (same size, same curves)."""
+def test_live_figure_gives_a_png_of_its_full_size_with_every_point(arguments):
+    """The blitted panel image is a PNG of the whole figure, drawn from the full grid."""
     result = explore.explore(*arguments, explore.Tuning(gamma=1.2))
     live = plots.exploration(result, live=True)
     image = plots.exploration_png(live)

@@ -28,21 +28,19 @@ BLOCK = re.compile(r"(<!-- ledger:start -->\n)(.*?)(<!-- ledger:end -->)", re.S)
 def render(document: dict) -> str:
     """The README block for a ledger document."""
     sys.path.insert(0, str(ROOT))
-    from fes.claims import headline
+    from fes.claims import headline, thesis_text
 
     counts = document["counts"]
     differing = [claim for claim in document["claims"] if claim["status"] == "differs"]
     lines = [f"**{headline(counts)}** (from the last build of the book on the thesis reference "
              f"data, `{document['fingerprint'][:12]}`).", ""]
-    relation = {"=": "", "<=": "at most ", ">=": "at least "}
     if differing:
         lines.append("The claims that differ (the ledger and chapter 6 give the reason for each):")
         lines.append("")
         for claim in differing:
-            unit = f" {claim['unit']}" if claim["unit"] else ""
-            lines.append(f"- `{claim['id']}` ({claim['where']}): thesis "
-                         f"{relation[claim['relation']]}{claim['thesis']:g}{unit}, ours "
-                         f"{claim['ours']:.6g}{unit}")
+            thesis = thesis_text(claim["relation"], f"{claim['thesis']:g}", claim["unit"])
+            ours = thesis_text("=", f"{claim['ours']:.6g}", claim["unit"])
+            lines.append(f"- `{claim['id']}` ({claim['where']}): thesis {thesis}, ours {ours}")
     return "\n".join(lines) + "\n"
 
 
