@@ -1,5 +1,5 @@
 # Jupyter Book 1.x configuration (jupyter-book<2: version 2 needs a network at build time).
-# Build: jupyter-book build .        Strict build, as CI runs it: jupyter-book build . -W
+# Build: jupyter-book build .        Strict build, as CI runs it: jupyter-book build . -W --keep-going
 title: "Ball-screw force excitation: an executable thesis companion"
 author: "FES thesis companion contributors, after the MSc thesis of Burak Denizhan"
 copyright: "2026"
@@ -8,9 +8,11 @@ only_build_toc_files: true
 exclude_patterns: [_build, tools, "book/_static", "**.ipynb_checkpoints", "**/.*", README.md, data, tests, fes, bench, "*.egg-info", LICENSE, CITATION.cff]
 
 execute:
-  # Every build runs every notebook. jupyter-cache keys on code cells only, so a changed data
-  # folder (FES_DATA) or a changed fes package would otherwise be served stale from the cache.
-  execute_notebooks: force
+  # Executed notebooks are cached per build inputs: the extension fes.sphinxext points the cache at
+  # <fes cache>/notebooks/<stamp of the data folder, the fes sources and the libraries>, so a
+  # notebook executes again exactly when its code or one of those inputs changed, and the
+  # notebooks that must execute run in parallel, one kernel per core.
+  execute_notebooks: cache
   timeout: 600
   allow_errors: false
   stderr_output: show
@@ -41,6 +43,7 @@ launch_buttons:
 sphinx:
   extra_extensions:
     - sphinx_exercise
+    - fes.sphinxext  # inputs stamp, parallel execution, the data banner, _build/ledger.json
   recursive_update: true
   config:
     # An execution error fails the build, not just a report under _build/html/reports/.
@@ -68,6 +71,5 @@ sphinx:
       path_to_docs: ""
 
 latex:
-  # The book is published as HTML; without this PDF-only extension Sphinx can read the
-  # notebooks in parallel (tools/build_book.py).
+  # The book is published as HTML; the LaTeX extension is only needed for a PDF edition.
   use_jupyterbook_latex: false

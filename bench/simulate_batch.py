@@ -14,7 +14,7 @@ import time
 import control
 import numpy as np
 
-from fes import data, pipeline, simulate
+from fes import data, pipeline, plant, simulate
 
 SAMPLE_TIME = 1e-3
 
@@ -28,7 +28,7 @@ def main() -> None:
 
     rig = data.load()
     c = rig.constants
-    setup = pipeline.simulations(rig).setup
+    setup = pipeline.setup(rig)
     force_controller, position_controller = setup.force_controller, setup.position_controller
     delta = np.random.default_rng(arguments.seed).uniform(-1.0, 1.0, (arguments.runs, 3))
     coupled = setup.rig(delta)
@@ -42,7 +42,7 @@ def main() -> None:
                             position_ref, SAMPLE_TIME)
     batch_seconds = time.perf_counter() - start
 
-    a, b = simulate.rig_matrices(coupled)
+    a, b = plant.rig_matrices(coupled)
     angle_ref = position_ref / (c.position_lead_m / (2 * np.pi))
     kf = control.ss(force_controller.A, force_controller.B[:, None], force_controller.C[None, :],
                     force_controller.D, SAMPLE_TIME, inputs="e_f", outputs="i_f")
@@ -56,10 +56,10 @@ def main() -> None:
     for i in range(arguments.reference_runs):
         k, c_f, c_p = (coupled.spring_constant_N_per_m[i], coupled.lead_m / (2 * np.pi),
                        coupled.position_lead_m / (2 * np.pi))
-        plant = control.c2d(control.ss(a[i], b[i], [[k * c_f, 0, -k * c_p, 0], [0, 0, 1, 0]],
+        sampled = control.c2d(control.ss(a[i], b[i], [[k * c_f, 0, -k * c_p, 0], [0, 0, 1, 0]],
                                        np.zeros((2, 2)), inputs=["i_f", "i_p"],
                                        outputs=["F", "theta_p"]), SAMPLE_TIME, method="zoh")
-        closed = control.interconnect([plant, kf, kp, sum_f, sum_p], inputs=["r_f", "r_p"],
+        closed = control.interconnect([sampled, kf, kp, sum_f, sum_p], inputs=["r_f", "r_p"],
                                       outputs=["F"])
         reference = control.forced_response(closed, T=time_s, U=np.vstack([force_ref, angle_ref]))
         worst_gap = max(worst_gap, float(np.max(np.abs(np.ravel(reference.outputs)

@@ -12,6 +12,8 @@ Commands
     Section 3.3: Kp and Tp1 with standard errors, VAF and fit per record, B and J.
 ``rig --out DIR --seed N [--kp --tp ...]``
     Make a synthetic data folder with the virtual rig (it refuses to overwrite a rig.toml).
+``cache info|clear``
+    Show or empty the stage cache (``_build/.fes-cache``, or ``$FES_CACHE_DIR``).
 
 A fault in the data prints one line on standard error and exits with status 2; the command line
 never shows a traceback for bad input and never writes into the data folder.
@@ -22,9 +24,10 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 from typing import Sequence
 
-from fes import claims, data, ident, pipeline, rig
+from fes import cache, claims, data, pipeline, rig
 
 EXIT_BAD_DATA = 2
 
@@ -66,6 +69,10 @@ def _parser() -> argparse.ArgumentParser:
                       help="write only rig.toml and the identification logs (chapter 3), faster")
     make.add_argument("--overwrite", action="store_true",
                       help="replace the rig.toml and logs of an existing rig folder")
+
+    stages = commands.add_parser("cache", help="show or empty the stage cache")
+    stages.add_argument("action", choices=("info", "clear"),
+                        help="info: where it is and what it holds; clear: delete it")
     return parser
 
 
@@ -97,8 +104,8 @@ def _table(ledger: claims.Ledger) -> str:
     return "\n".join(lines)
 
 
-def _identification_document(rig_data: data.RigData, result: ident.Identification) -> dict:
-    def fit_summary(fit: ident.ProcessModelFit) -> dict:
+def _identification_document(rig_data: data.RigData, result) -> dict:
+    def fit_summary(fit) -> dict:
         errors = fit.standard_errors
         summary = {
             "process_gain_rad_per_A_s": fit.process_gain_rad_per_A_s,
@@ -167,24 +174,48 @@ def _identification_text(document: dict) -> str:
 
 
 def _make_rig(arguments: argparse.Namespace) -> int:
+    from fes import lab
+
     recipe = rig.recipe_with(arguments.seed, kp=arguments.kp, tp=arguments.tp, kt=arguments.kt,
                              friction=arguments.friction, spring=arguments.spring,
                              level=arguments.level, duration=arguments.duration)
     try:
-        written = rig.write_data_folder(arguments.out, recipe, overwrite=arguments.overwrite,
-                                       experiments=not arguments.no_experiments)
-    except rig.OutputExists as error:
+        written = lab.write_data_folder(arguments.out, recipe, overwrite=arguments.overwrite,
+                                        experiments=not arguments.no_experiments)
+    except lab.OutputExists as error:
         print(f"fes: error: {error}", file=sys.stderr)
         return EXIT_BAD_DATA
     print(f"{arguments.out}: wrote {len(written)} files of a synthetic rig ({recipe.command()})")
     return 0
 
 
+def _warn_in_one_line(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"fes: warning: {message}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", cache.CacheWarning)
+        warnings.showwarning = _warn_in_one_line
+        return _main(argv)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     arguments = _parser().parse_args(argv)
     if arguments.command == "rig":
-        return _make_rig(arguments)
+        try:
+            return _make_rig(arguments)
+        except data.RigDataError as error:
+            print(f"fes: error: {error}", file=sys.stderr)
+            return EXIT_BAD_DATA
+    if arguments.command == "cache":
+        if arguments.action == "info":
+            print(cache.describe())
+        else:
+            removed = cache.clear()
+            print(f"{cache.cache_dir()}: removed {removed} files")
+        return 0
     try:
         rig_data = data.load(arguments.data)
         if arguments.command == "check":
@@ -192,7 +223,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         elif arguments.command == "fingerprint":
             print(rig_data.fingerprint)
         elif arguments.command == "identify":
-            document = _identification_document(rig_data, ident.identify(rig_data))
+            found = pipeline.identification(rig_data)
+            if found is None:
+                raise data.RigDataError(str(rig_data.directory / data.RIG_FILE),
+                                        "no estimation records",
+                                        key="[identification] estimation",
+                                        expected="at least one identification log")
+            document = _identification_document(rig_data, found)
             print(json.dumps(document, indent=2) if arguments.json
                   else _identification_text(document))
         elif arguments.command == "report":

@@ -157,6 +157,9 @@ class RigData:
         Scenario name to experiment log.
     fingerprint
         SHA-256 over the folder's ``.toml`` and ``.csv`` files (see :func:`fingerprint`).
+    content_digest
+        SHA-256 over every file of the folder (see :func:`content_digest`): the data part of the
+        stage cache's keys.
     is_reference
         True when the folder is, byte for byte, the thesis reference data shipped with ``fes``;
         only then are our numbers compared with the thesis's.
@@ -168,6 +171,7 @@ class RigData:
     experiments: Mapping[str, Log] = field(default_factory=lambda: MappingProxyType({}))
     fingerprint: str = ""
     is_reference: bool = False
+    content_digest: str = ""
 
     def __eq__(self, other: object) -> bool:
         """Two loads are equal when they read the same folder with the same content."""
@@ -194,6 +198,7 @@ class RigData:
             "synthetic": self.synthetic,
             "reference": self.is_reference,
             "fingerprint": self.fingerprint,
+            "content_digest": self.content_digest,
             "sample_rate_Hz": self.constants.sample_rate_Hz,
             "identification": [{"file": log.name, "role": log.role, "samples": log.samples}
                                for log in self.identification],
@@ -468,19 +473,47 @@ def _check_time(time_s: np.ndarray, line_numbers: list[int], sample_rate_Hz: flo
                                     f"{SAMPLE_TIME_TOLERANCE:.0%}")
 
 
+def _file_digests(root: Path) -> list[tuple[str, str]]:
+    """(relative path, SHA-256 of the content) of every file below ``root``, sorted.
+
+    Hidden files and folders (a name starting with ``.``) are left out. Line endings are
+    normalised, so that a checkout with CRLF endings gives the same digests.
+    """
+    digests = []
+    for path in sorted(root.rglob("*")):
+        relative = path.relative_to(root)
+        if not path.is_file() or any(part.startswith(".") for part in relative.parts):
+            continue
+        content = path.read_bytes().replace(b"\r\n", b"\n")
+        digests.append((relative.as_posix(), hashlib.sha256(content).hexdigest()))
+    return digests
+
+
+def _combine(digests: list[tuple[str, str]]) -> str:
+    combined = hashlib.sha256()
+    for name, digest in digests:
+        combined.update(name.encode() + b"\0")
+        combined.update(digest.encode() + b"\n")
+    return combined.hexdigest()
+
+
 def fingerprint(directory: str | os.PathLike) -> str:
     """SHA-256 over the ``.toml`` and ``.csv`` files below ``directory``, with their paths.
 
-    Line endings are normalised so that a checkout with CRLF endings gives the same value.
+    It decides whether a folder is the thesis reference data. Line endings are normalised so that
+    a checkout with CRLF endings gives the same value.
     """
-    root = Path(directory)
-    digest = hashlib.sha256()
-    files = sorted(p for p in root.rglob("*") if p.is_file() and p.suffix in (".toml", ".csv"))
-    for path in files:
-        content = path.read_bytes().replace(b"\r\n", b"\n")
-        digest.update(path.relative_to(root).as_posix().encode() + b"\0")
-        digest.update(hashlib.sha256(content).hexdigest().encode() + b"\n")
-    return digest.hexdigest()
+    return _combine([(name, digest) for name, digest in _file_digests(Path(directory))
+                     if name.endswith((".toml", ".csv"))])
+
+
+def content_digest(directory: str | os.PathLike) -> str:
+    """SHA-256 over every (non-hidden) file below ``directory``, with its path.
+
+    Part of every key of the stage cache (:mod:`fes.cache`): a change to any file of the folder,
+    a log, ``rig.toml`` or a note beside them, makes every stage compute afresh.
+    """
+    return _combine(_file_digests(Path(directory)))
 
 
 def reference_fingerprint() -> str:
@@ -530,7 +563,10 @@ def load(directory: str | os.PathLike | None = None) -> RigData:
         raise RigDataError(rig_display, "missing", key=f"[force_part] {absent}",
                            expected="both the nominal process gain and time constant, or neither")
 
-    folder_fingerprint = fingerprint(root)
+    digests = _file_digests(root)
+    folder_fingerprint = _combine([(name, digest) for name, digest in digests
+                                   if name.endswith((".toml", ".csv"))])
     return RigData(directory=root, constants=constants, identification=tuple(identification),
                    experiments=MappingProxyType(experiments), fingerprint=folder_fingerprint,
-                   is_reference=folder_fingerprint == reference_fingerprint())
+                   is_reference=folder_fingerprint == reference_fingerprint(),
+                   content_digest=_combine(digests))

@@ -83,13 +83,13 @@ def explore(plant: ForcePlantParameters, plant_tf: control.TransferFunction,
     """Design the central controller for ``tuning`` and evaluate it (see the module docstring).
 
     >>> from fes import data, model, pipeline, weights
-    >>> rig = data.load()
-    >>> p = pipeline.force_plant_parameters(rig)
-    >>> result = explore(p, model.force_plant_tf(p), pipeline.uncertainty(rig),
+    >>> plants = pipeline.plants(data.load())
+    >>> p = plants.ours
+    >>> result = explore(p, model.force_plant_tf(p), plants.uncertainty,
     ...                  weights.thesis_weights(), Tuning())
     >>> result.feasible, round(result.margins.gain_margin_dB, 1)
     (True, 10.3)
-    >>> explore(p, model.force_plant_tf(p), pipeline.uncertainty(rig),
+    >>> explore(p, model.force_plant_tf(p), plants.uncertainty,
     ...         weights.thesis_weights(), Tuning(gamma=0.3)).feasible
     False
     """

@@ -6,7 +6,7 @@ both motor currents (the position part's current is known too: the feedforward o
 already uses it) can predict the spring force from one sample to the next and correct the
 prediction with the load cell only as much as the noise warrants.
 
-The model is the coupled rig of :mod:`fes.simulate` without its common rotation, which the load
+The model is the coupled rig of :mod:`fes.plant` without its common rotation, which the load
 cell cannot see (both screws turning together leave the spring unchanged). Its states are the
 spring's stretch and the two motor speeds,
 
@@ -28,7 +28,10 @@ import numpy as np
 import scipy.linalg
 
 from fes.params import TWO_PI
-from fes.simulate import CoupledRig, zero_order_hold
+from fes.plant import CoupledRig, zero_order_hold
+
+DEFAULT_PROCESS_NOISE_A = 0.01
+"""The process noise when a data folder has no logs to identify the friction current from."""
 
 
 @dataclass(frozen=True)
@@ -50,6 +53,16 @@ class ForceObserver:
     @property
     def order(self) -> int:
         return self.A.shape[0]
+
+    def correct(self, state: np.ndarray,
+                measured_N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Measurement update of a batch of states (S, order) with readings (S,)."""
+        state = state + (measured_N - state @ self.C)[:, None] * self.gain[None, :]
+        return state, state @ self.C
+
+    def predict(self, state: np.ndarray, currents_A: np.ndarray) -> np.ndarray:
+        """Time update with the currents (S, 2) held over the sample."""
+        return state @ self.A.T + currents_A @ self.B.T
 
     @property
     def estimate_noise_ratio(self) -> float:
@@ -82,7 +95,7 @@ def kalman_force_observer(rig: CoupledRig, sample_time_s: float, measurement_noi
     The process noise is a white current of standard deviation ``process_noise_std_A`` on each
     motor, held over the sample like the commands; the gain solves the discrete Riccati equation.
 
-    >>> from fes.simulate import coupled_rig
+    >>> from fes.plant import coupled_rig
     >>> rig = coupled_rig(0.1, 8e-5, 1.5e-3, 3.2e5, 0.005, 700.0, 0.05, 0.005)
     >>> observer = kalman_force_observer(rig, 1e-3, 3.0, 0.05)
     >>> 0.0 < observer.estimate_noise_ratio < 1.0

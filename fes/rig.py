@@ -14,9 +14,11 @@ sample with these imperfections, each of a size a real bench of this kind has:
   centred in the travel, as an experimenter would place the carriage after a trial run, so the
   reference records do not touch the stops. A record too long for the travel does.
 
-:func:`write_data_folder` writes a complete data folder: ``rig.toml`` and CSV logs in the data
-contract, marked synthetic, with the command and seed that made them in every file.
-``python -m fes rig --out DIR --seed N`` calls it.
+This module depends on :mod:`fes.params`, :mod:`fes.signals` and the linear rig of
+:mod:`fes.plant` only. It makes the records, the log texts and the ``rig.toml`` of a synthetic
+data folder, marked synthetic, with the command and seed that made them in every file; the
+procedure that identifies them, designs a controller and runs the experiments of section 5.2 with
+it is :mod:`fes.lab` (``python -m fes rig --out DIR --seed N``).
 """
 
 from __future__ import annotations
@@ -24,7 +26,6 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -335,118 +336,6 @@ def rig_toml_text(recipe: RigRecipe, records: tuple[Record, ...],
     return "\n".join(lines) + "\n"
 
 
-EXPERIMENTS = {
-    "step_disturbance_5mm": {"move_m": 5e-3, "feedforward": False, "sine_Hz": None},
-    "step_disturbance_10mm": {"move_m": 10e-3, "feedforward": False, "sine_Hz": None},
-    "feedforward_5mm": {"move_m": 5e-3, "feedforward": True, "sine_Hz": None},
-    "feedforward_10mm": {"move_m": 10e-3, "feedforward": True, "sine_Hz": None},
-    "sine_12Hz": {"move_m": 0.0, "feedforward": False, "sine_Hz": 12.0},
-}
-"""The experiments of section 5.2 (Figures 5.11-5.16) that the virtual rig logs."""
-SINE_AMPLITUDE_N = 100.0
-
-
-def experiment_texts(folder: Path, recipe: RigRecipe) -> dict[str, str]:
-    """Run the section 5.2 experiments on the rig whose identification logs are in ``folder``.
-
-    As a lab would: the folder's logs are identified, our controller is designed for the result
-    (chapter 4), and the scenarios of chapter 5 run on the nonlinear coupled rig with the
-    imperfections of :class:`CoupledTruth`. Returns the CSV texts by relative path.
-    """
-    from fes import data, pipeline, scenarios
-
-    rig_data = data.load(folder)
-    design = pipeline.designs(rig_data)["ours"]
-    truth_plant = dataclasses.replace(
-        pipeline.force_plant_parameters(rig_data),
-        torque_constant_Nm_per_A=recipe.truth.torque_constant_Nm_per_A,
-        inertia_kg_m2=recipe.truth.inertia_kg_m2, damping_N_m_s=recipe.truth.damping_N_m_s)
-    setup = scenarios.make_setup(rig_data, truth_plant, design.controller, design.weights,
-                                 pipeline.uncertainty(rig_data))
-    texts = {}
-    for index, (scenario, spec) in enumerate(EXPERIMENTS.items()):
-        refs = scenarios.references(setup, spec["move_m"])
-        force_ref = refs.force_ref_N
-        if spec["sine_Hz"]:
-            wave = SINE_AMPLITUDE_N * np.sin(TWO_PI * spec["sine_Hz"] * refs.time_s)
-            force_ref = scenarios.filter_signal(setup.prefilter, scenarios.simulate.rate_limit(
-                refs.force_command_N, scenarios.RATE_LIMIT_N_PER_S, setup.sample_time_s)
-                + wave * (refs.time_s >= scenarios.DISTURBANCE_TIME_S))
-        rng = np.random.default_rng([recipe.seed, 100 + index])
-        log = coupled_experiment(setup.rig(), setup.force_controller, setup.position_controller,
-                                 force_ref, refs.position_ref_m, setup.sample_time_s,
-                                 CoupledTruth(), setup.noise_std_N, rng,
-                                 scenarios.FEEDFORWARD_CONSTANT if spec["feedforward"] else 0.0)
-        header = [
-            "synthetic: made by the fes virtual rig (fes.rig), not measured on a real bench",
-            f"command: {recipe.command()}",
-            f"experiment: {scenario}, random stream numpy.random.default_rng([{recipe.seed}, "
-            f"{100 + index}])",
-            "controller: our central H-infinity controller for the identified plant, reduced and "
-            "discretized at 1 kHz; position part: our PD (fes.scenarios)",
-            f"imperfections: {CoupledTruth()}",
-        ]
-        lines = [f"# {line}" for line in header]
-        lines.append("time_s,force_ref_N,force_N,current_cmd_A,position_ref_mm,position_mm,"
-                     "position_current_cmd_A")
-        lines += [f"{t:.3f},{fr:.3f},{f:.3f},{i:.5f},{pr:.5f},{pm:.5f},{ip:.5f}" for
-                  t, fr, f, i, pr, pm, ip in zip(refs.time_s, force_ref, log["force_N"],
-                                                 log["current_cmd_A"],
-                                                 1e3 * refs.position_ref_m, log["position_mm"],
-                                                 log["position_current_cmd_A"])]
-        texts[f"experiments/{scenario}.csv"] = "\n".join(lines) + "\n"
-    return texts
-
-
-def folder_files(recipe: RigRecipe, experiments: bool = True) -> dict[str, str]:
-    """Relative path to text of every file of the recipe's data folder.
-
-    The identification logs are made first; the experiments are then run with a controller
-    designed from their identification, as a lab would do it (:func:`experiment_texts`).
-    ``experiments=False`` stops after the identification logs (a folder for chapter 3 only, in a
-    fraction of the time).
-    """
-    import tempfile
-
-    records = make_records(recipe)
-    total = {role: recipe.roles.count(role) for role in set(recipe.roles)}
-    files = {record.file_name: log_text(record, recipe, total) for record in records}
-    if not experiments:
-        return {"rig.toml": rig_toml_text(recipe, records), **files}
-    with tempfile.TemporaryDirectory() as scratch:
-        root = Path(scratch)
-        (root / "rig.toml").write_text(rig_toml_text(recipe, records), encoding="utf-8")
-        for name, text in files.items():
-            (root / name).parent.mkdir(parents=True, exist_ok=True)
-            (root / name).write_text(text, encoding="utf-8")
-        experiments = experiment_texts(root, recipe)
-    listing = {name.split("/")[-1][:-4]: name for name in experiments}
-    return {"rig.toml": rig_toml_text(recipe, records, listing), **files, **experiments}
-
-
-class OutputExists(FileExistsError):
-    """The output folder already holds a rig; the virtual rig never overwrites one unasked."""
-
-
-def write_data_folder(out: str | Path, recipe: RigRecipe, overwrite: bool = False,
-                      experiments: bool = True) -> list[Path]:
-    """Write the recipe's data folder to ``out`` and return the files written.
-
-    Refuses a folder that already has a ``rig.toml`` unless ``overwrite`` is set; files of the
-    folder that the recipe does not make (a README, say) are left alone.
-    """
-    root = Path(out)
-    if (root / "rig.toml").exists() and not overwrite:
-        raise OutputExists(f"{root}: already holds a rig.toml; pass --overwrite to replace it")
-    written = []
-    for name, text in folder_files(recipe, experiments).items():
-        path = root / name
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text, encoding="utf-8")
-        written.append(path)
-    return written
-
-
 def recipe_with(seed: int, **changes: float) -> RigRecipe:
     """A recipe with the command line's changes to the truth and the excitation applied.
 
@@ -501,7 +390,7 @@ def coupled_experiment(rig_model, force_controller, position_controller, force_r
                        feedforward_gain: float = 0.0) -> dict[str, np.ndarray]:
     """One experiment on the nonlinear coupled rig, logged as the data contract's columns.
 
-    ``rig_model`` is a one-sample :class:`fes.simulate.CoupledRig`; the controllers are
+    ``rig_model`` is a one-sample :class:`fes.plant.CoupledRig`; the controllers are
     :class:`fes.simulate.DiscreteController`. The plant is integrated at ``SUBSTEPS`` per sample
     (semi-implicit Euler with friction that sticks at standstill).
     """

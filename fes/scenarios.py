@@ -10,15 +10,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, Mapping
 
 import control
 import numpy as np
 
-from fes import robust, simulate, synthesis
+from fes import plant, robust, simulate, synthesis
 from fes.feedforward import FeedforwardFilter
-from fes.observer import ForceObserver
-from fes.data import RigData
-from fes.params import TWO_PI, ForcePlantParameters
+from fes.params import TWO_PI, ForcePlantParameters, RigConstants
 from fes.weights import Weights
 
 SAMPLE_TIME_S = 1e-3
@@ -40,6 +40,14 @@ SETTLING_BAND = 0.02
 RECOVERY_THRESHOLD_N = 20.0
 """A disturbance has died out when the force stays within 20 N of its reference, the largest
 steady-state error section 3.1.2 allows."""
+MONTE_CARLO_SAMPLES = 200
+"""Uncertain plants drawn for Figures 5.8-5.9 (uniform in the box of section 4.7.3)."""
+MONTE_CARLO_SEED = 2026
+"""Seed of the Monte Carlo draw and of the load-cell noise."""
+UNSTABLE_FORCE_N = 10 * STEP_N
+"""A run whose force reaches ten times the step is counted as diverging."""
+SINE_AMPLITUDE_N = 100.0
+"""Amplitude of the 12 Hz force sine of section 5.2.2 (Figure 5.16), before the prefilter."""
 
 
 @dataclass(frozen=True)
@@ -60,7 +68,7 @@ class Setup:
     force_current_limit_A: float = math.inf
     sample_time_s: float = SAMPLE_TIME_S
 
-    def rig(self, delta: np.ndarray | None = None) -> simulate.CoupledRig:
+    def rig(self, delta: np.ndarray | None = None) -> plant.CoupledRig:
         """The coupled rig, nominal or for perturbations ``delta`` (S, 3)."""
         p = self.plant
         if delta is None:
@@ -68,14 +76,15 @@ class Setup:
         else:
             values = robust.perturbed_parameters(p, self.uncertainty, delta)
             kt, b, k = values["kt"], values["B"], values["k"]
-        return simulate.coupled_rig(kt, p.inertia_kg_m2, b, k, p.lead_m, self.position_gain,
-                                    self.position_time_constant_s, self.position_lead_m)
+        return plant.coupled_rig(kt, p.inertia_kg_m2, b, k, p.lead_m, self.position_gain,
+                                 self.position_time_constant_s, self.position_lead_m)
 
 
-def make_setup(rig_data: RigData, plant: ForcePlantParameters, controller: control.LTI,
-               weights: Weights, uncertainty: robust.Uncertainty) -> Setup:
+def make_setup(constants: RigConstants, force_plant: ForcePlantParameters,
+               controller: control.LTI, weights: Weights,
+               uncertainty: robust.Uncertainty) -> Setup:
     """Discretize the force controller (fast pole removed, Tustin) and build ours for P2."""
-    c = rig_data.constants
+    c = constants
     reduced = synthesis.reduce_controller(controller, control.ss(controller).nstates - 1)
     force = simulate.DiscreteController.from_statespace(
         synthesis.discretize(reduced, SAMPLE_TIME_S))
@@ -84,12 +93,13 @@ def make_setup(rig_data: RigData, plant: ForcePlantParameters, controller: contr
                                     POSITION_DAMPING, POSITION_DERIVATIVE_FILTER_S, SAMPLE_TIME_S)
     prefilter = simulate.DiscreteController.from_statespace(
         control.c2d(control.ss(weights.prefilter), SAMPLE_TIME_S, method="tustin"))
-    fs = FeedforwardFilter(plant.process_gain_rad_per_A_s, plant.process_time_constant_s,
+    fs = FeedforwardFilter(force_plant.process_gain_rad_per_A_s,
+                           force_plant.process_time_constant_s,
                            c.position_process_gain_rad_per_A_s,
                            c.position_process_time_constant_s)
     feedforward_filter = simulate.DiscreteController.from_statespace(
         control.c2d(control.ss(fs.transfer_function()), SAMPLE_TIME_S, method="tustin"))
-    return Setup(plant, c.position_process_gain_rad_per_A_s, c.position_process_time_constant_s,
+    return Setup(force_plant, c.position_process_gain_rad_per_A_s, c.position_process_time_constant_s,
                  c.position_lead_m, c.position_speed_limit_rad_per_s * c.position_lead_m / TWO_PI,
                  math.sqrt(c.load_cell_noise_variance_N2), force, position, prefilter,
                  feedforward_filter, uncertainty,
@@ -99,7 +109,7 @@ def make_setup(rig_data: RigData, plant: ForcePlantParameters, controller: contr
 def filter_signal(filter_: simulate.DiscreteController, signal: np.ndarray) -> np.ndarray:
     """A discrete SISO filter applied to a sampled signal, from rest."""
     state = np.zeros(filter_.order)
-    out = np.empty_like(signal)
+    out = np.empty_like(np.asarray(signal, dtype=float))
     for i, value in enumerate(signal):
         out[i] = filter_.C @ state + filter_.D * value
         state = filter_.A @ state + filter_.B * value
@@ -135,11 +145,13 @@ def references(setup: Setup, move_m: float = 5e-3, rate_limit: bool = True,
 
 def run(setup: Setup, refs: References, *, delta: np.ndarray | None = None, noise: bool = False,
         feedforward: float = 0.0, feedforward_filter: bool = False,
-        seed: int = 0, observer: "ForceObserver | None" = None) -> simulate.Run:
+        seed: int = 0, observer: simulate.ForceEstimator | None = None,
+        record: tuple[str, ...] = simulate.SIGNALS) -> simulate.Run:
     """One scenario, nominal or batched over perturbations.
 
     ``feedforward`` is the constant of eq. (4.45); ``feedforward_filter`` uses Fs of eq. (4.44)
-    instead; ``observer`` feeds the controller a force estimate (:mod:`fes.observer`).
+    instead; ``observer`` feeds the controller a force estimate (:mod:`fes.observer`); ``record``
+    picks the signals to keep (a Monte Carlo batch needs only the force).
     """
     return simulate.simulate(setup.rig(delta), setup.force_controller, setup.position_controller,
                              refs.force_ref_N, refs.position_ref_m, setup.sample_time_s,
@@ -147,7 +159,7 @@ def run(setup: Setup, refs: References, *, delta: np.ndarray | None = None, nois
                              force_current_limit_A=setup.force_current_limit_A,
                              feedforward_gain=feedforward,
                              feedforward_filter=setup.feedforward_filter if feedforward_filter
-                             else None, force_observer=observer)
+                             else None, force_observer=observer, record=record)
 
 
 @dataclass(frozen=True)
@@ -241,7 +253,8 @@ class Requirements:
     sweep_amplitude_ratio: np.ndarray = field(repr=False)
 
 
-def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float) -> Requirements:
+def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
+                 nominal: StepMetrics) -> Requirements:
     """Each requirement of section 3.1.2 with the scenario that tests it.
 
     * Force at speed: 1000 N held while the position part moves at the largest speed of
@@ -251,7 +264,7 @@ def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float) -> Req
       largest force error after the first period.
     * Bandwidth at 100 N: a sine of 100 N on top of 1000 N at each frequency of a sweep, with
       its amplitude ratio fitted; the first frequency below 1/sqrt(2).
-    * Steady-state error: as in :func:`step_metrics`.
+    * Steady-state error: as in :func:`step_metrics`, of the ``nominal`` scenario's metrics.
     """
     dt = setup.sample_time_s
     rig = setup.rig()
@@ -278,17 +291,15 @@ def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float) -> Req
     # command is, at each frequency of the sweep.
     frequencies = np.array([1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 11.0, 12.0, 13.0, 14.0, 16.0, 20.0])
     time = np.arange(int(3.0 / dt) + 1) * dt
-    ratios = []
-    for f in frequencies:
-        reference = filter_signal(setup.prefilter, hold(time) + 100.0 * np.sin(
-            TWO_PI * f * time) * (time >= 0.5))
-        result = simulate.simulate(rig, setup.force_controller, setup.position_controller,
-                                   reference, np.zeros_like(time), dt,
-                                   force_current_limit_A=setup.force_current_limit_A)
-        window = time >= 1.5
-        amplitude_out, _ = fit_sine(time[window], result.force_N[0][window], f)
-        ratios.append(amplitude_out / 100.0)
-    ratios = np.array(ratios)
+    window = time >= 1.5
+    sines = 100.0 * np.sin(TWO_PI * frequencies[:, None] * time[None, :]) * (time >= 0.5)
+    references_N = np.array([filter_signal(setup.prefilter, hold(time) + sine) for sine in sines])
+    sweep = simulate.simulate(setup.rig(np.zeros((frequencies.size, 3))), setup.force_controller,
+                              setup.position_controller, references_N, np.zeros_like(time), dt,
+                              force_current_limit_A=setup.force_current_limit_A,
+                              record=("force",))
+    ratios = np.array([fit_sine(time[window], force[window], f)[0] / 100.0
+                       for f, force in zip(frequencies, sweep.force_N)])
     below = np.flatnonzero(ratios < 1.0 / math.sqrt(2.0))
     if below.size and below[0] > 0:
         i = int(below[0])
@@ -297,8 +308,7 @@ def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float) -> Req
         bandwidth = math.exp(x0 + (1.0 / math.sqrt(2.0) - y0) * (x1 - x0) / (y1 - y0))
     else:
         bandwidth = math.inf if not below.size else float(frequencies[0])
-    step = step_metrics(references(setup), run(setup, references(setup)).force_N[0])
-    return Requirements(force_at_speed, max_error, bandwidth, step.steady_state_error_N,
+    return Requirements(force_at_speed, max_error, bandwidth, nominal.steady_state_error_N,
                         frequencies, ratios)
 
 
@@ -327,3 +337,96 @@ def sine_amplitude_ratio(time_s: np.ndarray, force_N: np.ndarray, frequency_Hz: 
     amplitude, _ = fit_sine(np.asarray(time_s)[window], np.asarray(force_N)[window],
                             frequency_Hz)
     return amplitude / command_amplitude_N
+
+
+@dataclass(frozen=True)
+class Experiments:
+    """Section 5.2 read off a data folder's experiment logs: metrics by scenario name, and the
+    12 Hz amplitude ratio when the folder has the sine log."""
+
+    metrics: Mapping[str, ExperimentMetrics]
+    amplitude_ratio_12Hz: float | None
+
+
+def experiments(logs: Mapping[str, Any]) -> Experiments:
+    """The metrics of every experiment log (by scenario) and the 12 Hz ratio of Figure 5.16."""
+    metrics = {scenario: experiment_metrics(log["time_s"], log["force_ref_N"], log["force_N"])
+               for scenario, log in logs.items()}
+    ratio = None
+    if "sine_12Hz" in logs:
+        log = logs["sine_12Hz"]
+        ratio = sine_amplitude_ratio(log["time_s"], log["force_N"], 12.0, SINE_AMPLITUDE_N,
+                                     DISTURBANCE_TIME_S + 0.2)
+    return Experiments(MappingProxyType(metrics), ratio)
+
+
+@dataclass(frozen=True)
+class Simulations:
+    """The simulation scenarios of section 5.1 for one controller on one plant.
+
+    ``runs`` by name: ``nominal`` (step and 5 mm move), ``noise`` (with load-cell noise),
+    ``feedforward_5mm`` (eq. 4.45), ``feedforward_filter_5mm`` (eq. 4.44), the same three for the
+    10 mm move, and the Monte Carlo batches ``monte_carlo`` and ``monte_carlo_noise`` (force only).
+    ``metrics`` holds the step metrics of every run that is not a batch.
+    """
+
+    setup: Setup
+    references_5mm: References
+    references_10mm: References
+    runs: Mapping[str, simulate.Run]
+    metrics: Mapping[str, StepMetrics]
+    monte_carlo_delta: np.ndarray
+    monte_carlo_seed: int
+    requirements: Requirements
+
+
+def simulations(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
+                samples: int = MONTE_CARLO_SAMPLES, seed: int = MONTE_CARLO_SEED) -> Simulations:
+    """Every scenario of section 5.1: step and 5 mm disturbance, with and without noise and
+    feedforward, the 10 mm move, the Monte Carlo batches (``samples`` plants drawn uniformly from
+    the box with ``seed``, which also seeds the noise) and the requirement tests."""
+    refs5 = references(setup, 5e-3)
+    refs10 = references(setup, 10e-3)
+    delta = np.random.default_rng(seed).uniform(-1.0, 1.0, (samples, 3))
+    delta.flags.writeable = False
+    ff = FEEDFORWARD_CONSTANT
+    runs = {
+        "nominal": run(setup, refs5),
+        "noise": run(setup, refs5, noise=True, seed=seed),
+        "feedforward_5mm": run(setup, refs5, feedforward=ff),
+        "feedforward_filter_5mm": run(setup, refs5, feedforward_filter=True),
+        "nominal_10mm": run(setup, refs10),
+        "feedforward_10mm": run(setup, refs10, feedforward=ff),
+        "feedforward_filter_10mm": run(setup, refs10, feedforward_filter=True),
+        "monte_carlo": run(setup, refs5, delta=delta, record=("force",)),
+        "monte_carlo_noise": run(setup, refs5, delta=delta, noise=True, seed=seed,
+                                 record=("force",)),
+    }
+    metrics = {name: step_metrics(refs10 if "10mm" in name else refs5, result.force_N[0])
+               for name, result in runs.items() if not name.startswith("monte_carlo")}
+    return Simulations(setup, refs5, refs10, MappingProxyType(runs), MappingProxyType(metrics),
+                       delta, seed, requirements(setup, max_speed_m_per_s, stroke_m,
+                                                 metrics["nominal"]))
+
+
+@dataclass(frozen=True)
+class ObserverStudy:
+    """Chapter 6.2: the 5 mm scenario with load-cell noise, without and with a force observer,
+    nominal and over the Monte Carlo batch, all with the same noise sequence."""
+
+    observer: simulate.ForceEstimator
+    without: simulate.Run
+    with_observer: simulate.Run
+    monte_carlo_without: simulate.Run
+    monte_carlo_with: simulate.Run
+
+
+def observer_study(result: Simulations, observer: simulate.ForceEstimator) -> ObserverStudy:
+    """The observer in the loop of section 5.1, against the runs of ``result`` without it."""
+    setup, refs, seed = result.setup, result.references_5mm, result.monte_carlo_seed
+    return ObserverStudy(
+        observer, result.runs["noise"],
+        run(setup, refs, noise=True, seed=seed, observer=observer),
+        result.runs["monte_carlo_noise"],
+        run(setup, refs, delta=result.monte_carlo_delta, noise=True, seed=seed,
+            observer=observer, record=("force",)))

@@ -1,120 +1,39 @@
 """Fixed-step simulation of the coupled rig at the controller's sample rate (thesis section 5.1).
 
-Work in progress toward issue 6: the physics, the exact sampled plant, the discrete controllers,
-command shaping and the step and disturbance metrics are here and tested; the scenarios of
-chapter 5 and the virtual-rig experiments build on them.
-
-The two halves of the bench are coupled by the spring, F = k (x_f - x_p) (eq. 3.8), with
-x_f = theta_f l / 2 pi and x_p = theta_p l_p / 2 pi. With the states
-``[theta_f, omega_f, theta_p, omega_p]`` and the currents ``[i_f, i_p]``:
-
-    J   omega_f' = kt i_f - B omega_f - (l / 2 pi) F
-    J_p omega_p' = kt i_p - B_p omega_p + (l_p / 2 pi) F
-
-The position part's J_p and B_p follow from its plant P2 = K2 / (s (T2 s + 1)) (eq. 4.43) with the
-same motor constant kt ("the same electric motor at each end", section 4.8). A move of the
-position part therefore reaches the force loop through the spring, not as an invented signal.
-Between samples the currents are held (zero-order hold) and the plant is integrated exactly;
-parameter samples are a leading array dimension, so a Monte Carlo batch is one call.
+The plant is the coupled rig of :mod:`fes.plant`. Between samples the currents are held
+(zero-order hold) and the plant advances exactly; parameter samples are a trailing array
+dimension inside the loop, so a Monte Carlo batch is one call whose cost grows far slower than
+the number of runs. A force observer plugs in through the small :class:`ForceEstimator` protocol.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike
 
-from fes.params import TWO_PI
-
-if TYPE_CHECKING:
-    from fes.observer import ForceObserver
+from fes.plant import CoupledRig, force_row, rig_matrices, zero_order_hold
 
 
-@dataclass(frozen=True)
-class CoupledRig:
-    """Parameters of the coupled linear rig, each an array over parameter samples (or scalars).
+class ForceEstimator(Protocol):
+    """What the simulator needs of a force observer (:class:`fes.observer.ForceObserver` is one).
 
-    Attributes are SI: torque constant kt (both motors), the force part's J, B, spring constant k
-    and lead l, and the position part's J_p, B_p and lead l_p.
+    States are batched over parameter samples, shape (S, order).
     """
-
-    torque_constant_Nm_per_A: np.ndarray
-    inertia_kg_m2: np.ndarray
-    damping_N_m_s: np.ndarray
-    spring_constant_N_per_m: np.ndarray
-    lead_m: float
-    position_inertia_kg_m2: float
-    position_damping_N_m_s: float
-    position_lead_m: float
 
     @property
-    def samples(self) -> int:
-        return int(np.size(np.asarray(self.torque_constant_Nm_per_A)))
+    def order(self) -> int:
+        """Number of states."""
 
+    def correct(self, state: np.ndarray,
+                measured_N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The state after the reading of this sample, and the force estimate it gives."""
 
-def coupled_rig(torque_constant_Nm_per_A: ArrayLike, inertia_kg_m2: ArrayLike,
-                damping_N_m_s: ArrayLike, spring_constant_N_per_m: ArrayLike, lead_m: float,
-                position_gain_rad_per_A_s: float, position_time_constant_s: float,
-                position_lead_m: float) -> CoupledRig:
-    """A coupled rig from the force part's parameters and the position part's P2 (eq. 4.43).
-
-    ``B_p = kt / K2`` and ``J_p = T2 B_p`` invert eq. (3.22) for the position part, with the
-    nominal kt (the first sample's).
-    """
-    kt = np.atleast_1d(np.asarray(torque_constant_Nm_per_A, dtype=float))
-    damping_p = float(kt.flat[0]) / position_gain_rad_per_A_s
-    return CoupledRig(
-        torque_constant_Nm_per_A=kt,
-        inertia_kg_m2=np.broadcast_to(np.asarray(inertia_kg_m2, float), kt.shape).copy(),
-        damping_N_m_s=np.broadcast_to(np.asarray(damping_N_m_s, float), kt.shape).copy(),
-        spring_constant_N_per_m=np.broadcast_to(np.asarray(spring_constant_N_per_m, float),
-                                                kt.shape).copy(),
-        lead_m=float(lead_m), position_inertia_kg_m2=position_time_constant_s * damping_p,
-        position_damping_N_m_s=damping_p, position_lead_m=float(position_lead_m))
-
-
-def rig_matrices(rig: CoupledRig) -> tuple[np.ndarray, np.ndarray]:
-    """Continuous A (S, 4, 4) and B (S, 4, 2) of the coupled rig, states
-    ``[theta_f, omega_f, theta_p, omega_p]``, inputs ``[i_f, i_p]``."""
-    kt = rig.torque_constant_Nm_per_A
-    j, b, k = rig.inertia_kg_m2, rig.damping_N_m_s, rig.spring_constant_N_per_m
-    c_f, c_p = rig.lead_m / TWO_PI, rig.position_lead_m / TWO_PI
-    j_p, b_p = rig.position_inertia_kg_m2, rig.position_damping_N_m_s
-    count = kt.size
-    a = np.zeros((count, 4, 4))
-    a[:, 0, 1] = 1.0
-    a[:, 1, 0] = -k * c_f * c_f / j
-    a[:, 1, 1] = -b / j
-    a[:, 1, 2] = k * c_f * c_p / j
-    a[:, 2, 3] = 1.0
-    a[:, 3, 0] = k * c_p * c_f / j_p
-    a[:, 3, 2] = -k * c_p * c_p / j_p
-    a[:, 3, 3] = -b_p / j_p
-    bm = np.zeros((count, 4, 2))
-    bm[:, 1, 0] = kt / j
-    bm[:, 3, 1] = kt / j_p
-    return a, bm
-
-
-def spring_force_N(rig: CoupledRig, states: np.ndarray) -> np.ndarray:
-    """F = k (x_f - x_p) for states (..., S, 4)."""
-    c_f, c_p = rig.lead_m / TWO_PI, rig.position_lead_m / TWO_PI
-    return rig.spring_constant_N_per_m * (c_f * states[..., 0] - c_p * states[..., 2])
-
-
-def zero_order_hold(a: np.ndarray, b: np.ndarray,
-                    sample_time_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact ZOH discretization of stacked systems: expm of [[A, B], [0, 0]] Ts, batched."""
-    n, m = a.shape[-1], b.shape[-1]
-    block = np.zeros(a.shape[:-2] + (n + m, n + m))
-    block[..., :n, :n] = a * sample_time_s
-    block[..., :n, n:] = b * sample_time_s
-    exponential = scipy.linalg.expm(block)
-    return exponential[..., :n, :n], exponential[..., :n, n:]
+    def predict(self, state: np.ndarray, currents_A: np.ndarray) -> np.ndarray:
+        """The state at the next sample, given the currents (S, 2) held over this one."""
 
 
 @dataclass(frozen=True)
@@ -128,8 +47,11 @@ class DiscreteController:
 
     @classmethod
     def from_statespace(cls, system) -> "DiscreteController":
-        return cls(np.asarray(system.A, float), np.asarray(system.B, float)[:, 0],
-                   np.asarray(system.C, float)[0], float(np.asarray(system.D)[0, 0]))
+        matrices = [np.array(system.A, float), np.array(system.B, float)[:, 0],
+                    np.array(system.C, float)[0]]
+        for matrix in matrices:
+            matrix.flags.writeable = False
+        return cls(*matrices, float(np.asarray(system.D)[0, 0]))
 
     @property
     def order(self) -> int:
@@ -244,20 +166,49 @@ def recovery_time_s(time_s: np.ndarray, response: np.ndarray, reference: np.ndar
     return float(time[outside[-1]] - start_s) if outside.size else 0.0
 
 
+def unstable_runs(force_N: np.ndarray, bound_N: float) -> int:
+    """Runs of a batch (S, T) whose force leaves ``|F| < bound_N`` or is not finite."""
+    force = np.atleast_2d(np.asarray(force_N))
+    return int(np.count_nonzero(~np.all(np.isfinite(force) & (np.abs(force) < bound_N), axis=1)))
+
+
+SIGNALS = ("force", "measured", "current", "position", "position_current", "feedback")
+"""The signals :func:`simulate` can record; a Monte Carlo batch may keep only some of them."""
+
+
 @dataclass(frozen=True)
 class Run:
-    """Sampled signals of a batch of runs, each (S, T): S parameter samples, T samples."""
+    """Sampled signals of a batch of runs, each (S, T): S parameter samples, T samples.
+
+    A signal the run was not asked to record (``record`` of :func:`simulate`) is ``None``. The
+    references are the same for every sample unless the call gave one per sample.
+    """
 
     time_s: np.ndarray
     force_ref_N: np.ndarray
-    force_N: np.ndarray
-    measured_force_N: np.ndarray
-    current_cmd_A: np.ndarray
+    force_N: np.ndarray | None
+    measured_force_N: np.ndarray | None
+    current_cmd_A: np.ndarray | None
     position_ref_m: np.ndarray
-    position_m: np.ndarray
-    position_current_cmd_A: np.ndarray
-    feedback_force_N: np.ndarray
+    position_m: np.ndarray | None
+    position_current_cmd_A: np.ndarray | None
+    feedback_force_N: np.ndarray | None
     """The force the controller acted on: the load cell's reading, or the observer's estimate."""
+
+    @property
+    def samples(self) -> int:
+        return int(self.force_ref_N.shape[0])
+
+
+def _per_sample(signal: ArrayLike, count: int, steps: int | None = None) -> np.ndarray:
+    """A reference as (T, S): one column per sample, shared or given per sample."""
+    values = np.asarray(signal, dtype=float)
+    if values.ndim == 1:
+        return np.broadcast_to(values[:, None], (values.size, count))
+    if values.shape[0] != count or (steps is not None and values.shape[1] != steps):
+        raise ValueError(f"a reference per sample must have shape ({count}, T), got "
+                         f"{values.shape}")
+    return values.T
 
 
 def simulate(rig: CoupledRig, force_controller: DiscreteController,
@@ -268,68 +219,97 @@ def simulate(rig: CoupledRig, force_controller: DiscreteController,
              position_current_limit_A: float = math.inf,
              feedforward_gain: float = 0.0,
              feedforward_filter: DiscreteController | None = None,
-             force_observer: "ForceObserver | None" = None) -> Run:
+             force_observer: ForceEstimator | None = None,
+             record: tuple[str, ...] = SIGNALS) -> Run:
     """Run the sampled closed loops of both parts on the coupled rig, for every parameter sample.
 
     Each sample: the load cell reads F plus Gaussian noise; the force controller acts on the
     force error, the position controller on the position part's angle error; the position
     part's current, times ``feedforward_gain`` (eq. 4.45) or through ``feedforward_filter``
-    (eq. 4.44, discretized), is added to the force part's; both
-    currents are clipped to their limits and held over the sample (zero-order hold) while the
-    plant advances exactly.
+    (eq. 4.44, discretized), is added to the force part's; both currents are clipped to their
+    limits and held over the sample (zero-order hold) while the plant advances exactly.
 
-    With ``force_observer`` (:mod:`fes.observer`) the controller acts on the observer's estimate
-    instead of the reading: the estimate is corrected with the reading of the same sample, then
-    predicted to the next sample with both applied currents. The observer runs on its own
-    (nominal) model for every parameter sample.
+    ``force_ref_N`` and ``position_ref_m`` are (T,) for all samples or (S, T), one per sample.
+    With ``force_observer`` the controller acts on the observer's estimate instead of the reading:
+    the estimate is corrected with the reading of the same sample, then predicted to the next
+    sample with both applied currents; the observer runs on its own (nominal) model for every
+    parameter sample. ``record`` names the signals of :data:`SIGNALS` to keep.
     """
-    force_ref = np.asarray(force_ref_N, dtype=float)
-    position_ref = np.asarray(position_ref_m, dtype=float)
-    steps = force_ref.size
+    unknown = set(record) - set(SIGNALS)
+    if unknown:
+        raise ValueError(f"unknown signals {sorted(unknown)}; choose from {SIGNALS}")
     count = rig.samples
+    force_ref = _per_sample(force_ref_N, count)
+    steps = force_ref.shape[0]
+    position_ref = _per_sample(position_ref_m, count, steps)
     a, b = rig_matrices(rig)
     ad, bd = zero_order_hold(a, b, sample_time_s)
+    # Samples last inside the loop: every update is a handful of vector operations over them.
+    plant_a = np.ascontiguousarray(ad.transpose(1, 2, 0))
+    plant_bf = np.ascontiguousarray(bd[:, :, 0].T)
+    plant_bp = np.ascontiguousarray(bd[:, :, 1].T)
+    row = force_row(rig)
+    force_f, force_p = np.ascontiguousarray(row[:, 0]), np.ascontiguousarray(row[:, 2])
     generator = np.random.default_rng(rng)
     noise = noise_std_N * generator.standard_normal((steps, count)) if noise_std_N else None
-    c_p = rig.position_lead_m / TWO_PI
+    c_p = rig.position_lead_m / (2.0 * math.pi)
     angle_ref = position_ref / c_p
-    x = np.zeros((count, 4))
-    xf = np.zeros((count, force_controller.order))
-    xp = np.zeros((count, position_controller.order))
-    xff = np.zeros((count, feedforward_filter.order)) if feedforward_filter else None
-    xo = np.zeros((count, force_observer.order)) if force_observer else None
-    out = {name: np.empty((count, steps)) for name in
-           ("force", "measured", "current", "position", "position_current", "feedback")}
+    fc, pc, ffc = force_controller, position_controller, feedforward_filter
+    x = np.zeros((4, count))
+    xf = np.zeros((fc.order, count))
+    xp = np.zeros((pc.order, count))
+    xff = np.zeros((ffc.order, count)) if ffc is not None else None
+    xo = np.zeros((count, force_observer.order)) if force_observer is not None else None
+    limit_f = math.isfinite(force_current_limit_A)
+    limit_p = math.isfinite(position_current_limit_A)
+    out = {name: np.empty((steps, count)) for name in record}
     for t in range(steps):
-        force = spring_force_N(rig, x)
+        force = force_f * x[0] + force_p * x[2]
         measured = force if noise is None else force + noise[t]
         feedback = measured
-        if force_observer is not None:
-            xo = xo + (measured - xo @ force_observer.C)[:, None] * force_observer.gain[None, :]
-            feedback = xo @ force_observer.C
+        if xo is not None:
+            xo, feedback = force_observer.correct(xo, measured)
         error_f = force_ref[t] - feedback
-        error_p = angle_ref[t] - x[:, 2]
-        current_p = np.clip(xp @ position_controller.C + position_controller.D * error_p,
-                            -position_current_limit_A, position_current_limit_A)
-        feedforward = feedforward_gain * current_p
-        if feedforward_filter is not None:
-            feedforward = feedforward + xff @ feedforward_filter.C + feedforward_filter.D * current_p
-            xff = xff @ feedforward_filter.A.T + current_p[:, None] * feedforward_filter.B[None, :]
-        current_f = np.clip(xf @ force_controller.C + force_controller.D * error_f + feedforward,
-                            -force_current_limit_A, force_current_limit_A)
-        out["force"][:, t] = force
-        out["measured"][:, t] = measured
-        out["feedback"][:, t] = feedback
-        out["current"][:, t] = current_f
-        out["position"][:, t] = c_p * x[:, 2]
-        out["position_current"][:, t] = current_p
-        inputs = np.stack([current_f, current_p], axis=1)
-        if force_observer is not None:
-            xo = xo @ force_observer.A.T + inputs @ force_observer.B.T
-        x = np.einsum("sij,sj->si", ad, x) + np.einsum("sij,sj->si", bd, inputs)
-        xf = xf @ force_controller.A.T + error_f[:, None] * force_controller.B[None, :]
-        xp = xp @ position_controller.A.T + error_p[:, None] * position_controller.B[None, :]
+        error_p = angle_ref[t] - x[2]
+        current_p = pc.C @ xp + pc.D * error_p
+        if limit_p:
+            current_p = np.clip(current_p, -position_current_limit_A, position_current_limit_A)
+        current_f = fc.C @ xf + fc.D * error_f
+        if feedforward_gain:
+            current_f = current_f + feedforward_gain * current_p
+        if xff is not None:
+            current_f = current_f + (ffc.C @ xff + ffc.D * current_p)
+            xff = ffc.A @ xff + ffc.B[:, None] * current_p
+        if limit_f:
+            current_f = np.clip(current_f, -force_current_limit_A, force_current_limit_A)
+        for name, value in (("force", force), ("measured", measured), ("feedback", feedback),
+                            ("current", current_f), ("position_current", current_p)):
+            if name in out:
+                out[name][t] = value
+        if "position" in out:
+            out["position"][t] = c_p * x[2]
+        if xo is not None:
+            xo = force_observer.predict(xo, np.stack([current_f, current_p], axis=1))
+        x = np.einsum("ijs,js->is", plant_a, x) + plant_bf * current_f + plant_bp * current_p
+        xf = fc.A @ xf + fc.B[:, None] * error_f
+        xp = pc.A @ xp + pc.B[:, None] * error_p
     time = np.arange(steps) * sample_time_s
-    tile = lambda v: np.broadcast_to(v, (count, steps))  # noqa: E731
-    return Run(time, tile(force_ref), out["force"], out["measured"], out["current"],
-               tile(position_ref), out["position"], out["position_current"], out["feedback"])
+
+    def signal(name: str) -> np.ndarray | None:
+        if name not in out:
+            return None
+        values = out[name].T
+        values.flags.writeable = False
+        return values
+
+    def reference(values: np.ndarray) -> np.ndarray:
+        values = values.T
+        if values.flags.writeable:
+            values = values.copy()
+            values.flags.writeable = False
+        return values
+
+    time.flags.writeable = False
+    return Run(time, reference(force_ref), signal("force"), signal("measured"),
+               signal("current"), reference(position_ref), signal("position"),
+               signal("position_current"), signal("feedback"))

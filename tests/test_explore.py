@@ -11,13 +11,14 @@ from fes import data, explore, model, pipeline, plots, weights
 @pytest.fixture(scope="module")
 def arguments():
     rig = data.load()
-    plant = pipeline.force_plant_parameters(rig)
-    return plant, model.force_plant_tf(plant), pipeline.uncertainty(rig), weights.thesis_weights()
+    plants = pipeline.plants(rig)
+    return (plants.ours, model.force_plant_tf(plants.ours), plants.uncertainty,
+            weights.thesis_weights())
 
 
 def test_thesis_tuning_gives_the_chapter_4_design(arguments):
     result = explore.explore(*arguments, explore.Tuning())
-    ours = pipeline.designs(data.load())["ours"].analysis
+    ours = pipeline.designs(data.load()).ours.analysis
     assert result.feasible and result.stable
     assert result.margins.gain_margin_dB == pytest.approx(ours.margins.gain_margin_dB, abs=0.02)
     assert result.margins.phase_margin_deg == pytest.approx(ours.margins.phase_margin_deg,
@@ -27,7 +28,7 @@ def test_thesis_tuning_gives_the_chapter_4_design(arguments):
 
 def test_mu_bracket_contains_the_full_analysis(arguments):
     low, high = explore.explore(*arguments, explore.Tuning()).rs_margin_bracket_pct
-    stability = pipeline.robustness(data.load())["ours"][0]
+    stability = pipeline.robustness(data.load(), "ours").stability
     assert low <= stability.margin_lower_pct
     assert stability.margin_upper_pct <= high * 1.01
 
@@ -43,7 +44,7 @@ def test_weights_bound_their_maps(arguments):
 
 
 def test_gamma_below_the_optimum_has_no_controller(arguments):
-    optimal = pipeline.designs(data.load())["optimal"].gamma
+    optimal = pipeline.designs(data.load()).optimal.gamma
     assert not explore.explore(*arguments, explore.Tuning(gamma=0.95 * optimal)).feasible
     assert explore.explore(*arguments, explore.Tuning(gamma=1.05 * optimal)).feasible
 

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import subprocess
-import sys
 from types import MappingProxyType
 
 import control
@@ -13,7 +11,7 @@ import numpy as np
 import pytest
 
 from conftest import list_logs
-from fes import data, ident, pipeline, rig, signals
+from fes import cli, data, ident, lab, pipeline, rig, signals
 from fes.data import Log
 
 SAMPLE_TIME = 1e-3
@@ -85,7 +83,7 @@ def test_the_linear_model_is_biased_by_friction():
 def test_another_rig_is_identified_within_the_same_tolerances(tmp_path):
     """The issue's check: python -m fes rig --out my-rig --seed 7 --kp 600 --tp 0.07."""
     out = tmp_path / "my-rig"
-    rig.write_data_folder(out, rig.recipe_with(7, kp=600, tp=0.07))
+    lab.write_data_folder(out, rig.recipe_with(7, kp=600, tp=0.07), experiments=False)
     result = ident.identify(data.load(out))
     assert result.process_gain_rad_per_A_s == pytest.approx(600.0, rel=0.01)
     assert result.process_time_constant_s == pytest.approx(0.07, rel=0.02)
@@ -169,39 +167,39 @@ def test_no_estimation_records(nominal_rig_folder):
         ident.identify(data.load(nominal_rig_folder))
 
 
-def identify_cli(folder) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "fes", "identify", "--data", str(folder)],
-                          capture_output=True, text=True, timeout=120)
-
-
-def test_cli_prints_estimates_errors_and_both_fit_figures():
-    result = subprocess.run([sys.executable, "-m", "fes", "identify"], capture_output=True,
-                            text=True, timeout=120)
-    assert result.returncode == 0, result.stderr
+def test_cli_prints_estimates_errors_and_both_fit_figures(capsys):
+    assert cli.main(["identify"]) == 0
+    text = capsys.readouterr().out
     for fragment in ("Kp  =", "Tp1 =", "+-", "VAF %", "fit %", "B =", "J =", "validation"):
-        assert fragment in result.stdout
-    document = subprocess.run([sys.executable, "-m", "fes", "identify", "--json"],
-                              capture_output=True, text=True, timeout=120)
+        assert fragment in text
+    assert cli.main(["identify", "--json"]) == 0
     import json
-    parsed = json.loads(document.stdout)
+    parsed = json.loads(capsys.readouterr().out)
     assert parsed["model"]["process_gain_se"] > 0
     assert {"vaf_pct", "fit_pct"} <= set(parsed["validation"][0])
 
 
-def test_cli_reports_a_record_that_cannot_identify_in_one_line(rig_folder):
+def identify_cli(folder, capsys) -> tuple[int, str, str]:
+    """``python -m fes identify --data FOLDER`` in this process: status, stdout, stderr."""
+    status = cli.main(["identify", "--data", str(folder)])
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+def test_cli_reports_a_record_that_cannot_identify_in_one_line(rig_folder, capsys):
     path = rig_folder / "identification" / "rbs_estimation_1.csv"
     lines = path.read_text().splitlines()
     header_end = next(i for i, line in enumerate(lines) if line.startswith("time_s"))
     body = [line.split(",") for line in lines[header_end + 1:]]
     flat = [",".join([t, "0.2000", a]) for t, _, a in body]
     path.write_text("\n".join(lines[:header_end + 1] + flat) + "\n")
-    result = identify_cli(rig_folder)
-    assert result.returncode == 2
-    assert len(result.stderr.strip().splitlines()) == 1
-    assert "rbs_estimation_1.csv" in result.stderr and "no excitation" in result.stderr
+    status, _, error = identify_cli(rig_folder, capsys)
+    assert status == 2
+    assert len(error.strip().splitlines()) == 1
+    assert "rbs_estimation_1.csv" in error and "no excitation" in error
 
 
-def test_cli_warns_in_the_result(rig_folder):
+def test_cli_warns_in_the_result(rig_folder, capsys):
     path = rig_folder / "identification" / "rbs_validation_1.csv"
     text = path.read_text().replace("\n0.100,", "\n0.100,3.5000,", 1)
     lines = text.splitlines()
@@ -209,15 +207,15 @@ def test_cli_warns_in_the_result(rig_folder):
     fields = lines[index].split(",")
     lines[index] = ",".join([fields[0], fields[1], fields[-1]])
     path.write_text("\n".join(lines) + "\n")
-    result = identify_cli(rig_folder)
-    assert result.returncode == 0, result.stderr
-    assert "warning:" in result.stdout and "driver's limit" in result.stdout
+    status, out, error = identify_cli(rig_folder, capsys)
+    assert status == 0, error
+    assert "warning:" in out and "driver's limit" in out
 
 
-def test_a_log_at_another_sample_rate_is_refused(rig_folder):
+def test_a_log_at_another_sample_rate_is_refused(rig_folder, capsys):
     from conftest import write_identification_log
     write_identification_log(rig_folder / "identification" / "slow.csv", samples=3000,
                              sample_time_s=2e-3)
     list_logs(rig_folder, ["identification/slow.csv"])
-    result = identify_cli(rig_folder)
-    assert result.returncode == 2 and "sampled at 500 Hz" in result.stderr
+    status, _, error = identify_cli(rig_folder, capsys)
+    assert status == 2 and "sampled at 500 Hz" in error

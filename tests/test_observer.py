@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fes import observer, pipeline, scenarios, simulate
+from fes import observer, pipeline, plant, scenarios
 
 
 @pytest.fixture(scope="module")
@@ -14,7 +14,7 @@ def rig_data_reference():
 
 
 def small_rig():
-    return simulate.coupled_rig(0.1, 8e-5, 1.5e-3, 3.2e5, 0.005, 700.0, 0.05, 0.005)
+    return plant.coupled_rig(0.1, 8e-5, 1.5e-3, 3.2e5, 0.005, 700.0, 0.05, 0.005)
 
 
 def test_stretch_model_is_observable_from_the_load_cell():
@@ -25,7 +25,7 @@ def test_stretch_model_is_observable_from_the_load_cell():
 
 def test_stretch_model_has_the_coupled_rigs_nonzero_modes():
     rig = small_rig()
-    a4, _ = simulate.rig_matrices(rig)
+    a4, _ = plant.rig_matrices(rig)
     full = np.sort_complex(np.linalg.eigvals(a4[0]))
     reduced = np.sort_complex(np.linalg.eigvals(observer.stretch_model(rig)[0]))
     nonzero = full[np.abs(full) > 1e-6]
@@ -65,7 +65,7 @@ def test_observer_changes_nothing_without_noise_on_the_nominal_plant(rig_data_re
 
 
 def test_observer_lowers_the_noise_reaching_the_controller(rig_data_reference):
-    values = pipeline.observer_values(rig_data_reference)
+    values = pipeline.values(rig_data_reference, "observer")
     noise = pipeline.simulations(rig_data_reference).setup.noise_std_N
     # Without the observer the controller sees the load cell's noise itself.
     assert values["observer.without.feedback_error_std_N"] == pytest.approx(noise, rel=0.05)

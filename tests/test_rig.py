@@ -4,19 +4,17 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from fes import data, rig
+from fes import cli, data, lab, rig
 from fes.data import DEFAULT_DATA_DIR
 
 
 def test_regenerating_gives_the_committed_reference_files():
     """data/rig.toml and data/identification/*.csv are `python -m fes rig --out data --seed 1`."""
-    for name, text in rig.folder_files(rig.RigRecipe(seed=1)).items():
+    for name, text in lab.folder_files(rig.RigRecipe(seed=1)).items():
         committed = (DEFAULT_DATA_DIR / name).read_text(encoding="utf-8")
         assert committed == text, f"{name} differs from what the virtual rig makes"
 
@@ -82,20 +80,20 @@ def test_command_line_records_the_changes():
         rig.recipe_with(1, colour=3)
 
 
-def test_rig_command_writes_a_loadable_folder_and_refuses_to_overwrite(tmp_path):
+def test_rig_command_writes_a_loadable_folder_and_refuses_to_overwrite(tmp_path, capsys):
     out = tmp_path / "my-rig"
-    command = [sys.executable, "-m", "fes", "rig", "--out", str(out), "--seed", "7",
-               "--kp", "600", "--tp", "0.07", "--duration", "3"]
-    first = subprocess.run(command, capture_output=True, text=True, timeout=120)
-    assert first.returncode == 0, first.stderr
+    command = ["rig", "--out", str(out), "--seed", "7", "--kp", "600", "--tp", "0.07",
+               "--duration", "3"]
+    assert cli.main(command) == 0, capsys.readouterr().err
     folder = data.load(out)
     assert len(folder.records("estimation")) == 2 and len(folder.records("validation")) == 1
     assert not folder.is_reference and folder.synthetic
     assert "Kp = 600" in " ".join(folder.identification[0].comments)
     before = (out / "rig.toml").read_text()
-    second = subprocess.run(command, capture_output=True, text=True, timeout=120)
-    assert second.returncode == 2 and "already holds a rig.toml" in second.stderr
-    assert len(second.stderr.strip().splitlines()) == 1
+    capsys.readouterr()
+    assert cli.main(command) == 2
+    error = capsys.readouterr().err
+    assert "already holds a rig.toml" in error and len(error.strip().splitlines()) == 1
     assert (out / "rig.toml").read_text() == before
 
 
@@ -103,10 +101,10 @@ def test_rig_without_experiments_writes_only_the_identification(tmp_path):
     """``--no-experiments`` (a chapter 3 folder, fast) gives the same logs as the full folder."""
     short = tmp_path / "short"
     recipe = rig.recipe_with(11, duration=2.0)
-    rig.write_data_folder(short, recipe, experiments=False)
+    lab.write_data_folder(short, recipe, experiments=False)
     assert not (short / "experiments").exists()
     folder = data.load(short)
     assert folder.experiments == {} and len(folder.identification) == 3
-    files = rig.folder_files(recipe)
+    files = lab.folder_files(recipe, experiments=False)
     for log in folder.identification:
         assert (short / log.name).read_text() == files[log.name]

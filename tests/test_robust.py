@@ -61,9 +61,9 @@ def test_real_lower_bound_perturbations_are_exact():
 @pytest.fixture(scope="module")
 def setting():
     rig = data.load()
-    design = pipeline.designs(rig)["ours"]
-    return (pipeline.force_plant_parameters(rig), pipeline.uncertainty(rig), design.controller,
-            design.weights)
+    design = pipeline.designs(rig).ours
+    plants = pipeline.plants(rig)
+    return plants.ours, plants.uncertainty, design.controller, design.weights
 
 
 def test_uncertain_plant_closes_to_the_perturbed_plant(setting):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fes import data, pipeline, scenarios
+from fes import data, pipeline, scenarios, values
 
 
 @pytest.fixture(scope="module")
@@ -39,10 +39,10 @@ def test_feedforward_reduces_the_disturbance(result):
 
 
 def test_monte_carlo_batch_is_seeded_and_stable(result):
-    assert result.runs["monte_carlo"].force_N.shape[0] == pipeline.MONTE_CARLO_SAMPLES
-    assert pipeline.unstable_runs(result.runs["monte_carlo"]) == 0
-    again = np.random.default_rng(pipeline.MONTE_CARLO_SEED).uniform(
-        -1, 1, (pipeline.MONTE_CARLO_SAMPLES, 3))
+    assert result.runs["monte_carlo"].force_N.shape[0] == scenarios.MONTE_CARLO_SAMPLES
+    assert values.unstable_runs(result.runs["monte_carlo"]) == 0
+    again = np.random.default_rng(scenarios.MONTE_CARLO_SEED).uniform(
+        -1, 1, (scenarios.MONTE_CARLO_SAMPLES, 3))
     np.testing.assert_array_equal(result.monte_carlo_delta, again)
 
 

@@ -6,7 +6,7 @@ import control
 import numpy as np
 import pytest
 
-from fes import data, pipeline, simulate
+from fes import data, pipeline, plant, simulate
 
 SAMPLE_TIME = 1e-3
 
@@ -14,15 +14,15 @@ SAMPLE_TIME = 1e-3
 @pytest.fixture(scope="module")
 def setup():
     rig = data.load()
-    scenario = pipeline.simulations(rig).setup
-    return (pipeline.force_plant_parameters(rig), scenario.force_controller, scenario.rig(),
+    scenario = pipeline.setup(rig)
+    return (pipeline.plants(rig).ours, scenario.force_controller, scenario.rig(),
             scenario.position_controller)
 
 
 def test_decoupled_force_part_is_the_plant_of_eq_3_15(setup):
     """With the position part held fixed, the force part's response is P(s) of chapter 3."""
     p, _, coupled, _ = setup
-    a, b = simulate.rig_matrices(coupled)
+    a, b = plant.rig_matrices(coupled)
     reduced = control.ss(a[0][:2, :2], b[0][:2, :1], [[coupled.spring_constant_N_per_m[0]
                                                        * coupled.lead_m / (2 * np.pi), 0.0]], 0)
     from fes import freq, model
@@ -34,11 +34,11 @@ def test_decoupled_force_part_is_the_plant_of_eq_3_15(setup):
 def test_linear_loop_matches_python_control(setup):
     """No limits, no noise: the simulator equals python-control's discrete closed loop."""
     _, discrete, coupled, position = setup
-    a, b = simulate.rig_matrices(coupled)
+    a, b = plant.rig_matrices(coupled)
     c_out = np.array([[coupled.spring_constant_N_per_m[0] * coupled.lead_m / (2 * np.pi), 0.0,
                        -coupled.spring_constant_N_per_m[0] * coupled.position_lead_m / (2 * np.pi),
                        0.0], [0.0, 0.0, 1.0, 0.0]])
-    plant = control.c2d(control.ss(a[0], b[0], c_out, np.zeros((2, 2)),
+    sampled = control.c2d(control.ss(a[0], b[0], c_out, np.zeros((2, 2)),
                                    inputs=["i_f", "i_p"], outputs=["F", "theta_p"]),
                         SAMPLE_TIME, method="zoh")
     kf = control.ss(discrete.A, discrete.B[:, None], discrete.C[None, :], discrete.D, SAMPLE_TIME,
@@ -47,7 +47,7 @@ def test_linear_loop_matches_python_control(setup):
                     inputs="e_p", outputs="i_p")
     sum_f = control.summing_junction(["r_f", "-F"], "e_f", dt=SAMPLE_TIME)
     sum_p = control.summing_junction(["r_p", "-theta_p"], "e_p", dt=SAMPLE_TIME)
-    closed = control.interconnect([plant, kf, kp, sum_f, sum_p], inputs=["r_f", "r_p"],
+    closed = control.interconnect([sampled, kf, kp, sum_f, sum_p], inputs=["r_f", "r_p"],
                                   outputs=["F"])
     steps = 1500
     time = np.arange(steps) * SAMPLE_TIME
@@ -61,9 +61,9 @@ def test_linear_loop_matches_python_control(setup):
 
 def test_a_positive_position_move_with_the_force_part_held_lowers_the_force(setup):
     _, _, coupled, _ = setup
-    force = simulate.spring_force_N(coupled, np.array([[0.0, 0.0, 1.0, 0.0]]))
+    force = plant.spring_force_N(coupled, np.array([[0.0, 0.0, 1.0, 0.0]]))
     assert force[0] < 0
-    a, b = simulate.rig_matrices(coupled)
+    a, b = plant.rig_matrices(coupled)
     # A compressed spring (F > 0) pushes the position part forward and the force part back.
     state = np.array([1.0, 0.0, 0.0, 0.0])
     derivative = a[0] @ state
@@ -85,7 +85,7 @@ def test_current_limits_and_rate_limit_are_respected(setup):
 
 def test_batches_are_independent_samples(setup):
     p, discrete, _, position = setup
-    coupled = simulate.coupled_rig(np.array([1.0, 1.1, 1.2]) * p.torque_constant_Nm_per_A,
+    coupled = plant.coupled_rig(np.array([1.0, 1.1, 1.2]) * p.torque_constant_Nm_per_A,
                                    p.inertia_kg_m2, p.damping_N_m_s, p.spring_constant_N_per_m,
                                    p.lead_m, 375.0, 0.76, 4e-3)
     time = np.arange(500) * SAMPLE_TIME

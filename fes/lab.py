@@ -1,0 +1,128 @@
+"""The virtual lab: a virtual rig's data folder, made the way a lab would make it.
+
+:mod:`fes.rig` simulates the bench; this module runs the whole procedure around it, as a lab with
+that bench would. The identification records are made first; their folder is identified and our
+controller designed for the result by :mod:`fes.pipeline` (chapters 3 and 4, from the shared stage
+cache); the experiments of section 5.2 are then run with that controller on the nonlinear coupled
+bench. :func:`write_data_folder` writes the complete folder, and ``python -m fes rig`` calls it.
+
+It sits above both the bench and the pipeline, so that neither depends on the other.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from fes import data, pipeline, rig, scenarios
+from fes.params import TWO_PI
+
+
+EXPERIMENTS = {
+    "step_disturbance_5mm": {"move_m": 5e-3, "feedforward": False, "sine_Hz": None},
+    "step_disturbance_10mm": {"move_m": 10e-3, "feedforward": False, "sine_Hz": None},
+    "feedforward_5mm": {"move_m": 5e-3, "feedforward": True, "sine_Hz": None},
+    "feedforward_10mm": {"move_m": 10e-3, "feedforward": True, "sine_Hz": None},
+    "sine_12Hz": {"move_m": 0.0, "feedforward": False, "sine_Hz": 12.0},
+}
+"""The experiments of section 5.2 (Figures 5.11-5.16) that the virtual rig logs."""
+
+
+def experiment_texts(folder: Path, recipe: rig.RigRecipe) -> dict[str, str]:
+    """Run the section 5.2 experiments on the rig whose identification logs are in ``folder``.
+
+    As a lab would: the folder's logs are identified, our controller is designed for the result
+    (chapter 4), and the scenarios of chapter 5 run on the nonlinear coupled rig with the
+    imperfections of :class:`fes.rig.CoupledTruth`. Returns the CSV texts by relative path.
+    """
+    rig_data = data.load(folder)
+    design = pipeline.designs(rig_data).ours
+    plants = pipeline.plants(rig_data)
+    truth_plant = dataclasses.replace(
+        plants.ours, torque_constant_Nm_per_A=recipe.truth.torque_constant_Nm_per_A,
+        inertia_kg_m2=recipe.truth.inertia_kg_m2, damping_N_m_s=recipe.truth.damping_N_m_s)
+    setup = scenarios.make_setup(rig_data.constants, truth_plant, design.controller,
+                                 design.weights, plants.uncertainty)
+    texts = {}
+    for index, (scenario, spec) in enumerate(EXPERIMENTS.items()):
+        refs = scenarios.references(setup, spec["move_m"])
+        force_ref = refs.force_ref_N
+        if spec["sine_Hz"]:
+            wave = scenarios.SINE_AMPLITUDE_N * np.sin(TWO_PI * spec["sine_Hz"] * refs.time_s)
+            force_ref = scenarios.filter_signal(setup.prefilter, scenarios.simulate.rate_limit(
+                refs.force_command_N, scenarios.RATE_LIMIT_N_PER_S, setup.sample_time_s)
+                + wave * (refs.time_s >= scenarios.DISTURBANCE_TIME_S))
+        rng = np.random.default_rng([recipe.seed, 100 + index])
+        log = rig.coupled_experiment(
+            setup.rig(), setup.force_controller, setup.position_controller, force_ref,
+            refs.position_ref_m, setup.sample_time_s, rig.CoupledTruth(), setup.noise_std_N, rng,
+            scenarios.FEEDFORWARD_CONSTANT if spec["feedforward"] else 0.0)
+        header = [
+            "synthetic: made by the fes virtual rig (fes.rig), not measured on a real bench",
+            f"command: {recipe.command()}",
+            f"experiment: {scenario}, random stream numpy.random.default_rng([{recipe.seed}, "
+            f"{100 + index}])",
+            "controller: our central H-infinity controller for the identified plant, reduced and "
+            "discretized at 1 kHz; position part: our PD (fes.scenarios)",
+            f"imperfections: {rig.CoupledTruth()}",
+        ]
+        lines = [f"# {line}" for line in header]
+        lines.append("time_s,force_ref_N,force_N,current_cmd_A,position_ref_mm,position_mm,"
+                     "position_current_cmd_A")
+        lines += [f"{t:.3f},{fr:.3f},{f:.3f},{i:.5f},{pr:.5f},{pm:.5f},{ip:.5f}" for
+                  t, fr, f, i, pr, pm, ip in zip(refs.time_s, force_ref, log["force_N"],
+                                                 log["current_cmd_A"],
+                                                 1e3 * refs.position_ref_m, log["position_mm"],
+                                                 log["position_current_cmd_A"])]
+        texts[f"experiments/{scenario}.csv"] = "\n".join(lines) + "\n"
+    return texts
+
+
+def folder_files(recipe: rig.RigRecipe, experiments: bool = True) -> dict[str, str]:
+    """Relative path to text of every file of the recipe's data folder.
+
+    The identification logs are made first; the experiments are then run with a controller
+    designed from their identification, as a lab would do it (:func:`experiment_texts`).
+    ``experiments=False`` stops after the identification logs (a folder for chapter 3 only, in a
+    fraction of the time).
+    """
+    records = rig.make_records(recipe)
+    total = {role: recipe.roles.count(role) for role in set(recipe.roles)}
+    files = {record.file_name: rig.log_text(record, recipe, total) for record in records}
+    if not experiments:
+        return {"rig.toml": rig.rig_toml_text(recipe, records), **files}
+    with tempfile.TemporaryDirectory() as scratch:
+        root = Path(scratch)
+        (root / "rig.toml").write_text(rig.rig_toml_text(recipe, records), encoding="utf-8")
+        for name, text in files.items():
+            (root / name).parent.mkdir(parents=True, exist_ok=True)
+            (root / name).write_text(text, encoding="utf-8")
+        experiments = experiment_texts(root, recipe)
+    listing = {name.split("/")[-1][:-4]: name for name in experiments}
+    return {"rig.toml": rig.rig_toml_text(recipe, records, listing), **files, **experiments}
+
+
+class OutputExists(FileExistsError):
+    """The output folder already holds a rig; the virtual rig never overwrites one unasked."""
+
+
+def write_data_folder(out: str | Path, recipe: rig.RigRecipe, overwrite: bool = False,
+                      experiments: bool = True) -> list[Path]:
+    """Write the recipe's data folder to ``out`` and return the files written.
+
+    Refuses a folder that already has a ``rig.toml`` unless ``overwrite`` is set; files of the
+    folder that the recipe does not make (a README, say) are left alone.
+    """
+    root = Path(out)
+    if (root / "rig.toml").exists() and not overwrite:
+        raise OutputExists(f"{root}: already holds a rig.toml; pass --overwrite to replace it")
+    written = []
+    for name, text in folder_files(recipe, experiments).items():
+        path = root / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text, encoding="utf-8")
+        written.append(path)
+    return written

@@ -1,0 +1,242 @@
+"""A Sphinx extension that makes the book a function of its inputs, and builds it in parallel.
+
+A notebook's output depends on more than its code cells: on the data folder (``FES_DATA``, every
+file in it), on the ``fes`` sources and on the numerical libraries. Sphinx re-reads only the
+sources that changed, and jupyter-cache keys on code cells only, so on their own they would serve
+pages of other inputs. This extension, loaded from ``_config.yml``:
+
+* computes the **inputs stamp** when the configuration is read: SHA-256 over the data folder's
+  path and content digest, the ``fes`` source digest and the library versions
+  (:func:`build_inputs`). It becomes the config value ``fes_inputs_stamp`` (which Sphinx compares
+  with the last build's: another stamp re-reads every document) and picks the executed-notebook
+  cache, ``<fes cache>/notebooks/<stamp>``, that myst-nb's ``cache`` mode reads. With nothing
+  changed, nothing is re-read and nothing executes; with other inputs, every notebook executes
+  afresh; with inputs seen before (switching back), their executed notebooks are reused;
+* executes the notebooks that need it **in parallel**, one kernel per core, longest first, before
+  Sphinx reads them (``env-before-read-docs``); Jupyter Book 1 reads and executes one notebook at
+  a time. A notebook that fails is left to myst-nb, which executes it again and reports the error
+  as usual (and fails the build with ``nb_execution_raise_on_error``);
+* shows on **every page** a banner with the data folder's name, its short fingerprint, whether it
+  is synthetic or the thesis reference, and the ``fes`` version and commit;
+* writes ``ledger.json`` beside the HTML output (``_build/ledger.json``): the ledger of the data
+  folder the pages show, for ``tools/readme_ledger.py``.
+
+Config values: ``fes_execution_jobs`` (kernels at once; 0, the default, means one per core, and
+``FES_JOBS`` overrides it), ``fes_notebook_caches_kept`` (executed-notebook caches kept, newest
+first; default 6).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import html
+import json
+import os
+import shutil
+import subprocess
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from fes import __version__, cache, data
+
+NOTEBOOKS_FOLDER = "notebooks"
+DURATIONS_FILE = "durations.json"
+
+
+@dataclass(frozen=True)
+class BuildInputs:
+    """What a build's pages are a function of, besides the book's own sources."""
+
+    data_directory: Path
+    data_name: str
+    fingerprint: str
+    content_digest: str
+    synthetic: bool
+    reference: bool
+    fes_version: str
+    fes_commit: str
+    fes_sources: str
+    libraries: dict
+
+    @property
+    def stamp(self) -> str:
+        """SHA-256 over everything that decides what the notebooks compute and show."""
+        document = {"data": str(self.data_directory), "content": self.content_digest,
+                    "fes": self.fes_sources, "libraries": self.libraries}
+        return hashlib.sha256(json.dumps(document, sort_keys=True).encode()).hexdigest()
+
+    def banner_html(self) -> str:
+        """The line every page shows."""
+        kind = ("synthetic, the thesis reference data" if self.reference and self.synthetic
+                else "the thesis reference data" if self.reference
+                else "synthetic, not the thesis reference" if self.synthetic
+                else "measured, not the thesis reference")
+        return (f'<span class="fes-inputs">Built from the data folder '
+                f'<code>{html.escape(self.data_directory.name)}</code> '
+                f'(&ldquo;{html.escape(self.data_name)}&rdquo;, fingerprint '
+                f'<code>{self.fingerprint[:12]}</code>; {kind}) with fes '
+                f'{html.escape(self.fes_version)} ({html.escape(self.fes_commit)}).</span>')
+
+
+def git_commit(root: Path = cache.REPOSITORY_ROOT) -> str:
+    """The repository's commit, with a note when the ``fes`` sources differ from it."""
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=root,
+                                capture_output=True, text=True, check=True,
+                                timeout=10).stdout.strip()
+        changed = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--",
+                                  "fes"], cwd=root, capture_output=True, text=True, check=True,
+                                 timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return f"sources {cache.source_digest()[:12]}, not a git checkout"
+    return f"commit {commit}" + (f", with local changes to fes (sources "
+                                 f"{cache.source_digest()[:12]})" if changed else "")
+
+
+def build_inputs() -> BuildInputs:
+    """The inputs of a build: the data folder of ``FES_DATA`` (validated), ``fes``, libraries."""
+    rig = data.load()
+    return BuildInputs(rig.directory, rig.constants.name, rig.fingerprint, rig.content_digest,
+                       rig.synthetic, rig.is_reference, __version__, git_commit(),
+                       cache.source_digest(), cache.library_versions())
+
+
+# --- the events --------------------------------------------------------------------------------
+
+def _config_inited(app, config) -> None:
+    from sphinx.errors import ConfigError
+
+    try:
+        inputs = build_inputs()
+    except data.RigDataError as error:
+        raise ConfigError(f"fes: the data folder cannot be used: {error}") from None
+    app.fes_inputs = inputs
+    config.fes_inputs_stamp = inputs.stamp
+    if config.nb_execution_mode == "cache":
+        notebooks = cache.cache_dir() / NOTEBOOKS_FOLDER
+        folder = notebooks / inputs.stamp[:20]
+        folder.mkdir(parents=True, exist_ok=True)
+        os.utime(folder)
+        _prune(notebooks, keep=max(int(config.fes_notebook_caches_kept), 1))
+        config.nb_execution_cache_path = str(folder)
+    options = dict(config.html_theme_options or {})
+    options["announcement"] = inputs.banner_html()
+    config.html_theme_options = options
+
+
+def _prune(notebooks: Path, keep: int) -> None:
+    """Delete all but the ``keep`` most recently used executed-notebook caches."""
+    folders = sorted((p for p in notebooks.iterdir() if p.is_dir()),
+                     key=lambda p: p.stat().st_mtime, reverse=True)
+    for old in folders[keep:]:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def _jobs(config) -> int:
+    chosen = os.environ.get("FES_JOBS", "").strip() or config.fes_execution_jobs
+    jobs = int(chosen or 0)
+    return jobs if jobs > 0 else (os.cpu_count() or 1)
+
+
+def _env_before_read_docs(app, env, docnames: list[str]) -> None:
+    """Execute, in parallel, the notebooks to be read that the cache does not hold yet."""
+    if app.config.nb_execution_mode != "cache":
+        return
+    import nbformat
+    from jupyter_cache import get_cache
+
+    store = get_cache(app.config.nb_execution_cache_path)
+    pending = []
+    for docname in docnames:
+        path = Path(env.doc2path(docname))
+        if path.suffix != ".ipynb":
+            continue
+        notebook = nbformat.read(path, as_version=4)
+        try:
+            store.match_cache_notebook(notebook)
+        except KeyError:
+            pending.append((docname, path, notebook))
+    jobs = min(_jobs(app.config), len(pending))
+    if jobs < 2:
+        return  # myst-nb executes them one by one as it reads them
+    durations_path = Path(app.config.nb_execution_cache_path).parent / DURATIONS_FILE
+    durations = _read_durations(durations_path)
+    pending.sort(key=lambda item: -durations.get(item[0], float("inf")))
+    from sphinx.util import logging
+
+    logger = logging.getLogger(__name__)
+    logger.info(f"fes: executing {len(pending)} notebooks, {jobs} at a time "
+                f"(inputs {app.config.fes_inputs_stamp[:12]})")
+    lock = threading.Lock()
+    start = time.perf_counter()
+
+    def execute(item):
+        docname, path, notebook = item
+        from jupyter_cache.executors.utils import single_nb_execution
+
+        result = single_nb_execution(notebook, cwd=str(path.parent),
+                                     timeout=app.config.nb_execution_timeout,
+                                     allow_errors=app.config.nb_execution_allow_errors,
+                                     meta_override=True)
+        with lock:
+            if result.err is None:
+                from jupyter_cache.base import CacheBundleIn
+
+                store.cache_notebook_bundle(
+                    CacheBundleIn(notebook, str(path), data={"execution_seconds": result.time}),
+                    check_validity=False, overwrite=True)
+                durations[docname] = result.time
+                logger.info(f"fes: executed {docname} in {result.time:.1f} s")
+            else:
+                logger.info(f"fes: {docname} failed; myst-nb executes it again and reports why")
+
+    with ThreadPoolExecutor(jobs) as pool:
+        list(pool.map(execute, pending))
+    _write_durations(durations_path, durations)
+    logger.info(f"fes: executed {len(pending)} notebooks in {time.perf_counter() - start:.1f} s")
+
+
+def _read_durations(path: Path) -> dict[str, float]:
+    try:
+        return {str(k): float(v) for k, v in json.loads(path.read_text()).items()}
+    except (OSError, ValueError, AttributeError):
+        return {}
+
+
+def _write_durations(path: Path, durations: dict[str, float]) -> None:
+    temporary = path.with_suffix(f".{os.getpid()}.tmp")
+    temporary.write_text(json.dumps(durations, indent=1, sort_keys=True))
+    os.replace(temporary, path)
+
+
+def _build_finished(app, exception) -> None:
+    """Write the ledger of the pages' data folder beside the output (``_build/ledger.json``)."""
+    if exception is not None or app.builder.format != "html":
+        return
+    from fes import claims, pipeline
+
+    rig = data.load()
+    ledger = pipeline.ledger(rig)
+    counts = ledger.counts()
+    document = {"data": str(rig.directory), "reference": rig.is_reference,
+                "fingerprint": rig.fingerprint, "inputs": app.config.fes_inputs_stamp,
+                "counts": counts, "headline": claims.headline(counts),
+                "claims": ledger.records()}
+    target = Path(app.outdir).parent / "ledger.json"
+    temporary = target.with_suffix(f".{os.getpid()}.tmp")
+    temporary.write_text(json.dumps(document, indent=1), encoding="utf-8")
+    os.replace(temporary, target)
+
+
+def setup(app) -> dict[str, Any]:
+    app.add_config_value("fes_inputs_stamp", "", "env")
+    app.add_config_value("fes_execution_jobs", 0, "")
+    app.add_config_value("fes_notebook_caches_kept", 6, "")
+    app.connect("config-inited", _config_inited, priority=900)
+    app.connect("env-before-read-docs", _env_before_read_docs)
+    app.connect("build-finished", _build_finished)
+    return {"version": __version__, "parallel_read_safe": True, "parallel_write_safe": True}

@@ -1,0 +1,195 @@
+"""The key numbers of each stage under stable dotted names (``model.natural_frequency_rad_s``).
+
+The claims registry (:mod:`fes.claims`) names its values by these keys; the ledger page, the
+notebooks' hidden assertion cells and ``python -m fes report --json`` all read them. Each function
+here is a pure function of one stage's frozen result and returns plain floats, so that a value is
+computed from a result in exactly one place.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from fes import model, scenarios, simulate
+
+if TYPE_CHECKING:
+    from fes.ident import Identification
+    from fes.params import ForcePlantParameters
+    from fes.pipeline import ControllerRobustness, Designs
+
+ValueMap = dict[str, float]
+
+
+def identification_values(result: "Identification") -> ValueMap:
+    """The key numbers of section 3.3."""
+    model_fit, linear = result.model, result.linear
+    values = {
+        "ident.process_gain_rad_per_A_s": model_fit.process_gain_rad_per_A_s,
+        "ident.process_gain_se": model_fit.standard_errors["Kp"],
+        "ident.process_time_constant_s": model_fit.process_time_constant_s,
+        "ident.process_time_constant_se": model_fit.standard_errors["Tp1"],
+        "ident.friction_torque_Nm": result.friction_torque_Nm,
+        "ident.vaf_pct": model_fit.records[0].vaf_pct,
+        "ident.fit_pct": model_fit.records[0].fit_pct,
+        "ident.linear.process_gain_rad_per_A_s": linear.process_gain_rad_per_A_s,
+        "ident.linear.process_time_constant_s": linear.process_time_constant_s,
+        "ident.linear.vaf_pct": linear.records[0].vaf_pct,
+        "ident.damping_se": result.damping_se_N_m_s,
+        "ident.inertia_se": result.inertia_se_kg_m2,
+    }
+    if result.validation:
+        values["ident.validation_vaf_pct"] = result.validation[0].vaf_pct
+        values["ident.validation_fit_pct"] = result.validation[0].fit_pct
+    return values
+
+
+def model_values(parameters: "ForcePlantParameters") -> ValueMap:
+    """The key numbers of chapter 3 for the plant in use (eq. 3.15, 3.22, 3.26)."""
+    modes = model.force_plant_modes(parameters)
+    upper_pole = modes.poles_rad_s[0]
+    return {
+        "params.torque_constant_Nm_per_A": parameters.torque_constant_Nm_per_A,
+        "params.inertia_kg_m2": parameters.inertia_kg_m2,
+        "params.damping_N_m_s": parameters.damping_N_m_s,
+        "params.spring_constant_N_per_m": parameters.spring_constant_N_per_m,
+        "params.lead_m": parameters.lead_m,
+        "params.torsional_stiffness_N_m_per_rad": parameters.torsional_stiffness_N_m_per_rad,
+        "params.process_gain_rad_per_A_s": parameters.process_gain_rad_per_A_s,
+        "params.process_time_constant_s": parameters.process_time_constant_s,
+        "model.natural_frequency_rad_s": modes.natural_frequency_rad_s,
+        "model.natural_frequency_Hz": modes.natural_frequency_Hz,
+        "model.damping_ratio": modes.damping_ratio,
+        "model.damped_frequency_rad_s": modes.damped_frequency_rad_s,
+        "model.dc_gain_N_per_A": modes.dc_gain_N_per_A,
+        "model.pole_real_rad_s": upper_pole.real,
+        "model.pole_imag_rad_s": upper_pole.imag,
+    }
+
+
+def design_values(designs: "Designs") -> ValueMap:
+    """The key numbers of chapter 4 (sections 4.1-4.6 and 4.8)."""
+    values: ValueMap = {}
+    for name in ("printed", "ours", "optimal"):
+        design = getattr(designs, name)
+        a = design.analysis
+        values.update({
+            f"design.{name}.gamma": design.gamma,
+            f"design.{name}.closed_loop_hinf_norm": a.closed_loop_hinf_norm,
+            f"design.{name}.gain_margin_dB": a.margins.gain_margin_dB,
+            f"design.{name}.phase_margin_deg": a.margins.phase_margin_deg,
+            f"design.{name}.gain_crossover_rad_s": a.margins.gain_crossover_rad_s,
+            f"design.{name}.phase_crossover_rad_s": a.margins.phase_crossover_rad_s,
+            f"design.{name}.bandwidth_Hz": a.bandwidth_Hz,
+            f"design.{name}.peak_sensitivity": a.peak_sensitivity,
+            f"design.{name}.peak_control_A_per_N": a.peak_control_A_per_N,
+            f"design.{name}.internally_stable": float(a.internally_stable),
+        })
+    thesis_filter, ours_filter = designs.feedforward_thesis, designs.feedforward_ours
+    values.update({
+        "design.printed.gamma_bound": designs.printed_gamma_bound,
+        "design.printed.gamma_bound_pole_mismatch": designs.printed_gamma_bound_mismatch,
+        "design.prefilter_rate_N_per_s": designs.prefilter_step.largest_rate_N_per_s,
+        "design.prefilter_jump_N": designs.prefilter_step.initial_jump_N,
+        "ff.numerator_s2": thesis_filter.numerator[0],
+        "ff.numerator_s1": thesis_filter.numerator[1],
+        "ff.denominator_s2": thesis_filter.denominator[0],
+        "ff.denominator_s1": thesis_filter.denominator[1],
+        "ff.dc_gain": thesis_filter.dc_gain,
+        "ff.high_frequency_gain": thesis_filter.high_frequency_gain,
+        "ff.ours.dc_gain": ours_filter.dc_gain,
+        "ff.ours.high_frequency_gain": ours_filter.high_frequency_gain,
+        "ff.constant_gain": designs.feedforward_constant,
+    })
+    return values
+
+
+def robustness_values(name: str, result: "ControllerRobustness") -> ValueMap:
+    """The key numbers of section 4.7 for one controller (``printed`` or ``ours``)."""
+    stability, performance = result.stability, result.performance
+    return {
+        f"robust.{name}.rs_margin_lower_pct": stability.margin_lower_pct,
+        f"robust.{name}.rs_margin_upper_pct": stability.margin_upper_pct,
+        f"robust.{name}.rs_critical_frequency_rad_s": stability.critical_frequency_rad_s,
+        f"robust.{name}.rp_margin_pct": performance.margin_lower_pct,
+        f"robust.{name}.rp_margin_upper_pct": performance.margin_upper_pct,
+        f"robust.{name}.rp_worst_gain": performance.worst_gain,
+        f"robust.{name}.rp_critical_frequency_rad_s": performance.worst_gain_frequency_rad_s,
+        f"robust.{name}.nominal_performance": float(np.max(performance.nominal_performance)),
+    }
+
+
+def unstable_runs(run: simulate.Run) -> int:
+    """Runs of a batch whose force diverges (:data:`fes.scenarios.UNSTABLE_FORCE_N`)."""
+    return simulate.unstable_runs(run.force_N, scenarios.UNSTABLE_FORCE_N)
+
+
+def simulation_values(result: scenarios.Simulations) -> ValueMap:
+    """The key numbers of section 5.1 and of the requirement tests (section 3.1.2)."""
+    m = result.metrics
+    req = result.requirements
+    return {
+        "sim.step_overshoot_pct": m["nominal"].overshoot_pct,
+        "sim.step_settling_time_s": m["nominal"].settling_time_s,
+        "sim.steady_state_error_N": m["nominal"].steady_state_error_N,
+        "sim.disturbance_5mm_max_deviation_N": m["nominal"].disturbance_deviation_N,
+        "sim.disturbance_5mm_recovery_time_s": m["nominal"].disturbance_recovery_s,
+        "sim.disturbance_10mm_max_deviation_N": m["nominal_10mm"].disturbance_deviation_N,
+        "sim.noise.disturbance_5mm_max_deviation_N": m["noise"].disturbance_deviation_N,
+        "sim.feedforward_5mm_deviation_ratio": (m["feedforward_5mm"].disturbance_deviation_N
+                                                / m["nominal"].disturbance_deviation_N),
+        "sim.feedforward_10mm_deviation_ratio": (m["feedforward_10mm"].disturbance_deviation_N
+                                                 / m["nominal_10mm"].disturbance_deviation_N),
+        "sim.uncertain_unstable_runs": float(unstable_runs(result.runs["monte_carlo"])
+                                             + unstable_runs(result.runs["monte_carlo_noise"])),
+        "req.force_at_max_speed_N": req.force_at_max_speed_N,
+        "req.max_force_error_N": req.max_force_error_N,
+        "req.bandwidth_100N_Hz": req.bandwidth_100N_Hz,
+        "req.steady_state_error_N": req.steady_state_error_N,
+    }
+
+
+def experiment_values(result: scenarios.Experiments) -> ValueMap:
+    """The key numbers of section 5.2, for the experiment logs the folder has."""
+    measured = result.metrics
+    values: ValueMap = {}
+    if "step_disturbance_5mm" in measured:
+        values["exp.disturbance_5mm_max_deviation_N"] = measured[
+            "step_disturbance_5mm"].disturbance_deviation_N
+        values["exp.disturbance_5mm_recovery_time_s"] = measured[
+            "step_disturbance_5mm"].disturbance_recovery_s
+    if "step_disturbance_10mm" in measured:
+        values["exp.disturbance_10mm_max_deviation_N"] = measured[
+            "step_disturbance_10mm"].disturbance_deviation_N
+    for move in ("5mm", "10mm"):
+        if f"feedforward_{move}" in measured and f"step_disturbance_{move}" in measured:
+            values[f"exp.feedforward_{move}_deviation_ratio"] = (
+                measured[f"feedforward_{move}"].disturbance_deviation_N
+                / measured[f"step_disturbance_{move}"].disturbance_deviation_N)
+    if result.amplitude_ratio_12Hz is not None:
+        values["exp.amplitude_ratio_12Hz"] = result.amplitude_ratio_12Hz
+    return values
+
+
+def observer_values(study: scenarios.ObserverStudy,
+                    references: scenarios.References) -> ValueMap:
+    """The key numbers of the observer demonstration (chapter 6.2): noise in the force the
+    controller acts on, in the current command and in the force itself over the hold before the
+    move; the 5 mm disturbance; the worst Monte Carlo deviation and unstable runs."""
+    values = {"observer.process_noise_std_A": study.observer.process_noise_std_A,
+              "observer.predicted_noise_ratio": study.observer.estimate_noise_ratio}
+    for name, run, batch in (("without", study.without, study.monte_carlo_without),
+                             ("with", study.with_observer, study.monte_carlo_with)):
+        noise = scenarios.noise_metrics(run)
+        values.update({
+            f"observer.{name}.feedback_error_std_N": noise.feedback_error_std_N,
+            f"observer.{name}.current_std_A": noise.current_std_A,
+            f"observer.{name}.force_std_N": noise.force_std_N,
+            f"observer.{name}.disturbance_5mm_max_deviation_N": scenarios.step_metrics(
+                references, run.force_N[0]).disturbance_deviation_N,
+            f"observer.{name}.monte_carlo_max_deviation_N": simulate.largest_deviation(
+                batch.time_s, batch.force_N, batch.force_ref_N, scenarios.DISTURBANCE_TIME_S),
+            f"observer.{name}.monte_carlo_unstable_runs": float(unstable_runs(batch)),
+        })
+    return values
