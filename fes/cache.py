@@ -62,6 +62,8 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 DEFAULT_DIR = REPOSITORY_ROOT / "_build" / ".fes-cache"
 DIR_VARIABLE = "FES_CACHE_DIR"
 SWITCH_VARIABLE = "FES_CACHE"
+RUN_VARIABLE = "FES_RUN_ID"
+"""Tags the journal's lines: the test suite sets it to check that no stage ran twice."""
 FORMAT = 1
 """Version of the entry layout; part of every key."""
 ENTRY_MEMBER = "entry.json"
@@ -553,10 +555,23 @@ def compute_seconds(stage: str, data_digest: str,
 def _journal(root: Path, stage: str, key: str, data_name: str, seconds: float) -> None:
     """Append one line per computation: the test suite checks that nothing ran twice."""
     line = json.dumps({"stage": stage, "key": key, "data": data_name, "seconds": seconds,
-                       "pid": os.getpid(), "time": time.time()})
+                       "pid": os.getpid(), "time": time.time(),
+                       "run": os.environ.get(RUN_VARIABLE, "")})
     with contextlib.suppress(OSError):
         with open(root / JOURNAL, "a", encoding="utf-8") as handle:
             handle.write(line + "\n")
+
+
+def journal(run: str, root: Path | None = None) -> list[dict[str, Any]]:
+    """The computations the journal records for a run id (see :data:`RUN_VARIABLE`)."""
+    lines = []
+    with contextlib.suppress(OSError):
+        for line in (root or cache_dir()).joinpath(JOURNAL).read_text(encoding="utf-8").splitlines():
+            with contextlib.suppress(ValueError):
+                record = json.loads(line)
+                if record.get("run") == run:
+                    lines.append(record)
+    return lines
 
 
 def entries(root: Path | None = None) -> list[Entry]:

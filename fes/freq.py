@@ -17,6 +17,19 @@ def frequency_grid(low_rad_s: float, high_rad_s: float, points: int = 1000) -> n
     return np.logspace(np.log10(low_rad_s), np.log10(high_rad_s), points)
 
 
+def refined_grid(omega_rad_s: ArrayLike, indices: ArrayLike, points: int = 64) -> np.ndarray:
+    """``omega_rad_s`` with a dense log-spaced grid of ``points`` added over the step on either
+    side of each index: where a crossing or a peak was found, the sampled answer can then be
+    read off ``points`` times finer without evaluating the whole range that finely."""
+    omega = np.asarray(omega_rad_s, dtype=float)
+    pieces = [omega]
+    for i in np.unique(np.clip(np.asarray(indices, dtype=int), 0, omega.size - 1)):
+        low, high = omega[max(i - 1, 0)], omega[min(i + 1, omega.size - 1)]
+        if high > low:
+            pieces.append(np.geomspace(low, high, 2 * points + 1))
+    return np.unique(np.concatenate(pieces))
+
+
 def frequency_response(system: control.LTI, omega_rad_s: ArrayLike) -> np.ndarray:
     """The complex response G(j omega) of a continuous-time system on a grid.
 

@@ -41,8 +41,20 @@ HZ_PER_RAD_S = 1.0 / (2.0 * np.pi)
 
 
 def use_book_style() -> None:
-    """Apply :data:`STYLE` to matplotlib (the notebooks call this once)."""
+    """Apply :data:`STYLE` to matplotlib (the notebooks call this once).
+
+    In a notebook it also stops the inline backend from cropping figures to their drawn extent:
+    constrained layout already fits every label inside the figure, and the crop costs a second
+    rendering of every figure.
+    """
     mpl.rcParams.update(STYLE)
+    try:
+        from IPython import get_ipython
+    except ImportError:  # pragma: no cover - IPython comes with the notebook stack
+        return
+    shell = get_ipython()
+    if shell is not None and "IPKernelApp" in getattr(shell, "config", {}):
+        shell.run_line_magic("config", "InlineBackend.print_figure_kwargs = {'bbox_inches': None}")
 
 
 def _frequency_axis(omega_rad_s: ArrayLike, unit: str) -> tuple[np.ndarray, str]:

@@ -165,7 +165,8 @@ def _env_before_read_docs(app, env, docnames: list[str]) -> None:
         return  # myst-nb executes them one by one as it reads them
     durations_path = Path(app.config.nb_execution_cache_path).parent / DURATIONS_FILE
     durations = _read_durations(durations_path)
-    pending.sort(key=lambda item: -durations.get(item[0], float("inf")))
+    # Longest first; without a record of the last build, a notebook's size is the estimate.
+    pending.sort(key=lambda item: -durations.get(item[0], item[1].stat().st_size / 2e3))
     from sphinx.util import logging
 
     logger = logging.getLogger(__name__)
@@ -192,7 +193,9 @@ def _env_before_read_docs(app, env, docnames: list[str]) -> None:
                 durations[docname] = result.time
                 logger.info(f"fes: executed {docname} in {result.time:.1f} s")
             else:
-                logger.info(f"fes: {docname} failed; myst-nb executes it again and reports why")
+                last = str(result.err).strip().splitlines()[-1:] or [type(result.err).__name__]
+                logger.warning(f"fes: {docname} failed ({last[0][:200]}); myst-nb executes it "
+                               "again and reports the traceback")
 
     with ThreadPoolExecutor(jobs) as pool:
         list(pool.map(execute, pending))

@@ -154,21 +154,51 @@ class LoopAnalysis:
 
 
 def analysis_grid() -> np.ndarray:
-    """The frequency grid of the design analysis: 1e-2 to 1e7 rad/s, dense enough for margins."""
-    return freq.frequency_grid(1e-2, 1e7, 60000)
+    """The coarse grid of the design analysis: 1e-2 to 1e7 rad/s, 5000 points.
+
+    :func:`analyse` refines it wherever a margin, a peak or the bandwidth is read off, so the
+    answers are as accurate as a uniform grid of about 300000 points would give.
+    """
+    return freq.frequency_grid(1e-2, 1e7, 5000)
+
+
+def _features(omega: np.ndarray, loop_response: np.ndarray, maps: dict,
+              sigma: np.ndarray) -> np.ndarray:
+    """Indices of the grid where :func:`analyse` reads something off: gain and phase crossovers
+    of L, the -3 dB crossing of F T, and the peaks of the weighted norm, |S|, |T| and |KS|."""
+    crossings = [np.flatnonzero(np.diff(np.sign(np.log(np.abs(loop_response)))) != 0),
+                 np.flatnonzero(np.diff(np.sign(loop_response.imag)) != 0)]
+    relative = np.abs(maps[("y", "r")]) / abs(maps[("y", "r")][0])
+    below = np.flatnonzero(relative < 1.0 / np.sqrt(2.0))
+    peaks = [int(np.argmax(sigma))] + [int(np.argmax(np.abs(maps[key])))
+                                      for key in (("e", "n"), ("y", "n"), ("u", "n"))]
+    return np.concatenate(crossings + [below[:1], peaks, np.array([0])]).astype(int)
 
 
 def analyse(plant: control.LTI, controller: control.LTI, weights: Weights,
             omega_rad_s: ArrayLike | None = None) -> LoopAnalysis:
-    """Margins, norms, bandwidth and internal stability of a controller on a plant."""
-    omega = analysis_grid() if omega_rad_s is None else np.asarray(omega_rad_s, dtype=float)
-    plant_response = freq.siso_response(plant, omega)
-    controller_response = freq.siso_response(controller, omega)
-    prefilter_response = freq.siso_response(weights.prefilter, omega)
-    loop_response = plant_response * controller_response
-    maps = closed_loop_maps(plant_response, controller_response, prefilter_response)
+    """Margins, norms, bandwidth and internal stability of a controller on a plant.
+
+    Without ``omega_rad_s`` the coarse :func:`analysis_grid` is refined around every crossing and
+    peak (:func:`fes.freq.refined_grid`) and everything is read off the refined grid; a grid
+    given by the caller is used as it is.
+    """
     weighted = lft.lower_lft(generalized_plant(plant, weights), control.ss(controller))
-    sigma = freq.largest_singular_value(freq.frequency_response(weighted, omega))
+
+    def evaluate(omega: np.ndarray):
+        plant_response = freq.siso_response(plant, omega)
+        controller_response = freq.siso_response(controller, omega)
+        prefilter_response = freq.siso_response(weights.prefilter, omega)
+        maps = closed_loop_maps(plant_response, controller_response, prefilter_response)
+        sigma = freq.largest_singular_value(freq.frequency_response(weighted, omega))
+        return plant_response * controller_response, maps, sigma
+
+    if omega_rad_s is None:
+        coarse = analysis_grid()
+        omega = freq.refined_grid(coarse, _features(coarse, *evaluate(coarse)))
+    else:
+        omega = np.asarray(omega_rad_s, dtype=float)
+    loop_response, maps, sigma = evaluate(omega)
     peak = int(np.argmax(sigma))
     poles = closed_loop_poles(plant, controller)
     return LoopAnalysis(

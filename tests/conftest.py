@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 import shutil
+import uuid
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from fes import data
+from fes import cache, data
 
 REFERENCE_DATA = data.DEFAULT_DATA_DIR
 
@@ -59,6 +61,9 @@ TIMINGS_KEY = pytest.StashKey[dict]()
 
 def pytest_configure(config):
     config.stash[TIMINGS_KEY] = {}
+    # One id for the whole run: the workers of pytest-xdist, and the builds and kernels they
+    # start, inherit it, and the stage cache tags every computation's journal line with it.
+    os.environ.setdefault(cache.RUN_VARIABLE, uuid.uuid4().hex)
 
 
 @pytest.fixture(scope="session")
@@ -72,10 +77,23 @@ def timings(pytestconfig) -> dict[str, str]:
 
 
 def pytest_sessionfinish(session):
-    """Under pytest-xdist, a worker hands its timings to the controller, which prints them."""
+    """Under pytest-xdist, a worker hands its timings to the controller, which prints them.
+
+    The controller then checks the stage cache's journal: no stage of one data folder may have
+    been computed twice in this run (the cache and its locks exist so that it never is).
+    """
     workeroutput = getattr(session.config, "workeroutput", None)
     if workeroutput is not None:
         workeroutput["fes_timings"] = json.dumps(session.config.stash[TIMINGS_KEY])
+        return
+    computed = cache.journal(os.environ[cache.RUN_VARIABLE])
+    keys = [(line["stage"], line["key"]) for line in computed]
+    twice = sorted({key for key in keys if keys.count(key) > 1})
+    session.config.stash[TIMINGS_KEY]["stage computations"] = (
+        f"{len(keys)} in this run, {len(twice)} computed more than once"
+        + (": " + ", ".join(stage for stage, _ in twice) if twice else ""))
+    if twice and session.exitstatus == 0:
+        session.exitstatus = 1
 
 
 @pytest.hookimpl(optionalhook=True)

@@ -1,4 +1,8 @@
-"""The command line: reports, and one line plus exit code 2 for bad data."""
+"""The command line: reports, the cache commands, and one line plus exit code 2 for bad data.
+
+The commands run in this process (``fes.cli.main``), sharing the stage cache with the rest of the
+suite; one smoke test runs ``python -m fes`` as a separate process, as a reader types it.
+"""
 
 from __future__ import annotations
 
@@ -7,18 +11,29 @@ import subprocess
 import sys
 
 from conftest import list_logs, write_identification_log
-from fes import cli
+from fes import cache, cli
 
 
-def run(*arguments: str, cwd=None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "fes", *arguments], capture_output=True,
-                          text=True, cwd=cwd, timeout=120)
+def run(capsys, *arguments: str) -> tuple[int, str, str]:
+    """``python -m fes ARGUMENTS`` in this process: exit status, standard output and error."""
+    capsys.readouterr()
+    status = cli.main(list(arguments))
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
 
 
-def test_report_json_prints_the_registry():
-    result = run("report", "--json")
-    assert result.returncode == 0, result.stderr
-    document = json.loads(result.stdout)
+def test_python_dash_m_fes_runs_as_a_program():
+    done = subprocess.run([sys.executable, "-m", "fes", "report", "--json"], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    document = json.loads(done.stdout)
+    assert document["data"]["reference"] is True
+
+
+def test_report_json_prints_the_registry(capsys):
+    status, out, err = run(capsys, "report", "--json")
+    assert status == 0, err
+    document = json.loads(out)
     assert set(document) == {"data", "claims", "values"}
     assert document["data"]["reference"] is True
     ids = {claim["id"] for claim in document["claims"]}
@@ -29,10 +44,12 @@ def test_report_json_prints_the_registry():
     assert document["values"]["ident.process_gain_rad_per_A_s"] > 0
 
 
-def test_report_on_another_rig_reads_na(rig_folder):
+def test_report_on_another_rig_reads_na(rig_folder, capsys):
     rig_toml = rig_folder / "rig.toml"
     rig_toml.write_text(rig_toml.read_text().replace("value = 320.0", "value = 250.0"))
-    document = json.loads(run("report", "--json", "--data", str(rig_folder)).stdout)
+    status, out, err = run(capsys, "report", "--json", "--data", str(rig_folder))
+    assert status == 0, err
+    document = json.loads(out)
     assert document["data"]["reference"] is False
     statuses = {c["id"]: c["status"] for c in document["claims"]}
     assert statuses["ident.damping"] == "n/a"
@@ -40,36 +57,50 @@ def test_report_on_another_rig_reads_na(rig_folder):
 
 
 def test_table_and_check_commands(capsys):
-    assert cli.main(["report"]) == 0
-    table = capsys.readouterr().out
-    assert "ident.damping" in table and "reproduced" in table
-    assert cli.main(["check"]) == 0
-    assert "OK" in capsys.readouterr().out
-    assert cli.main(["fingerprint"]) == 0
-    assert len(capsys.readouterr().out.strip()) == 64
+    status, table, _ = run(capsys, "report")
+    assert status == 0 and "ident.damping" in table and "reproduced" in table
+    status, out, _ = run(capsys, "check")
+    assert status == 0 and "OK" in out
+    status, out, _ = run(capsys, "fingerprint")
+    assert status == 0 and len(out.strip()) == 64
 
 
-def test_misspelled_column_gives_one_line_and_exit_2(rig_folder):
+def test_misspelled_column_gives_one_line_and_exit_2(rig_folder, capsys):
     path = write_identification_log(rig_folder / "identification" / "rbs.csv")
     path.write_text(path.read_text().replace("current_cmd_A", "current_cmd_a"))
     list_logs(rig_folder, ["identification/rbs.csv"])
     for command in (["report", "--json"], ["check"]):
-        result = run(*command, "--data", str(rig_folder))
-        assert result.returncode == 2
-        assert result.stdout == ""
-        lines = result.stderr.strip().splitlines()
-        assert len(lines) == 1, result.stderr
-        assert "Traceback" not in result.stderr
+        status, out, err = run(capsys, *command, "--data", str(rig_folder))
+        assert status == 2
+        assert out == ""
+        lines = err.strip().splitlines()
+        assert len(lines) == 1, err
+        assert "Traceback" not in err
         assert "rbs.csv" in lines[0] and "column 'current_cmd_A'" in lines[0]
         assert "'current_cmd_a'" in lines[0]
 
 
-def test_missing_data_folder_exit_2(tmp_path):
-    result = run("check", "--data", str(tmp_path / "absent"))
-    assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1
+def test_missing_data_folder_exit_2(tmp_path, capsys):
+    status, _, err = run(capsys, "check", "--data", str(tmp_path / "absent"))
+    assert status == 2 and len(err.strip().splitlines()) == 1
 
 
-def test_relative_data_path_is_taken_from_the_working_directory(rig_folder):
-    result = run("check", "--data", rig_folder.name, cwd=rig_folder.parent)
-    assert result.returncode == 0, result.stderr
-    assert str(rig_folder) in result.stdout
+def test_relative_data_path_is_taken_from_the_working_directory(rig_folder, capsys,
+                                                                 monkeypatch):
+    monkeypatch.chdir(rig_folder.parent)
+    status, out, err = run(capsys, "check", "--data", rig_folder.name)
+    assert status == 0, err
+    assert str(rig_folder) in out
+
+
+def test_cache_info_and_clear(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv(cache.DIR_VARIABLE, str(tmp_path / "stages"))
+    cache.clear_memory()
+    status, out, _ = run(capsys, "cache", "info")
+    assert status == 0 and str(tmp_path / "stages") in out and "0 stage entries" in out
+    run(capsys, "identify", "--data", str(cache.REPOSITORY_ROOT / "data"))
+    status, out, _ = run(capsys, "cache", "info")
+    assert "identification" in out and "Thesis reference rig" in out
+    status, out, _ = run(capsys, "cache", "clear")
+    assert status == 0 and "removed" in out
+    assert not (tmp_path / "stages").exists()

@@ -1,0 +1,220 @@
+"""The book as readers and labs build it: ``jupyter-book build`` on the thesis reference data, again
+with nothing changed, then on another rig in the same tree, then back (appendix B).
+
+Every notebook executes through the real build on both rigs, so the notebooks' hidden cells (which
+assert the key numbers against the claims registry) run on the reference data, and every chapter
+is shown to work on a rig that is not the thesis's. The other rig is a virtual one with other
+constants (Kp = 600, Tp1 = 0.07 s, k = 250 N/mm), made with the command a lab or a student would
+type. The pages built on it must show its own numbers (identified, designed, analysed, simulated
+for it) and every thesis comparison must read n/a.
+
+The builds write to a scratch folder (``--path-output``) but share the stage cache and the
+executed-notebook caches of ``_build/.fes-cache`` with the developer's and CI's own builds.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+import yaml
+
+from fes import cache, claims, cli, data, pipeline, sphinxext
+
+ROOT = Path(__file__).resolve().parent.parent
+OWN_RIG = ("--seed", "7", "--kp", "600", "--tp", "0.07", "--spring", "250")
+JUPYTER_BOOK = Path(sys.executable).with_name("jupyter-book")
+
+
+@dataclass(frozen=True)
+class Build:
+    """One ``jupyter-book build`` and what it left behind."""
+
+    status: int
+    log: str
+    seconds: float
+    ledger: dict
+    pages: dict[str, str]
+
+    @property
+    def executed(self) -> list[str]:
+        """The notebooks this build executed (the extension's log lines)."""
+        return re.findall(r"fes: executed (\S+) in", self.log)
+
+
+def book_notebooks() -> list[str]:
+    """The docnames of every notebook listed in ``_toc.yml``."""
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    return [chapter["file"] for part in toc["parts"] for chapter in part["chapters"]
+            if (ROOT / f"{chapter['file']}.ipynb").exists()]
+
+
+def build(output: Path, data_dir: Path | None) -> Build:
+    """``jupyter-book build . -W --keep-going`` into ``output``, with ``FES_DATA`` set or not."""
+    environment = dict(os.environ)
+    environment.pop(data.ENVIRONMENT_VARIABLE, None)
+    if data_dir is not None:
+        environment[data.ENVIRONMENT_VARIABLE] = str(data_dir)
+    start = time.perf_counter()
+    done = subprocess.run([str(JUPYTER_BOOK), "build", str(ROOT), "-W", "--keep-going",
+                           "--path-output", str(output)], capture_output=True, text=True,
+                          env=environment, timeout=900)
+    seconds = time.perf_counter() - start
+    site = output / "_build"
+    ledger_file = site / "ledger.json"
+    ledger = json.loads(ledger_file.read_text()) if ledger_file.is_file() else {}
+    pages = {path.stem: path.read_text(encoding="utf-8")
+             for path in (site / "html" / "book").glob("*.html")}
+    return Build(done.returncode, done.stdout + done.stderr, seconds, ledger, pages)
+
+
+def glued(notebook) -> dict[str, object]:
+    """The values a notebook glued (``fes.notebook.glue``), by name."""
+    values = {}
+    for cell in notebook.cells:
+        for output in cell.get("outputs", []):
+            name = output.get("metadata", {}).get("scrapbook", {}).get("name")
+            if name is not None:
+                text = output["data"]["application/papermill.record/text/plain"]
+                try:
+                    values[name] = ast.literal_eval(text)
+                except (ValueError, SyntaxError):
+                    values[name] = text
+    return values
+
+
+def executed_notebooks(stamp: str) -> dict[str, dict[str, object]]:
+    """The glued values of every notebook in the executed-notebook cache of a build's inputs."""
+    from jupyter_cache import get_cache
+
+    store = get_cache(str(cache.cache_dir() / sphinxext.NOTEBOOKS_FOLDER / stamp[:20]))
+    return {Path(record.uri).stem: glued(store.get_cache_bundle(record.pk).nb)
+            for record in store.list_cache_records()}
+
+
+@pytest.fixture(scope="module")
+def own_rig(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("own") / "my-rig"
+    assert cli.main(["rig", "--out", str(folder), *OWN_RIG]) == 0
+    return folder
+
+
+@pytest.fixture(scope="module")
+def builds(own_rig, tmp_path_factory, timings) -> dict[str, Build]:
+    """The reference build, a rebuild with nothing changed, the own rig's build in the same tree,
+    and the build after switching back, in that order."""
+    output = tmp_path_factory.mktemp("site")
+    done = {}
+    for name, folder in (("reference", None), ("unchanged", None), ("own", own_rig),
+                         ("back", None)):
+        done[name] = build(output, folder)
+        assert done[name].status == 0, done[name].log[-6000:]
+        timings[f"book build: {name}"] = (f"{done[name].seconds:.0f} s, "
+                                          f"{len(done[name].executed)} notebooks executed")
+    return done
+
+
+def test_the_reference_build_executes_every_notebook_and_writes_its_ledger(builds):
+    reference = builds["reference"]
+    # On a fresh cache every notebook executes; on a warm one (a second run of the suite) none
+    # needs to, and the pages come from the executed-notebook cache.
+    assert set(reference.executed) in (set(book_notebooks()), set())
+    assert reference.ledger["reference"] is True
+    assert reference.ledger["fingerprint"] == data.reference_fingerprint()
+    counts = reference.ledger["counts"]
+    assert counts["n/a"] == 0 and counts["pending"] == 0
+    assert sum(counts.values()) == len(claims.CLAIMS)
+
+
+def test_every_page_names_its_data_folder_and_fingerprint(builds):
+    reference, own = builds["reference"], builds["own"]
+    short = data.reference_fingerprint()[:12]
+    for name, page in reference.pages.items():
+        assert f"fingerprint <code>{short}</code>" in page, name
+        assert "the thesis reference data" in page and "with fes" in page, name
+    own_short = own.ledger["fingerprint"][:12]
+    for name, page in own.pages.items():
+        assert "<code>my-rig</code>" in page and f"<code>{own_short}</code>" in page, name
+        assert "synthetic, not the thesis reference" in page, name
+
+
+def test_a_rebuild_with_nothing_changed_executes_nothing(builds):
+    unchanged = builds["unchanged"]
+    assert unchanged.executed == []
+    assert "Executing notebook" not in unchanged.log
+    assert unchanged.ledger == builds["reference"].ledger
+
+
+def test_switching_the_data_folder_executes_every_notebook_on_the_new_rig(builds, own_rig):
+    own = builds["own"]
+    # The own rig lives in a scratch folder of this test run: new inputs, so everything executes.
+    assert set(own.executed) == set(book_notebooks())
+    assert own.ledger["data"] == str(own_rig.resolve())
+    assert own.ledger["reference"] is False
+    assert {claim["status"] for claim in own.ledger["claims"]} == {"n/a"}
+    assert own.ledger["counts"]["n/a"] == len(claims.CLAIMS)
+    # The ledger page itself shows the new rig, not the reference's statuses.
+    assert "reproduced</td>" not in own.pages["ledger"]
+    assert "differs</td>" not in own.pages["ledger"]
+
+
+def test_switching_back_reuses_the_executed_notebooks(builds):
+    back = builds["back"]
+    assert back.executed == []
+    assert back.ledger == builds["reference"].ledger
+    assert "reproduced</td>" in back.pages["ledger"]
+
+
+@pytest.fixture(scope="module")
+def report(own_rig, builds) -> dict:
+    return pipeline.report(data.load(own_rig))
+
+
+def test_the_own_rigs_pages_show_its_own_numbers(builds, report):
+    values = report["values"]
+    executed = executed_notebooks(builds["own"].ledger["inputs"])
+    assert set(executed) == {Path(name).stem for name in book_notebooks()}
+    identification = executed["ch03_identification"]
+    assert identification["kp"] == pytest.approx(values["ident.process_gain_rad_per_A_s"])
+    assert identification["tp"] == pytest.approx(values["ident.process_time_constant_s"])
+    design = executed["ch04_design"]
+    assert design["gamma_opt"] == pytest.approx(values["design.optimal.gamma"])
+    assert design["bw_ours"] == pytest.approx(values["design.ours.bandwidth_Hz"])
+    robustness = executed["ch04_robustness"]
+    assert robustness["rs_lower"] == pytest.approx(values["robust.ours.rs_margin_lower_pct"])
+    assert robustness["rp_margin"] == pytest.approx(values["robust.ours.rp_margin_pct"])
+    simulation = executed["ch05_simulation"]
+    assert simulation["dev5"] == pytest.approx(values["sim.disturbance_5mm_max_deviation_N"])
+    assert simulation["overshoot"] == pytest.approx(values["sim.step_overshoot_pct"])
+    total = len(claims.CLAIMS)
+    for page in ("ledger", "ch06_conclusions"):
+        assert executed[page]["count_na"] == total, page
+        assert executed[page]["count_reproduced"] == 0 and executed[page]["count_differs"] == 0
+    assert executed["appB_own_rig"]["folder_kind"] == "not the thesis reference"
+
+
+def test_the_own_rig_is_identified_designed_and_simulated_for_itself(own_rig, report):
+    rig = data.load(own_rig)
+    assert not rig.is_reference and rig.constants.spring_constant_N_per_m == pytest.approx(250e3)
+    own = report["values"]
+    assert own["ident.process_gain_rad_per_A_s"] == pytest.approx(600.0, rel=0.01)
+    assert own["ident.process_time_constant_s"] == pytest.approx(0.07, rel=0.01)
+    reference = pipeline.compute_values(data.load())
+    for key in ("model.natural_frequency_rad_s", "design.optimal.gamma",
+                "design.ours.gain_margin_dB", "design.ours.bandwidth_Hz",
+                "robust.ours.rs_margin_lower_pct", "robust.ours.rp_margin_pct",
+                "sim.disturbance_5mm_max_deviation_N", "exp.disturbance_5mm_max_deviation_N"):
+        assert not math.isclose(own[key], reference[key], rel_tol=1e-3), key
+    assert pipeline.plants(rig).ours.process_gain_rad_per_A_s == pytest.approx(
+        own["ident.process_gain_rad_per_A_s"])
+    assert own["design.ours.internally_stable"] == 1.0
+    assert {record["status"] for record in report["claims"]} == {"n/a"}
