@@ -461,21 +461,31 @@ def robust_stability(p: ForcePlantParameters, uncertainty: Uncertainty, controll
         destabilized_poles=poles)
 
 
+def performance_mu_upper_bound(n: np.ndarray, omega_rad_s: ArrayLike) -> UpperBound:
+    """mu upper bound of N (eq. 4.39-4.40) for diag(delta_kt, delta_B, delta_k, Delta_p).
+
+    The performance block maps the three weighted outputs back to the one reference: a 1 x 3
+    full complex block. AB13MD needs square complex blocks, so N is padded with two zero columns;
+    that leaves mu unchanged.
+    """
+    n = np.asarray(n, dtype=complex)
+    padded = np.concatenate([n, np.zeros((n.shape[0], 6, 2), dtype=complex)], axis=2)
+    return mu_upper_bound(padded, (1, 1, 1, 3), (1, 1, 1, 2), omega_rad_s)
+
+
 def robust_performance(p: ForcePlantParameters, uncertainty: Uncertainty,
                        controller: control.LTI, weights: Weights,
                        omega_rad_s: ArrayLike | None = None) -> PerformanceReport:
     """mu of N for diag(delta_kt, delta_B, delta_k, Delta_p), and the robustperf report.
 
-    The performance block maps the three weighted outputs back to the one reference: a 1 x 3
-    full complex block. AB13MD needs square complex blocks, so N is padded with two zero columns;
-    that leaves mu unchanged. A coarse sweep is refined around its peak.
+    The upper bound is :func:`performance_mu_upper_bound`; a coarse sweep is refined around the
+    peak of the worst-case gain.
     """
     omega = robustness_grid() if omega_rad_s is None else np.asarray(omega_rad_s, dtype=float)
 
     def sweep(grid: np.ndarray):
         n = interconnection(p, uncertainty, controller, weights, grid)
-        padded = np.concatenate([n, np.zeros((grid.size, 6, 2), dtype=complex)], axis=2)
-        upper = mu_upper_bound(padded, (1, 1, 1, 3), (1, 1, 1, 2), grid).mu
+        upper = performance_mu_upper_bound(n, grid).mu
         gains, worst = worst_case_gain(n, 1.0, box_samples(5))
         return upper, rp_lower_bound(n), np.linalg.norm(n[:, 3:, 3], axis=1), gains, worst
 

@@ -21,9 +21,13 @@ pages of other inputs. This extension, loaded from ``_config.yml``:
 * writes ``ledger.json`` beside the HTML output (``_build/ledger.json``): the ledger of the data
   folder the pages show, for ``tools/readme_ledger.py``.
 
-Config values: ``fes_execution_jobs`` (kernels at once; 0, the default, means one per core, and
-``FES_JOBS`` overrides it), ``fes_notebook_caches_kept`` (executed-notebook caches kept, newest
-first; default 6).
+Config values: ``fes_execution_jobs`` (kernels at once; 0, the default, means one more than the
+cores, so that a kernel starting up or waiting for a stage another one computes leaves no core
+idle; ``FES_JOBS`` overrides it), ``fes_notebook_caches_kept`` (executed-notebook caches kept,
+newest first; default 6). The kernels inherit the one BLAS thread per process that importing
+``fes`` sets (see :mod:`fes`): the kernels are the parallelism, and BLAS threads spinning on small
+matrices would only take cores from the other kernels (measured here: a build on 2 cores took
+35 s instead of 55 s).
 """
 
 from __future__ import annotations
@@ -139,7 +143,7 @@ def _prune(notebooks: Path, keep: int) -> None:
 def _jobs(config) -> int:
     chosen = os.environ.get("FES_JOBS", "").strip() or config.fes_execution_jobs
     jobs = int(chosen or 0)
-    return jobs if jobs > 0 else (os.cpu_count() or 1)
+    return jobs if jobs > 0 else (os.cpu_count() or 1) + 1
 
 
 def _env_before_read_docs(app, env, docnames: list[str]) -> None:
