@@ -291,8 +291,13 @@ def decode(structure: Any, arrays: Mapping[str, np.ndarray]) -> Any:
             num = [[np.array(array(c)) for c in row] for row in m["num"]]
             den = [[np.array(array(c)) for c in row] for row in m["den"]]
             if len(num) == 1 and len(num[0]) == 1:
-                return control.tf(num[0][0], den[0][0], walk(m["dt"]))
-            return control.tf(num, den, walk(m["dt"]))
+                system = control.tf(num[0][0], den[0][0], walk(m["dt"]))
+            else:
+                system = control.tf(num, den, walk(m["dt"]))
+            for row in list(system.num) + list(system.den):
+                for coefficients in row:
+                    _freeze(coefficients)
+            return system
         raise CacheFormatError(f"unknown node {sorted(node)}")
 
     return walk(structure)

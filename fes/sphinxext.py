@@ -21,6 +21,9 @@ pages of other inputs. This extension, loaded from ``_config.yml``:
 * writes ``ledger.json`` beside the HTML output (``_build/ledger.json``): the ledger of the data
   folder the pages show, for ``tools/readme_ledger.py``.
 
+With ``FES_CACHE=off`` nothing is cached: the notebooks that are read execute one by one, as
+myst-nb's ``force`` mode does.
+
 Config values: ``fes_execution_jobs`` (kernels at once; 0, the default, means one more than the
 cores, so that a kernel starting up or waiting for a stage another one computes leaves no core
 idle; ``FES_JOBS`` overrides it), ``fes_notebook_caches_kept`` (executed-notebook caches kept,
@@ -120,6 +123,9 @@ def _config_inited(app, config) -> None:
         raise ConfigError(f"fes: the data folder cannot be used: {error}") from None
     app.fes_inputs = inputs
     config.fes_inputs_stamp = inputs.stamp
+    if not cache.enabled():
+        # FES_CACHE=off: nothing is kept, so every notebook that is read executes, one by one.
+        config.nb_execution_mode = "force"
     if config.nb_execution_mode == "cache":
         notebooks = cache.cache_dir() / NOTEBOOKS_FOLDER
         folder = notebooks / inputs.stamp[:20]

@@ -1,5 +1,6 @@
-"""The book as readers and labs build it: ``jupyter-book build`` on the thesis reference data, again
-with nothing changed, then on another rig in the same tree, then back (appendix B).
+"""The book as readers and labs build it: ``jupyter-book build`` on the thesis reference data and
+on another rig, again with nothing changed, after switching the data folder in the same tree, and
+after switching back (appendix B).
 
 Every notebook executes through the real build on both rigs, so the notebooks' hidden cells (which
 assert the key numbers against the claims registry) run on the reference data, and every chapter
@@ -58,23 +59,35 @@ def book_notebooks() -> list[str]:
             if (ROOT / f"{chapter['file']}.ipynb").exists()]
 
 
-def build(output: Path, data_dir: Path | None) -> Build:
-    """``jupyter-book build . -W --keep-going`` into ``output``, with ``FES_DATA`` set or not."""
+def start_build(output: Path, data_dir: Path | None) -> tuple[subprocess.Popen, float]:
+    """Start ``jupyter-book build . -W --keep-going`` into ``output``, with ``FES_DATA`` set or
+    not."""
     environment = dict(os.environ)
     environment.pop(data.ENVIRONMENT_VARIABLE, None)
     if data_dir is not None:
         environment[data.ENVIRONMENT_VARIABLE] = str(data_dir)
-    start = time.perf_counter()
-    done = subprocess.run([str(JUPYTER_BOOK), "build", str(ROOT), "-W", "--keep-going",
-                           "--path-output", str(output)], capture_output=True, text=True,
-                          env=environment, timeout=900)
+    process = subprocess.Popen([str(JUPYTER_BOOK), "build", str(ROOT), "-W", "--keep-going",
+                                "--path-output", str(output)], stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True, env=environment)
+    return process, time.perf_counter()
+
+
+def finish_build(started: tuple[subprocess.Popen, float], output: Path) -> Build:
+    """Wait for a build and read what it left behind."""
+    process, start = started
+    log, _ = process.communicate(timeout=900)
     seconds = time.perf_counter() - start
     site = output / "_build"
     ledger_file = site / "ledger.json"
     ledger = json.loads(ledger_file.read_text()) if ledger_file.is_file() else {}
     pages = {path.stem: path.read_text(encoding="utf-8")
              for path in (site / "html" / "book").glob("*.html")}
-    return Build(done.returncode, done.stdout + done.stderr, seconds, ledger, pages)
+    return Build(process.returncode, log, seconds, ledger, pages)
+
+
+def build(output: Path, data_dir: Path | None) -> Build:
+    """One build, start to finish."""
+    return finish_build(start_build(output, data_dir), output)
 
 
 def glued(notebook) -> dict[str, object]:
@@ -103,23 +116,31 @@ def executed_notebooks(stamp: str) -> dict[str, dict[str, object]]:
 
 @pytest.fixture(scope="module")
 def own_rig(tmp_path_factory) -> Path:
-    folder = tmp_path_factory.mktemp("own") / "my-rig"
-    assert cli.main(["rig", "--out", str(folder), *OWN_RIG]) == 0
-    return folder
+    """Where the other rig goes; :func:`builds` makes it while the reference build runs."""
+    return tmp_path_factory.mktemp("own") / "my-rig"
 
 
 @pytest.fixture(scope="module")
 def builds(own_rig, tmp_path_factory, timings) -> dict[str, Build]:
-    """The reference build, a rebuild with nothing changed, the own rig's build in the same tree,
-    and the build after switching back, in that order."""
-    output = tmp_path_factory.mktemp("site")
-    done = {}
-    for name, folder in (("reference", None), ("unchanged", None), ("own", own_rig),
-                         ("back", None)):
-        done[name] = build(output, folder)
-        assert done[name].status == 0, done[name].log[-6000:]
-        timings[f"book build: {name}"] = (f"{done[name].seconds:.0f} s, "
-                                          f"{len(done[name].executed)} notebooks executed")
+    """The builds, by name.
+
+    ``reference`` (the thesis reference data) and ``own_first`` (the own rig, in another output
+    folder) run at the same time, so that one build's serial phases and waits leave no core idle.
+    Then, in the reference's tree: ``unchanged`` (nothing changed), ``own`` (after switching
+    ``FES_DATA`` to the own rig) and ``back`` (after switching back). The own rig is made with
+    the command line while the reference build runs.
+    """
+    site, other = tmp_path_factory.mktemp("site"), tmp_path_factory.mktemp("site-own")
+    started = {"reference": (start_build(site, None), site)}
+    assert cli.main(["rig", "--out", str(own_rig), *OWN_RIG]) == 0
+    started["own_first"] = (start_build(other, own_rig), other)
+    done = {name: finish_build(process, output) for name, (process, output) in started.items()}
+    for name, folder in (("unchanged", None), ("own", own_rig), ("back", None)):
+        done[name] = build(site, folder)
+    for name, result in done.items():
+        assert result.status == 0, f"{name}:\n{result.log[-6000:]}"
+        timings[f"book build: {name}"] = (f"{result.seconds:.0f} s, "
+                                          f"{len(result.executed)} notebooks executed")
     return done
 
 
@@ -154,10 +175,16 @@ def test_a_rebuild_with_nothing_changed_executes_nothing(builds):
     assert unchanged.ledger == builds["reference"].ledger
 
 
-def test_switching_the_data_folder_executes_every_notebook_on_the_new_rig(builds, own_rig):
-    own = builds["own"]
+def test_new_inputs_execute_every_notebook(builds):
     # The own rig lives in a scratch folder of this test run: new inputs, so everything executes.
-    assert set(own.executed) == set(book_notebooks())
+    assert set(builds["own_first"].executed) == set(book_notebooks())
+
+
+def test_switching_the_data_folder_shows_the_new_rig_on_every_page(builds, own_rig):
+    own = builds["own"]
+    # Its notebooks executed in the other build just before, for exactly these inputs: this
+    # build, in the reference's tree, reads them instead of executing them again.
+    assert own.executed == []
     assert own.ledger["data"] == str(own_rig.resolve())
     assert own.ledger["reference"] is False
     assert {claim["status"] for claim in own.ledger["claims"]} == {"n/a"}
@@ -181,6 +208,7 @@ def report(own_rig, builds) -> dict:
 
 def test_the_own_rigs_pages_show_its_own_numbers(builds, report):
     values = report["values"]
+    assert builds["own"].ledger["inputs"] == builds["own_first"].ledger["inputs"]
     executed = executed_notebooks(builds["own"].ledger["inputs"])
     assert set(executed) == {Path(name).stem for name in book_notebooks()}
     identification = executed["ch03_identification"]
@@ -202,7 +230,7 @@ def test_the_own_rigs_pages_show_its_own_numbers(builds, report):
     assert executed["appB_own_rig"]["folder_kind"] == "not the thesis reference"
 
 
-def test_the_own_rig_is_identified_designed_and_simulated_for_itself(own_rig, report):
+def test_the_own_rig_is_identified_designed_and_simulated_for_itself(own_rig, builds, report):
     rig = data.load(own_rig)
     assert not rig.is_reference and rig.constants.spring_constant_N_per_m == pytest.approx(250e3)
     own = report["values"]

@@ -33,6 +33,10 @@ def store(tmp_path, monkeypatch) -> Path:
     cache.clear_memory()
 
 
+START_METHOD = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+"""Separate processes for the concurrency tests: forked where the system can (fast)."""
+
+
 def computed(stage: str) -> int:
     return cache.statistics.computed.get(stage, 0)
 
@@ -114,6 +118,8 @@ def test_results_are_frozen(store):
         designs.ours.controller.A[0, 0] = 1.0
     with pytest.raises(ValueError):
         designs.ours.analysis.closed_loop_poles[0] = 0.0
+    with pytest.raises(ValueError):
+        designs.ours.weights.W1.num[0][0][0] = 1.0
     # What a caller could try does not reach the next caller.
     assert pipeline.designs(rig).ours.controller.A[0, 0] != 1.0
 
@@ -220,7 +226,7 @@ def _slow_stage(root: str, run: str, queue) -> None:
 
 
 def test_two_processes_wanting_one_entry_compute_it_once_and_leave_it_valid(store):
-    context = multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context(START_METHOD)
     queue = context.Queue()
     workers = [context.Process(target=_slow_stage, args=(str(store), "two-processes", queue))
                for _ in range(2)]
@@ -238,7 +244,7 @@ def test_two_processes_wanting_one_entry_compute_it_once_and_leave_it_valid(stor
 
 
 def test_two_writers_of_one_entry_leave_a_valid_one(store):
-    context = multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context(START_METHOD)
     path = store / "stages" / "race" / "entry.npz"
     writers = [context.Process(target=_write_many, args=(str(path), offset))
                for offset in (0.0, 1.0)]

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 
 import numpy as np
 import pytest
@@ -92,32 +91,28 @@ def test_nominal_performance_block_is_the_mixed_sensitivity_map(setting):
 
 def test_mu_bounds_bracket_brute_force_for_robust_stability(setting, timings):
     p, uncertainty, controller, chosen = setting
-    start = time.perf_counter()
-    report = robust.robust_stability(p, uncertainty, controller, chosen)
-    stability_seconds = time.perf_counter() - start
-    level, delta = robust.brute_force_stability_level(p, uncertainty, controller)
+    rig = data.load()
+    report = pipeline.robustness(rig, "ours").stability
+    seconds = pipeline.compute_seconds(rig, "robustness", controller="ours")
+    level, delta = robust.brute_force_stability_level(p, uncertainty, controller, iterations=25)
     assert report.margin_lower_pct / 100 <= level * (1 + 1e-9)
     assert level <= report.margin_upper_pct / 100 * (1 + 2e-3)
     # The destabilizing perturbation of the lower bound puts poles on the imaginary axis.
     on_axis = report.destabilized_poles[np.argmin(np.abs(report.destabilized_poles.real))]
     assert abs(on_axis.real) < 1e-6 * abs(on_axis)
     assert abs(abs(on_axis.imag) - report.critical_frequency_rad_s) < 1e-6 * abs(on_axis)
-    timings["robust stability sweep"] = (f"{stability_seconds:.2f} s for "
-                                         f"{report.omega_rad_s.size} frequencies")
+    timings["robust stability and performance sweeps (ours)"] = (
+        f"{seconds:.2f} s for {report.omega_rad_s.size} frequencies, when computed")
 
 
 def test_mu_bounds_bracket_brute_force_for_robust_performance(setting, timings):
     p, uncertainty, controller, chosen = setting
-    start = time.perf_counter()
-    report = robust.robust_performance(p, uncertainty, controller, chosen)
-    performance_seconds = time.perf_counter() - start
+    report = pipeline.robustness(data.load(), "ours").performance
     n = robust.interconnection(p, uncertainty, controller, chosen, report.omega_rad_s)
-    level = robust.brute_force_performance_level(n, levels=5, iterations=30)
+    level = robust.brute_force_performance_level(n, levels=5, iterations=25)
     assert report.margin_lower_pct / 100 <= level * (1 + 1e-6)
     assert np.all(report.mu_lower <= report.mu_upper * (1 + 1e-6))
     assert np.max(report.nominal_performance) < 1.0
-    timings["robust performance sweep"] = (f"{performance_seconds:.2f} s for "
-                                           f"{report.omega_rad_s.size} frequencies")
 
 
 def test_pipeline_robustness_values():

@@ -42,6 +42,9 @@ def results(tmp_path_factory):
         "traceback.html": (f'<main>{FILLER}<div class="cell_output"><pre>Traceback (most recent '
                            'call last):\n  ValueError: boom</pre></div></main>'),
         "external.html": f'<main>{FILLER}<img src="http://example.invalid/x.png"></main>',
+        "banner.html": (f'<aside><span class="fes-inputs">Built from the data folder '
+                        f'<code>data</code> (fingerprint <code>0123456789ab</code>)</span></aside>'
+                        f'<main>{FILLER}</main>'),
     }
     for name, body in pages.items():
         (site / "book" / name).write_text(f"<html><head><title>{name}</title></head>"
@@ -70,6 +73,12 @@ def test_a_good_page_passes(results):
 def test_each_fault_is_caught(results, page, fault):
     problems = results[page].failures(None)
     assert any(fault in problem for problem in problems), problems
+
+
+def test_the_data_banner_is_required_when_the_build_names_a_fingerprint(results):
+    assert results["banner.html"].failures(None, "0123456789abcdef") == []
+    problems = results["good.html"].failures(None, "0123456789abcdef")
+    assert any("no data banner" in problem for problem in problems), problems
 
 
 def test_ledger_rows_are_counted(results):

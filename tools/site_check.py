@@ -10,7 +10,9 @@ and checks on each page that
 * the page asked for nothing outside localhost, so the site works offline (JavaScript
   exceptions are listed as notes: those seen come from the theme's scripts);
 
-and on the ledger page that the table lists every claim of the registry. Screenshots of the
+that the banner of ``fes.sphinxext`` names the data folder's fingerprint of the build
+(``_build/ledger.json``); and on the ledger page that the table lists every claim of the
+registry. Screenshots of the
 landing page and of one chapter are written under ``_build/screenshots/``. Usage::
 
     python tools/site_check.py [--html _build/html] [--chromium /usr/bin/chromium]
@@ -58,6 +60,8 @@ PAGE_REPORT = r"""
   const ledgerRows = Math.max(0, ...tables.map(t => t.querySelectorAll('tbody tr').length));
   return JSON.stringify({title: document.title, maths: maths.length, untypeset, texErrors,
                          images: images.length, broken, tracebacks, stderr, ledgerRows,
+                         banner: (document.querySelector('.fes-inputs') || {innerText: ''})
+                                   .innerText,
                          text: document.body.innerText.length});
 })()
 """
@@ -132,8 +136,11 @@ class PageResult:
     failed_requests: list[str] = field(default_factory=list)
     exceptions: list[str] = field(default_factory=list)
 
-    def failures(self, claims_expected: int | None) -> list[str]:
+    def failures(self, claims_expected: int | None, fingerprint: str | None = None) -> list[str]:
+        """What is wrong with the page; ``fingerprint``, if given, must be in its data banner."""
         r, problems = self.report, []
+        if fingerprint is not None and fingerprint[:12] not in r.get("banner", ""):
+            problems.append(f"no data banner naming the fingerprint {fingerprint[:12]}")
         if r["untypeset"]:
             problems.append(f"{r['untypeset']} of {r['maths']} equations not typeset by MathJax")
         if r["texErrors"]:
@@ -244,6 +251,9 @@ def main(argv: list[str] | None = None) -> int:
 
     screenshots = arguments.html.parent / "screenshots"
     screenshots.mkdir(exist_ok=True)
+    ledger_json = arguments.html.parent / "ledger.json"
+    fingerprint = (json.loads(ledger_json.read_text())["fingerprint"] if ledger_json.is_file()
+                   else None)
     server, base = serve(arguments.html)
     browser = Chromium(arguments.chromium)
     failures = 0
@@ -254,7 +264,7 @@ def main(argv: list[str] | None = None) -> int:
             result = check_page(browser, base, path,
                                 screenshot=screenshots / f"{name}.png" if name else None)
             expected = len(claims.CLAIMS) if path.endswith("ledger.html") else None
-            problems = result.failures(expected)
+            problems = result.failures(expected, fingerprint)
             r = result.report
             print(f"{'FAIL' if problems else 'ok  '} {path}: {r['maths']} equations, "
                   f"{r['images']} images" + (f", ledger rows {r['ledgerRows']}" if expected
