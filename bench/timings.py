@@ -1,11 +1,12 @@
 """Benchmark: how long the book takes to build and test from a fresh clone, and whether a
 rebuild follows its inputs.
 
-    python bench/timings.py [--source DIR] [--ref REV] [--skip-pytest] [--skip-ci] [--json FILE]
+    python bench/timings.py [--source DIR] [--ref REV ...] [--skip-pytest] [--skip-ci] [--json FILE]
 
 Each measurement starts from a fresh ``git clone`` of ``--source`` (default: this repository) at
-``--ref`` (default ``HEAD``), with the interpreter that runs this script and the clone's ``fes``
-first on ``PYTHONPATH``, so two revisions can be measured one after the other in one run:
+each ``--ref`` (default ``HEAD``; give two, before and after, to compare them in one run), with
+the interpreter that runs this script and the clone's ``fes`` first on ``PYTHONPATH``, and a
+stage cache of its own (``FES_CACHE_DIR`` inside the clone), so nothing is warm from before:
 
 ``build_clean_s``
     ``jupyter-book build .`` in the fresh clone (the README's command; nothing cached).
@@ -53,9 +54,10 @@ def _clone(source: Path, ref: str, into: Path) -> Path:
 
 def _environment(clone: Path, **extra: str) -> dict[str, str]:
     environment = dict(os.environ)
-    environment.pop("FES_DATA", None)
-    environment.pop("FES_CACHE_DIR", None)
-    environment.pop("FES_CACHE", None)
+    for variable in ("FES_DATA", "FES_CACHE", "FES_JOBS", "OPENBLAS_NUM_THREADS",
+                     "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        environment.pop(variable, None)
+    environment["FES_CACHE_DIR"] = str(clone / "_build" / ".fes-cache")
     environment["PYTHONPATH"] = str(clone) + os.pathsep + environment.get("PYTHONPATH", "")
     environment.update(extra)
     return environment
@@ -130,39 +132,48 @@ def measure_monte_carlo(source: Path, ref: str, scratch: Path, log: Path) -> dic
             "monte_carlo_ratio": float(ratio.group(1))}
 
 
+def measure(source: Path, ref: str, arguments: argparse.Namespace) -> dict:
+    """Every figure for one revision."""
+    short = subprocess.run(["git", "-C", str(source), "rev-parse", "--short", ref],
+                           capture_output=True, text=True, check=True).stdout.strip()
+    figures: dict = {"revision": short, "cores": os.cpu_count()}
+    with tempfile.TemporaryDirectory(prefix="fes-bench-") as scratch_name:
+        scratch = Path(scratch_name)
+        log = Path(tempfile.gettempdir()) / f"fes-bench-{short}.log"
+        log.write_text("", encoding="utf-8")
+        print(f"measuring {short} (log: {log})", flush=True)
+        if not arguments.skip_builds:
+            figures.update(measure_builds(source, short, scratch, log))
+        if not arguments.skip_monte_carlo:
+            figures.update(measure_monte_carlo(source, short, scratch, log))
+        if not arguments.skip_pytest:
+            figures.update(measure_pytest(source, short, scratch, log))
+        if not arguments.skip_ci:
+            figures.update(measure_ci(source, short, scratch, log))
+    return figures
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--source", type=Path, default=ROOT, help="repository to clone")
-    parser.add_argument("--ref", default="HEAD", help="revision to measure")
+    parser.add_argument("--ref", action="append", help="revision to measure (repeatable)")
     parser.add_argument("--skip-builds", action="store_true")
     parser.add_argument("--skip-pytest", action="store_true")
     parser.add_argument("--skip-ci", action="store_true")
     parser.add_argument("--skip-monte-carlo", action="store_true")
     parser.add_argument("--json", type=Path, help="write the figures to this file")
     arguments = parser.parse_args(argv)
-    ref = subprocess.run(["git", "-C", str(arguments.source), "rev-parse", "--short",
-                          arguments.ref], capture_output=True, text=True,
-                         check=True).stdout.strip()
-    figures: dict = {"revision": ref, "cores": os.cpu_count()}
-    with tempfile.TemporaryDirectory(prefix="fes-bench-") as scratch_name:
-        scratch = Path(scratch_name)
-        log = Path(tempfile.gettempdir()) / f"fes-bench-{ref}.log"
-        log.write_text("", encoding="utf-8")
-        print(f"measuring {ref} (log: {log})", flush=True)
-        if not arguments.skip_builds:
-            figures.update(measure_builds(arguments.source, ref, scratch, log))
-        if not arguments.skip_monte_carlo:
-            figures.update(measure_monte_carlo(arguments.source, ref, scratch, log))
-        if not arguments.skip_pytest:
-            figures.update(measure_pytest(arguments.source, ref, scratch, log))
-        if not arguments.skip_ci:
-            figures.update(measure_ci(arguments.source, ref, scratch, log))
-    width = max(len(key) for key in figures)
-    for key, value in figures.items():
-        shown = f"{value:.2f}" if isinstance(value, float) else str(value)
-        print(f"{key:{width}s}  {shown}")
+    runs = [measure(arguments.source, ref, arguments) for ref in arguments.ref or ["HEAD"]]
+    keys = list(dict.fromkeys(key for figures in runs for key in figures))
+    width = max(len(key) for key in keys)
+    for key in keys:
+        cells = []
+        for figures in runs:
+            value = figures.get(key, "")
+            cells.append(f"{value:.2f}" if isinstance(value, float) else str(value))
+        print(f"{key:{width}s}  " + "  ".join(f"{cell:>12s}" for cell in cells))
     if arguments.json:
-        arguments.json.write_text(json.dumps(figures, indent=1) + "\n", encoding="utf-8")
+        arguments.json.write_text(json.dumps(runs, indent=1) + "\n", encoding="utf-8")
     return 0
 
 

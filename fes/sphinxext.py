@@ -82,10 +82,11 @@ class BuildInputs:
                 else "the thesis reference data" if self.reference
                 else "synthetic, not the thesis reference" if self.synthetic
                 else "measured, not the thesis reference")
+        code = '<code style="color: inherit; background: none; border: none">{}</code>'
         return (f'<span class="fes-inputs">Built from the data folder '
-                f'<code>{html.escape(self.data_directory.name)}</code> '
+                f'{code.format(html.escape(self.data_directory.name))} '
                 f'(&ldquo;{html.escape(self.data_name)}&rdquo;, fingerprint '
-                f'<code>{self.fingerprint[:12]}</code>; {kind}) with fes '
+                f'{code.format(self.fingerprint[:12])}; {kind}) with fes '
                 f'{html.escape(self.fes_version)} ({html.escape(self.fes_commit)}).</span>')
 
 

@@ -160,11 +160,12 @@ def test_every_page_names_its_data_folder_and_fingerprint(builds):
     reference, own = builds["reference"], builds["own"]
     short = data.reference_fingerprint()[:12]
     for name, page in reference.pages.items():
-        assert f"fingerprint <code>{short}</code>" in page, name
+        assert re.search(f"fingerprint <code[^>]*>{short}</code>", page), name
         assert "the thesis reference data" in page and "with fes" in page, name
     own_short = own.ledger["fingerprint"][:12]
     for name, page in own.pages.items():
-        assert "<code>my-rig</code>" in page and f"<code>{own_short}</code>" in page, name
+        assert re.search(r"data folder <code[^>]*>my-rig</code>", page), name
+        assert re.search(f"<code[^>]*>{own_short}</code>", page), name
         assert "synthetic, not the thesis reference" in page, name
 
 
