@@ -125,7 +125,7 @@ def measure_monte_carlo(source: Path, ref: str, scratch: Path, log: Path) -> dic
                           env=environment, capture_output=True, text=True, check=True)
     with log.open("a", encoding="utf-8") as handle:
         handle.write("\n==== bench/simulate_batch.py\n" + done.stdout + done.stderr)
-    batch = re.search(r"(\d+) runs of \d+ samples in ([0-9.]+) s", done.stdout)
+    batch = re.search(r"fes.simulate: (\d+) runs of \d+ samples in ([0-9.]+) s", done.stdout)
     ratio = re.search(r"ratio: ([0-9.]+) x", done.stdout)
     runs, seconds = int(batch.group(1)), float(batch.group(2))
     return {"monte_carlo_s_per_1000": seconds * 1000 / runs,

@@ -6,9 +6,9 @@ read-only mappings. Every stage goes through the content-addressed cache of :mod
 the notebooks of a build, the tests and the command line compute each stage once per input::
 
     identification ──> plants ──> designs ──┬──> robustness (printed, ours, optimal)
-                                            ├──> simulations ──> observer
-                                            │
-    experiments (the folder's logs) ────────┴──> values (by group) ──> ledger
+                                            └──> setup ──> simulations ──> observer
+    experiments (the folder's logs)
+    all of them ──> values (by group) ──> ledger
 
 This module only wires: the algorithms live in the modules they belong to, and the key numbers of
 each result are named in :mod:`fes.values`. The stage modules are imported inside the stages, so

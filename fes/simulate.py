@@ -211,6 +211,12 @@ def _per_sample(signal: ArrayLike, count: int, steps: int | None = None) -> np.n
     return values.T
 
 
+def _augmented(controller: DiscreteController) -> tuple[np.ndarray, np.ndarray]:
+    """[A B] and [C D] of a controller, for a state with its input appended."""
+    return (np.hstack([controller.A, controller.B[:, None]]),
+            np.append(controller.C, controller.D))
+
+
 def simulate(rig: CoupledRig, force_controller: DiscreteController,
              position_controller: DiscreteController, force_ref_N: ArrayLike,
              position_ref_m: ArrayLike, sample_time_s: float, *,
@@ -244,10 +250,10 @@ def simulate(rig: CoupledRig, force_controller: DiscreteController,
     position_ref = _per_sample(position_ref_m, count, steps)
     a, b = rig_matrices(rig)
     ad, bd = zero_order_hold(a, b, sample_time_s)
-    # Samples last inside the loop: every update is a handful of vector operations over them.
-    plant_a = np.ascontiguousarray(ad.transpose(1, 2, 0))
-    plant_bf = np.ascontiguousarray(bd[:, :, 0].T)
-    plant_bp = np.ascontiguousarray(bd[:, :, 1].T)
+    # Samples last inside the loop, and every dynamic part's input kept as the last rows of its
+    # state: each update is then one product over all samples. The plant advances as
+    # x' = [Ad Bd] [x; u], a controller gives u = [C D] [x; e] and advances as x' = [A B] [x; e].
+    plant_step = np.ascontiguousarray(np.concatenate([ad, bd], axis=2).transpose(1, 2, 0))
     row = force_row(rig)
     force_f, force_p = np.ascontiguousarray(row[:, 0]), np.ascontiguousarray(row[:, 2])
     generator = np.random.default_rng(rng)
@@ -255,44 +261,53 @@ def simulate(rig: CoupledRig, force_controller: DiscreteController,
     c_p = rig.position_lead_m / (2.0 * math.pi)
     angle_ref = position_ref / c_p
     fc, pc, ffc = force_controller, position_controller, feedforward_filter
-    x = np.zeros((4, count))
-    xf = np.zeros((fc.order, count))
-    xp = np.zeros((pc.order, count))
-    xff = np.zeros((ffc.order, count)) if ffc is not None else None
+    fc_step, fc_out = _augmented(fc)
+    pc_step, pc_out = _augmented(pc)
+    plant = np.zeros((6, count))
+    zf = np.zeros((fc.order + 1, count))
+    zp = np.zeros((pc.order + 1, count))
+    if ffc is not None:
+        ffc_step, ffc_out = _augmented(ffc)
+        zff = np.zeros((ffc.order + 1, count))
     xo = np.zeros((count, force_observer.order)) if force_observer is not None else None
     limit_f = math.isfinite(force_current_limit_A)
     limit_p = math.isfinite(position_current_limit_A)
     out = {name: np.empty((steps, count)) for name in record}
+    kept = [name for name in ("force", "measured", "feedback", "current", "position_current")
+            if name in out]
     for t in range(steps):
-        force = force_f * x[0] + force_p * x[2]
+        force = force_f * plant[0] + force_p * plant[2]
         measured = force if noise is None else force + noise[t]
         feedback = measured
         if xo is not None:
             xo, feedback = force_observer.correct(xo, measured)
-        error_f = force_ref[t] - feedback
-        error_p = angle_ref[t] - x[2]
-        current_p = pc.C @ xp + pc.D * error_p
+        zf[-1] = force_ref[t] - feedback
+        zp[-1] = angle_ref[t] - plant[2]
+        current_p = pc_out @ zp
         if limit_p:
             current_p = np.clip(current_p, -position_current_limit_A, position_current_limit_A)
-        current_f = fc.C @ xf + fc.D * error_f
+        current_f = fc_out @ zf
         if feedforward_gain:
             current_f = current_f + feedforward_gain * current_p
-        if xff is not None:
-            current_f = current_f + (ffc.C @ xff + ffc.D * current_p)
-            xff = ffc.A @ xff + ffc.B[:, None] * current_p
+        if ffc is not None:
+            zff[-1] = current_p
+            current_f = current_f + ffc_out @ zff
+            zff[:-1] = ffc_step @ zff
         if limit_f:
             current_f = np.clip(current_f, -force_current_limit_A, force_current_limit_A)
-        for name, value in (("force", force), ("measured", measured), ("feedback", feedback),
-                            ("current", current_f), ("position_current", current_p)):
-            if name in out:
-                out[name][t] = value
+        values = {"force": force, "measured": measured, "feedback": feedback,
+                  "current": current_f, "position_current": current_p}
+        for name in kept:
+            out[name][t] = values[name]
         if "position" in out:
-            out["position"][t] = c_p * x[2]
+            out["position"][t] = c_p * plant[2]
+        plant[4] = current_f
+        plant[5] = current_p
         if xo is not None:
-            xo = force_observer.predict(xo, np.stack([current_f, current_p], axis=1))
-        x = np.einsum("ijs,js->is", plant_a, x) + plant_bf * current_f + plant_bp * current_p
-        xf = fc.A @ xf + fc.B[:, None] * error_f
-        xp = pc.A @ xp + pc.B[:, None] * error_p
+            xo = force_observer.predict(xo, plant[4:].T)
+        plant[:4] = np.einsum("ijs,js->is", plant_step, plant)
+        zf[:-1] = fc_step @ zf
+        zp[:-1] = pc_step @ zp
     time = np.arange(steps) * sample_time_s
 
     def signal(name: str) -> np.ndarray | None:
