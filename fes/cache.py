@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import hashlib
 import importlib
 import json
@@ -133,10 +134,12 @@ def source_digest() -> str:
 LIBRARIES = ("numpy", "scipy", "control", "slycot")
 
 
+@functools.cache
 def library_versions() -> dict[str, str]:
     """The versions that numerical results depend on: Python and :data:`LIBRARIES`.
 
-    Read from the installed distributions' metadata, so that asking does not import them.
+    Read once per process from the installed distributions' metadata, so that asking does not
+    import them.
     """
     from importlib import metadata
 
@@ -332,10 +335,15 @@ def checksum(structure: Any, arrays: Mapping[str, np.ndarray]) -> str:
     return digest.hexdigest()
 
 
+def _decode_copy(structure: Any, arrays: Mapping[str, np.ndarray]) -> Any:
+    """:func:`decode` on copies of the arrays: a freshly computed result may share its arrays
+    with its inputs, which freezing must not touch."""
+    return decode(structure, {name: np.array(a) for name, a in arrays.items()})
+
+
 def freeze(value: Any) -> Any:
     """A result as the cache returns it: encoded and decoded, arrays copied and read-only."""
-    structure, arrays = encode(value)
-    return decode(structure, {k: np.array(v) for k, v in arrays.items()})
+    return _decode_copy(*encode(value))
 
 
 # --- entries on disk ---------------------------------------------------------------------------
@@ -507,7 +515,7 @@ def cached(stage: str, compute: Callable[[], Any], *, data_digest: str,
         _journal(root, stage, key, data_name, seconds)
         _seconds[key] = seconds
         statistics.count("computed", stage)
-        value = decode(structure, {k: np.array(v) for k, v in arrays.items()})
+        value = _decode_copy(structure, arrays)
     return _remember(key, value)
 
 
@@ -571,7 +579,8 @@ def journal(run: str, root: Path | None = None) -> list[dict[str, Any]]:
     """The computations the journal records for a run id (see :data:`RUN_VARIABLE`)."""
     lines = []
     with contextlib.suppress(OSError):
-        for line in (root or cache_dir()).joinpath(JOURNAL).read_text(encoding="utf-8").splitlines():
+        text = (root or cache_dir()).joinpath(JOURNAL).read_text(encoding="utf-8")
+        for line in text.splitlines():
             with contextlib.suppress(ValueError):
                 record = json.loads(line)
                 if record.get("run") == run:

@@ -25,9 +25,12 @@ import argparse
 import json
 import sys
 import warnings
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 from fes import cache, claims, data, pipeline, rig
+
+if TYPE_CHECKING:
+    from fes import ident
 
 EXIT_BAD_DATA = 2
 
@@ -104,8 +107,8 @@ def _table(ledger: claims.Ledger) -> str:
     return "\n".join(lines)
 
 
-def _identification_document(rig_data: data.RigData, result) -> dict:
-    def fit_summary(fit) -> dict:
+def _identification_document(rig_data: data.RigData, result: "ident.Identification") -> dict:
+    def fit_summary(fit: "ident.ProcessModelFit") -> dict:
         errors = fit.standard_errors
         summary = {
             "process_gain_rad_per_A_s": fit.process_gain_rad_per_A_s,

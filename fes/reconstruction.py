@@ -3,7 +3,8 @@
 The printed controller of eq. (4.29) cancels the force plant's lightly damped poles with a zero
 pair, so its zeros reveal the plant's natural frequency and, with the identified inertia, the
 product k l^2 (eq. 3.15). With k l^2 fixed only the plant's static gain kt 2 pi / l is left free,
-and the loop's margins with the printed controller pin down l. See RECONSTRUCTION.md.
+and the loop's margins with the printed controller pin down l. Both are inferences from printed
+numbers, not statements of the thesis; appendix A of the book runs them step by step.
 """
 
 from __future__ import annotations
@@ -59,7 +60,7 @@ def plant_responses(omega_rad_s: ArrayLike, torque_constant_Nm_per_A: float,
 def lead_scan(controller: control.LTI, torque_constant_Nm_per_A: float, inertia_kg_m2: float,
               damping_N_m_s: float, stiffness_product: float, leads_m: ArrayLike,
               omega_rad_s: ArrayLike) -> LeadScan:
-    """Gain and phase margins of L = P K for each lead (RECONSTRUCTION.md section 1)."""
+    """Gain and phase margins of L = P K for each lead (appendix A.2)."""
     leads = np.asarray(leads_m, dtype=float)
     omega = np.asarray(omega_rad_s, dtype=float)
     controller_response = freq.siso_response(controller, omega)

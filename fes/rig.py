@@ -268,8 +268,8 @@ def rig_toml_text(recipe: RigRecipe, records: tuple[Record, ...],
     kt_source = ("motor datasheet, quoted in thesis section 3.3 (eq. 3.26)"
                  if truth.torque_constant_Nm_per_A == StageTruth().torque_constant_Nm_per_A
                  else made)
-    spring_source = ("reconstructed: k l^2 = 8.06 N m from the printed controller's zero pair, "
-                     "with l = 5 mm (RECONSTRUCTION.md section 1, appendix A)"
+    spring_source = ("inferred, not printed in the thesis: k l^2 = 8.06 N m from the zero pair of "
+                     "the printed controller (eq. 4.29), with l = 5 mm (book, appendix A.1-A.2)"
                      if recipe.spring_constant_N_per_mm == 320.0 else made)
     estimation = [r.file_name for r in records if r.role == "estimation"]
     validation = [r.file_name for r in records if r.role == "validation"]
@@ -292,8 +292,9 @@ def rig_toml_text(recipe: RigRecipe, records: tuple[Record, ...],
         "",
         "[force_part]",
         "torque_constant_Nm_per_A = " + _entry(truth.torque_constant_Nm_per_A, kt_source),
-        "lead_mm = " + _entry(truth.lead_m * 1e3, "reconstructed from the printed controller's "
-                              "margins (RECONSTRUCTION.md section 1, appendix A)"),
+        "lead_mm = " + _entry(truth.lead_m * 1e3, "inferred, not printed in the thesis: the lead "
+                              "at which the printed controller (eq. 4.29) gives the thesis's "
+                              "margins, Figure 4.13 (book, appendix A.2)"),
         "spring_constant_N_per_mm = " + _entry(recipe.spring_constant_N_per_mm, spring_source),
         "current_limit_A = " + _entry(truth.current_limit_A, "virtual rig: peak current of the "
                                       "driver (not printed in the thesis)"),

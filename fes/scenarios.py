@@ -99,7 +99,8 @@ def make_setup(constants: RigConstants, force_plant: ForcePlantParameters,
                            c.position_process_time_constant_s)
     feedforward_filter = simulate.DiscreteController.from_statespace(
         control.c2d(control.ss(fs.transfer_function()), SAMPLE_TIME_S, method="tustin"))
-    return Setup(force_plant, c.position_process_gain_rad_per_A_s, c.position_process_time_constant_s,
+    return Setup(force_plant, c.position_process_gain_rad_per_A_s,
+                 c.position_process_time_constant_s,
                  c.position_lead_m, c.position_speed_limit_rad_per_s * c.position_lead_m / TWO_PI,
                  math.sqrt(c.load_cell_noise_variance_N2), force, position, prefilter,
                  feedforward_filter, uncertainty,

@@ -8,8 +8,10 @@ exactly this; a test checks it against eq. (4.24).
 Two controllers come out of it. The *optimal* one minimises ``||F_l(P, K)||_inf``
 (python-control's ``hinfsyn``, which always searches for the optimum). The *central* controller at
 a given bound ``gamma`` is the one Glover and Doyle's formulas give for that bound (SLICOT SB10AD
-with ``job = 4``, reached through slycot); RECONSTRUCTION.md shows that the thesis's printed
-controller of eq. (4.29) is the central controller at gamma = 0.9807, not the optimal one.
+with ``job = 4``, reached through slycot). The thesis's printed controller of eq. (4.29) is not
+the optimal one: its poles match those of the central controller at gamma = 0.9807 to a fraction
+of a per cent. That is our inference from the pole match, shown in the book's appendix A.3; the
+thesis itself calls 0.9807 the H-infinity norm of F_l(P, K).
 """
 
 from __future__ import annotations

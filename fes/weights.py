@@ -16,9 +16,10 @@ import numpy as np
 
 
 THESIS_GAMMA_BOUND = 0.9807
-"""The bound at which the thesis's controller was computed: RECONSTRUCTION.md section 2 shows
-that eq. (4.29) is the central controller at this gamma (the thesis calls it the H-infinity
-norm of F_l(P, K); the norm the controller achieves is smaller)."""
+"""The bound at which, we infer, the thesis's controller was computed. The thesis calls 0.9807
+the H-infinity norm of F_l(P, K); the poles of eq. (4.29) match those of the central controller
+at this bound (appendix A.3 of the book computes the match), while the norm that controller
+achieves is smaller. A design choice taken from the thesis, not a result of ours."""
 
 
 @dataclass(frozen=True)

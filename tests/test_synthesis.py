@@ -44,7 +44,7 @@ def test_central_controller_meets_its_bound_and_stabilises(central):
 
 
 def test_central_controller_matches_the_printed_one(central):
-    """RECONSTRUCTION.md section 2: same poles within 0.5 %, close frequency response."""
+    """Appendix A.3: same poles within 0.5 %, close frequency response."""
     printed = synthesis.printed_controller()
     assert np.all(reconstruction.pole_match(printed.poles(), central.poles()) < 5e-3)
     band = (OMEGA > 1) & (OMEGA < 1e4)
