@@ -11,6 +11,9 @@ tolerance that the printed precision implies, which computed value (a dotted key
 ``pending``
     the computation belongs to a chapter not written yet; no value is made up meanwhile.
 
+A value that is not finite (``nan``, ``inf``) is never compared: its outcome is ``invalid``, on
+any data folder, and :func:`check` always reports it.
+
 :func:`evaluate` compares, :func:`check` fails when a comparison no longer gives the expected
 status (the notebooks' hidden assertion cells and the tests call it). With a data folder that is
 not the thesis reference every comparison reads ``n/a``, while the values are still computed.
@@ -20,12 +23,16 @@ Thesis values appear in this module only.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from decimal import Decimal
 from typing import Iterable, Mapping
 
 RELATIONS = ("=", "<=", ">=")
 STATUSES = ("reproduced", "differs", "pending")
+OUTCOMES = STATUSES + ("n/a", "invalid")
+"""What a comparison can give: an expected status, ``n/a`` on a folder that is not the thesis
+reference, or ``invalid`` for a value that is not finite."""
 
 
 def printed_half_unit(printed: str) -> float:
@@ -288,7 +295,8 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("sim.uncertain_unstable_runs", "section 5.1, Figures 5.8-5.9",
           "unstable runs among the sampled uncertain plants", "", "0",
           "sim.uncertain_unstable_runs", relation="<=", status="reproduced",
-          note="200 seeded samples uniform in the box, with and without noise"),
+          note="200 seeded samples uniform in the box; a plant counts as unstable when its "
+               "sampled closed loop has an eigenvalue on or outside the unit circle"),
     # Section 5.2: experiments
     Claim("exp.disturbance_5mm_deviation", "section 5.2.2, Figure 5.12",
           "largest force deviation after the 5 mm move, experiment", "N", "100",
@@ -330,7 +338,7 @@ def claims_by_id() -> dict[str, Claim]:
 @dataclass(frozen=True)
 class ClaimResult:
     """A claim compared: ``ours`` is ``None`` while pending; ``outcome`` is what the comparison
-    gives now (``reproduced``, ``differs``, ``pending`` or ``n/a``)."""
+    gives now, one of :data:`OUTCOMES`."""
 
     claim: Claim
     ours: float | None
@@ -342,7 +350,7 @@ class ClaimResult:
         return {
             "id": claim.id, "where": claim.where, "quantity": claim.quantity,
             "unit": claim.unit, "thesis": claim.thesis, "relation": claim.relation,
-            "ours": self.ours,
+            "ours": self.ours if self.ours is None or math.isfinite(self.ours) else None,
             "tolerance": claim.allowed_deviation if claim.relation == "=" else 0.0,
             "status": self.outcome, "note": claim.note,
         }
@@ -357,7 +365,7 @@ class Ledger:
 
     def counts(self) -> dict[str, int]:
         """How many claims have each outcome."""
-        counts = {"reproduced": 0, "differs": 0, "pending": 0, "n/a": 0}
+        counts = dict.fromkeys(OUTCOMES, 0)
         for result in self.results:
             counts[result.outcome] += 1
         return counts
@@ -409,6 +417,8 @@ def evaluate(values: Mapping[str, float], reference: bool,
         ours = values.get(claim.value)
         if ours is None:
             outcome = "pending"
+        elif not math.isfinite(float(ours)):
+            outcome = "invalid"
         elif not reference:
             outcome = "n/a"
         else:
@@ -423,7 +433,8 @@ def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
     A claim expected ``reproduced`` that now differs is a regression; a claim expected
     ``differs`` that now reproduces has a stale reason; a ``pending`` claim that now has a value,
     or a non-pending one that has none, means the registry needs updating. Outcomes ``n/a`` (a
-    data folder that is not the thesis reference) are not checked.
+    data folder that is not the thesis reference) are not checked; ``invalid`` (a value that is
+    not finite) always fails, on every folder.
 
     Raises
     ------
@@ -443,6 +454,9 @@ def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
         if wanted is not None and claim.id not in wanted:
             continue
         if result.outcome == "n/a" or result.outcome == claim.status:
+            continue
+        if result.outcome == "invalid":
+            problems.append(f"{claim.id} ({claim.where}): our value {result.ours} is not finite")
             continue
         problems.append(f"{claim.id} ({claim.where}): expected {claim.status}, got "
                         f"{result.outcome}; thesis {claim.relation} {claim.printed} {claim.unit},"
@@ -466,8 +480,10 @@ def headline(counts: Mapping[str, int]) -> str:
 
     >>> headline({"reproduced": 2, "differs": 1, "pending": 0, "n/a": 0})
     '3 claims: 2 reproduced, 1 differs, 0 pending, 0 n/a'
+    >>> headline({"reproduced": 2, "differs": 0, "pending": 0, "n/a": 0, "invalid": 1})
+    '3 claims: 2 reproduced, 0 differs, 0 pending, 0 n/a, 1 invalid'
     """
     total = sum(counts.values())
-    parts = ", ".join(f"{counts.get(status, 0)} {status}"
-                      for status in ("reproduced", "differs", "pending", "n/a"))
+    shown = [status for status in OUTCOMES if status != "invalid" or counts.get(status)]
+    parts = ", ".join(f"{counts.get(status, 0)} {status}" for status in shown)
     return f"{total} claims: {parts}"

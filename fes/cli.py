@@ -65,6 +65,8 @@ def _parser() -> argparse.ArgumentParser:
             ("--kt", truth.torque_constant_Nm_per_A, "torque constant kt, N m/A"),
             ("--friction", truth.coulomb_friction_Nm, "Coulomb friction, N m"),
             ("--spring", 320.0, "spring constant, N/mm"),
+            ("--lead", truth.lead_m * 1e3, "lead of the force part's screw, mm"),
+            ("--rate", rig.SAMPLE_RATE_HZ, "sample rate of the target and the logs, Hz"),
             ("--level", rig.Excitation().level_A, "RBS current level, A"),
             ("--duration", rig.Excitation().duration_s, "length of each record, s")):
         make.add_argument(option, type=float, default=None, help=f"{text} (default {default:g})")
@@ -91,6 +93,10 @@ def _check(rig: data.RigData) -> str:
         lines.append(f"  experiment ({item['scenario']}): {item['file']}, {item['samples']} samples")
     if not summary["identification"]:
         lines.append("  no identification logs: the nominal process model of rig.toml is used")
+    own = [row["key"] for row in rig.design.rows() if row["choice"] == "this rig's choice"]
+    lines.append("  design choices: " + ("the thesis's and the book's defaults" if not own else
+                                         "this rig's " + ", ".join(own)
+                                         + "; the defaults for the rest"))
     lines.append("  OK")
     return "\n".join(lines)
 
@@ -101,9 +107,8 @@ def _table(ledger: claims.Ledger) -> str:
     widths = [max(len(row[column]) for row in rows) for column in columns]
     lines = ["  ".join(row[column].ljust(width) for column, width in zip(columns, widths))
              .rstrip() for row in rows]
-    counts = ledger.counts()
     lines.append("")
-    lines.append(", ".join(f"{counts[status]} {status}" for status in counts))
+    lines.append(claims.headline(ledger.counts()))
     return "\n".join(lines)
 
 
@@ -181,6 +186,7 @@ def _make_rig(arguments: argparse.Namespace) -> int:
 
     recipe = rig.recipe_with(arguments.seed, kp=arguments.kp, tp=arguments.tp, kt=arguments.kt,
                              friction=arguments.friction, spring=arguments.spring,
+                             lead=arguments.lead, rate=arguments.rate,
                              level=arguments.level, duration=arguments.duration)
     try:
         written = lab.write_data_folder(arguments.out, recipe, overwrite=arguments.overwrite,
@@ -237,8 +243,9 @@ def _main(argv: Sequence[str] | None) -> int:
                   else _identification_text(document))
         elif arguments.command == "report":
             if arguments.json:
-                print(json.dumps(pipeline.report(rig_data), indent=2))
+                print(json.dumps(pipeline.report(rig_data), indent=2, allow_nan=False))
             else:
+                print(pipeline.designs(rig_data).statement())
                 print(_table(pipeline.ledger(rig_data)))
     except data.RigDataError as error:
         print(f"fes: error: {error}", file=sys.stderr)

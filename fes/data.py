@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import csv
 import difflib
+import io
 import hashlib
 import json
 import math
@@ -27,7 +28,9 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from fes.params import RIG_KEYS, KeySpec, RigConstants
+from fes import choices
+from fes.choices import DesignChoices
+from fes.params import MOVED_KEYS, RIG_KEYS, KeySpec, RigConstants
 
 RIG_FILE = "rig.toml"
 ENVIRONMENT_VARIABLE = "FES_DATA"
@@ -52,6 +55,7 @@ SAMPLE_TIME_TOLERANCE = 0.01
 
 _TEXT_KEYS = {"rig": {"name", "description", "generated_by", "synthetic"}}
 _LOG_SECTIONS = ("identification", "experiments")
+_DESIGN_SECTION = "design"
 
 
 class RigDataError(ValueError):
@@ -151,6 +155,8 @@ class RigData:
         The folder, resolved.
     constants
         The rig constants of ``rig.toml`` in SI units.
+    design
+        The design choices of its ``[design]`` table, the thesis's where it gives none.
     identification
         The identification logs, estimation records first, in the order ``rig.toml`` lists them.
     experiments
@@ -167,6 +173,7 @@ class RigData:
 
     directory: Path
     constants: RigConstants
+    design: DesignChoices = field(default_factory=choices.thesis_choices)
     identification: tuple[Log, ...] = ()
     experiments: Mapping[str, Log] = field(default_factory=lambda: MappingProxyType({}))
     fingerprint: str = ""
@@ -262,7 +269,8 @@ def _number(raw: Any, where: str, spec: KeySpec) -> tuple[float, str]:
 
 
 def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants, dict]:
-    """Read and validate ``rig.toml``.
+    """Read and validate ``rig.toml``'s rig constants (its ``[design]`` table:
+    :func:`read_design_choices`).
 
     Returns
     -------
@@ -276,11 +284,17 @@ def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants
         raise RigDataError(where, "file not found",
                            expected="a rig.toml with the rig constants (see data/README.md)")
     try:
-        document = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        document = tomllib.loads(read_text(path, where))
+    except tomllib.TOMLDecodeError as exc:
         raise RigDataError(where, f"not valid TOML: {exc}") from None
 
-    known_sections = {spec.section for spec in RIG_KEYS} | set(_LOG_SECTIONS)
+    for old, new in MOVED_KEYS.items():
+        section, key = old[1:].split("] ")
+        if isinstance(document.get(section), dict) and key in document[section]:
+            raise RigDataError(where, f"a design choice now, moved to {new}", key=old,
+                               expected=f"{new} (see data/README.md)")
+    known_sections = ({spec.section for spec in RIG_KEYS} | set(_LOG_SECTIONS)
+                      | {_DESIGN_SECTION})
     for section, content in document.items():
         if section not in known_sections:
             hint = _suggest(section, sorted(known_sections))
@@ -288,7 +302,7 @@ def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants
                                + (f"; did you mean [{hint}]?" if hint else ""),
                                expected="tables " + ", ".join(f"[{s}]" for s in
                                                               sorted(known_sections)))
-        if section in _LOG_SECTIONS:
+        if section in _LOG_SECTIONS or section == _DESIGN_SECTION:
             continue
         if not isinstance(content, dict):
             raise RigDataError(where, f"[{section}] is not a table", key=section)
@@ -323,6 +337,16 @@ def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants
     constants = RigConstants(name=str(rig.get("name", path.parent.name)), synthetic=synthetic,
                              sources=MappingProxyType(sources), **values)
     return constants, document
+
+
+def read_design_choices(document: dict, where: str, sample_rate_Hz: float) -> DesignChoices:
+    """The ``[design]`` table of a parsed ``rig.toml`` (:mod:`fes.choices`); the thesis's choice
+    for every key it does not give."""
+    def fault(problem: str, *, key: str | None = None,
+              expected: str | None = None) -> RigDataError:
+        return RigDataError(where, problem, key=key, expected=expected)
+
+    return choices.read_design(document.get(_DESIGN_SECTION), fault, sample_rate_Hz)
 
 
 def _log_listing(document: dict, where: str) -> list[tuple[str, str, str]]:
@@ -369,29 +393,38 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
     :data:`SAMPLE_TIME_TOLERANCE`.
     """
     where = display or str(path)
-    if not path.is_file():
+    if not path.exists():
         raise RigDataError(where, "file not found", expected=f"a {kind} log listed in rig.toml")
+    if not path.is_file():
+        raise RigDataError(where, "not a file", expected=f"a {kind} log listed in rig.toml")
+    text = read_text(path, where)
     comments: list[str] = []
     header: list[str] | None = None
     header_line = 0
     rows: list[list[str]] = []
     line_numbers: list[int] = []
-    with path.open(newline="", encoding="utf-8-sig") as handle:
-        for number, fields in enumerate(csv.reader(handle), start=1):
-            if not fields or all(not f.strip() for f in fields):
-                continue
-            if fields[0].lstrip().startswith("#"):
-                if header is None:
-                    comments.append(",".join(fields).lstrip()[1:].strip())
-                continue
+    for number, fields in enumerate(csv.reader(io.StringIO(text, newline="")), start=1):
+        if not fields or all(not f.strip() for f in fields):
+            continue
+        if fields[0].lstrip().startswith("#"):
             if header is None:
-                header = [f.strip() for f in fields]
-                header_line = number
-                continue
-            rows.append(fields)
-            line_numbers.append(number)
+                comments.append(",".join(fields).lstrip()[1:].strip())
+            continue
+        if header is None:
+            header = [f.strip() for f in fields]
+            header_line = number
+            continue
+        rows.append(fields)
+        line_numbers.append(number)
     if header is None:
         raise RigDataError(where, "no header line", expected="a header: " + ",".join(columns))
+    if len(header) == 1:
+        for separator, name in ((";", "semicolons"), ("\t", "tabs"), ("|", "bars")):
+            if separator in header[0]:
+                raise RigDataError(where, f"fields are separated by {name}, not commas",
+                                   line=header_line,
+                                   expected="comma-separated values with a decimal point "
+                                            "(export as CSV with ',' between fields)")
 
     duplicates = sorted({c for c in header if header.count(c) > 1})
     if duplicates:
@@ -425,6 +458,46 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
     _check_time(data["time_s"], line_numbers, sample_rate_Hz, where)
     return Log(name=name, kind=kind, role=role, columns=MappingProxyType(data),
                comments=tuple(comments))
+
+
+def read_text(path: Path, where: str) -> str:
+    """The text of a data file, or one line on why it is not UTF-8 text (a binary file, a
+    spreadsheet, UTF-16, or another encoding)."""
+    try:
+        content = path.read_bytes()
+    except OSError as exc:
+        raise RigDataError(where, f"cannot be read: {exc.strerror}") from None
+    if content[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        raise RigDataError(where, "UTF-16 text", expected="UTF-8 text (save or export as UTF-8)")
+    if content[:4] == b"PK\x03\x04":
+        raise RigDataError(where, "a zip archive or spreadsheet (.xlsx), not text",
+                           expected="a CSV text file (export the sheet as CSV, UTF-8)")
+    nul = content.find(b"\0")
+    if nul >= 0:
+        raise RigDataError(where, f"binary: a NUL byte at byte {nul}", expected="a text file")
+    try:
+        return content.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise RigDataError(where, f"not UTF-8 text: byte {exc.start} is "
+                                  f"{content[exc.start:exc.start + 1]!r}",
+                           expected="UTF-8 text (save or export as UTF-8)") from None
+
+
+def _listed_path(root: Path, name: str, where: str, key: str) -> Path:
+    """The file a ``rig.toml`` listing names, which must lie inside the data folder."""
+    relative = Path(name)
+    if relative.is_absolute() or name.startswith(("/", "\\")) or ":" in relative.parts[0]:
+        raise RigDataError(where, f"'{name}' is an absolute path", key=key,
+                           expected="a path relative to the data folder, inside it")
+    if ".." in relative.parts:
+        raise RigDataError(where, f"'{name}' leaves the data folder", key=key,
+                           expected="a path inside the data folder (no '..')")
+    path = root / relative
+    if path.exists() and not path.resolve().is_relative_to(root.resolve()):
+        raise RigDataError(where, f"'{name}' is a link to a file outside the data folder",
+                           key=key, expected="a file inside the data folder, so that its "
+                                             "fingerprint covers what is analysed")
+    return path
 
 
 def _parse_column(cells: list[str], line_numbers: list[int], where: str,
@@ -536,11 +609,21 @@ def load(directory: str | os.PathLike | None = None) -> RigData:
     rig_path = root / RIG_FILE
     rig_display = _display(rig_path)
     constants, document = read_constants(rig_path, rig_display)
+    design = read_design_choices(document, rig_display, constants.sample_rate_Hz)
 
     identification: list[Log] = []
     experiments: dict[str, Log] = {}
+    seen: dict[str, str] = {}
     for kind, role, name in _log_listing(document, rig_display):
-        path = root / name
+        key = f"[{kind if kind == 'identification' else 'experiments'}] {role}"
+        path = _listed_path(root, name, rig_display, key)
+        normal = path.resolve().as_posix() if path.exists() else path.as_posix()
+        if normal in seen:
+            raise RigDataError(rig_display, f"'{name}' is listed twice, also under "
+                                            f"{seen[normal]}", key=key,
+                               expected="each log in one role only (a validation record must "
+                                        "not be an estimation record)")
+        seen[normal] = key
         columns = IDENTIFICATION_COLUMNS if kind == "identification" else EXPERIMENT_COLUMNS
         log = read_log(path, columns, constants.sample_rate_Hz, name=name, kind=kind, role=role,
                        display=_display(path))
@@ -566,7 +649,8 @@ def load(directory: str | os.PathLike | None = None) -> RigData:
     digests = _file_digests(root)
     folder_fingerprint = _combine([(name, digest) for name, digest in digests
                                    if name.endswith((".toml", ".csv"))])
-    return RigData(directory=root, constants=constants, identification=tuple(identification),
+    return RigData(directory=root, constants=constants, design=design,
+                   identification=tuple(identification),
                    experiments=MappingProxyType(experiments), fingerprint=folder_fingerprint,
                    is_reference=folder_fingerprint == reference_fingerprint(),
                    content_digest=_combine(digests))

@@ -39,13 +39,14 @@ def experiment_texts(folder: Path, recipe: rig.RigRecipe) -> dict[str, str]:
     imperfections of :class:`fes.rig.CoupledTruth`. Returns the CSV texts by relative path.
     """
     rig_data = data.load(folder)
-    design = pipeline.designs(rig_data).ours
+    chosen = pipeline.designs(rig_data)
     plants = pipeline.plants(rig_data)
     truth_plant = dataclasses.replace(
         plants.ours, torque_constant_Nm_per_A=recipe.truth.torque_constant_Nm_per_A,
         inertia_kg_m2=recipe.truth.inertia_kg_m2, damping_N_m_s=recipe.truth.damping_N_m_s)
-    setup = scenarios.make_setup(rig_data.constants, truth_plant, design.controller,
-                                 design.weights, plants.uncertainty)
+    setup = scenarios.make_setup(rig_data.constants, rig_data.design, truth_plant,
+                                 chosen.ours.controller, plants.uncertainty,
+                                 chosen.feedforward_gain)
     texts = {}
     for index, (scenario, spec) in enumerate(EXPERIMENTS.items()):
         refs = scenarios.references(setup, spec["move_m"])
@@ -53,26 +54,42 @@ def experiment_texts(folder: Path, recipe: rig.RigRecipe) -> dict[str, str]:
         if spec["sine_Hz"]:
             wave = scenarios.SINE_AMPLITUDE_N * np.sin(TWO_PI * spec["sine_Hz"] * refs.time_s)
             force_ref = scenarios.filter_signal(setup.prefilter, scenarios.simulate.rate_limit(
-                refs.force_command_N, scenarios.RATE_LIMIT_N_PER_S, setup.sample_time_s)
+                refs.force_command_N, setup.rate_limit_N_per_s, setup.sample_time_s)
                 + wave * (refs.time_s >= scenarios.DISTURBANCE_TIME_S))
         rng = np.random.default_rng([recipe.seed, 100 + index])
+        feedforward = spec["feedforward"]
         log = rig.coupled_experiment(
             setup.rig(), setup.force_controller, setup.position_controller, force_ref,
             refs.position_ref_m, setup.sample_time_s, rig.CoupledTruth(), setup.noise_std_N, rng,
-            scenarios.FEEDFORWARD_CONSTANT if spec["feedforward"] else 0.0)
+            (setup.feedforward_gain or 0.0) if feedforward else 0.0,
+            setup.feedforward_filter if feedforward and setup.feedforward_gain is None else None)
+        commanded = (f"force step {scenarios.STEP_N:g} N at {scenarios.STEP_TIME_S:g} s "
+                     f"(rate limit {setup.rate_limit_N_per_s:g} N/s, then the prefilter)")
+        if spec["sine_Hz"]:
+            commanded += (f", sine {scenarios.SINE_AMPLITUDE_N:g} N at {spec['sine_Hz']:g} Hz "
+                          f"from {scenarios.DISTURBANCE_TIME_S:g} s (before the prefilter)")
+        if spec["move_m"]:
+            commanded += (f", position move {spec['move_m'] * 1e3:g} mm at "
+                          f"{scenarios.DISTURBANCE_TIME_S:g} s")
+        feedforward_text = ("none" if not feedforward else
+                            "the filter Fs (eq. 4.44)" if setup.feedforward_gain is None
+                            else f"constant {setup.feedforward_gain:.6g} (eq. 4.45)")
         header = [
             "synthetic: made by the fes virtual rig (fes.rig), not measured on a real bench",
             f"command: {recipe.command()}",
             f"experiment: {scenario}, random stream numpy.random.default_rng([{recipe.seed}, "
             f"{100 + index}])",
-            "controller: our central H-infinity controller for the identified plant, reduced and "
-            "discretized at 1 kHz; position part: our PD (fes.scenarios)",
+            f"controller: our central H-infinity controller for the identified plant, reduced and "
+            f"discretized at {1.0 / setup.sample_time_s:g} Hz; position part: our PD "
+            f"(fes.scenarios); feedforward: {feedforward_text}",
+            f"commanded: {commanded}",
             f"imperfections: {rig.CoupledTruth()}",
         ]
         lines = [f"# {line}" for line in header]
+        digits = rig.time_digits(1.0 / setup.sample_time_s)
         lines.append("time_s,force_ref_N,force_N,current_cmd_A,position_ref_mm,position_mm,"
                      "position_current_cmd_A")
-        lines += [f"{t:.3f},{fr:.3f},{f:.3f},{i:.5f},{pr:.5f},{pm:.5f},{ip:.5f}" for
+        lines += [f"{t:.{digits}f},{fr:.3f},{f:.3f},{i:.5f},{pr:.5f},{pm:.5f},{ip:.5f}" for
                   t, fr, f, i, pr, pm, ip in zip(refs.time_s, force_ref, log["force_N"],
                                                  log["current_cmd_A"],
                                                  1e3 * refs.position_ref_m, log["position_mm"],

@@ -84,7 +84,8 @@ def stretch_model(rig: CoupledRig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     a = np.array([[0.0, c_f, -c_p],
                   [-c_f * k / j, -b / j, 0.0],
                   [c_p * k / j_p, 0.0, -b_p / j_p]])
-    bm = np.array([[0.0, 0.0], [kt / j, 0.0], [0.0, kt / j_p]])
+    kt_p = rig.position_torque_constant_Nm_per_A
+    bm = np.array([[0.0, 0.0], [kt / j, 0.0], [0.0, kt_p / j_p]])
     return a, bm, np.array([k, 0.0, 0.0])
 
 

@@ -96,11 +96,6 @@ RIG_KEYS: tuple[KeySpec, ...] = (
             True, "largest linear speed of the tested ball screw (Table 3.1)"),
     KeySpec("position_part", "stroke_mm", "position_stroke_m", 1e-3, 0.0, 1e4, True,
             "stroke of the tested ball screw (Table 3.1)"),
-    KeySpec("position_part", "speed_limit_rpm", "position_speed_limit_rad_per_s",
-            TWO_PI / 60.0, 0.0, 1e5, True,
-            "speed limit put on the position command (section 5.1)"),
-    KeySpec("load_cell", "noise_variance_N2", "load_cell_noise_variance_N2", 1.0, 0.0, 1e6,
-            True, "variance of the load cell's measurement noise (section 5.1)", True),
     KeySpec("uncertainty", "torque_constant_pct", "uncertainty_torque_constant", 1e-2, 0.0,
             100.0, True, "relative uncertainty of kt (section 4.7.3)", True),
     KeySpec("uncertainty", "damping_pct", "uncertainty_damping", 1e-2, 0.0, 100.0, True,
@@ -108,7 +103,14 @@ RIG_KEYS: tuple[KeySpec, ...] = (
     KeySpec("uncertainty", "spring_constant_pct", "uncertainty_spring_constant", 1e-2, 0.0,
             100.0, True, "relative uncertainty of k (section 4.7.3)", True),
 )
-"""The schema of ``rig.toml``; ``data/README.md`` documents the same keys."""
+"""The schema of the rig constants in ``rig.toml``; ``data/README.md`` documents the same keys.
+The design choices of its ``[design]`` table are :mod:`fes.choices`'s."""
+
+MOVED_KEYS: dict[str, str] = {
+    "[position_part] speed_limit_rpm": "[design] position_speed_limit_rpm",
+    "[load_cell] noise_variance_N2": "[design] load_cell_noise_variance_N2",
+}
+"""Keys of earlier versions of the file that are design choices now, and where they went."""
 
 
 @dataclass(frozen=True)
@@ -134,8 +136,6 @@ class RigConstants:
     position_lead_m: float
     position_max_speed_m_per_s: float
     position_stroke_m: float
-    position_speed_limit_rad_per_s: float
-    load_cell_noise_variance_N2: float
     uncertainty_torque_constant: float
     uncertainty_damping: float
     uncertainty_spring_constant: float

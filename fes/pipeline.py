@@ -25,8 +25,11 @@ from typing import TYPE_CHECKING, Any, Callable, Mapping, TypeVar
 from fes import cache, claims
 from fes.data import RigData, RigDataError
 
+import numpy as np
+
 if TYPE_CHECKING:
-    from fes import feedforward, ident, robust, scenarios, synthesis, weights
+    from fes.choices import DesignChoices
+    from fes import feedforward, ident, robust, scenarios, simulate, synthesis, weights
     from fes.params import ForcePlantParameters
 
 T = TypeVar("T")
@@ -112,12 +115,16 @@ def plants(rig: RigData) -> Plants:
 class Designs:
     """The controllers of chapter 4 for a data folder, and what section 4.6-4.8 derive from them.
 
-    ``printed``: eq. (4.29) on the thesis's plant; ``ours``: the central controller at the
-    thesis's gamma bound on our plant; ``optimal``: the optimal controller on our plant. The gamma
-    bound whose central controller has the printed controller's poles (appendix A) and how well it
-    matches; the feedforward filter Fs = P2 / P1 of eq. (4.44) with the thesis's P1 and with ours,
-    and the constant of eq. (4.45) that stands for the thesis's filter over the band where the
-    feedforward acts; the prefilter's answer to the 1000 N step (section 4.6).
+    ``printed``: eq. (4.29) on the thesis's plant, with the thesis's weights; ``optimal``: the
+    optimal controller on our plant for the folder's weights (``choices``, :mod:`fes.choices`);
+    ``ours``: the central controller on our plant at the bound the folder's gamma rule gives,
+    ``gamma_rule_applied`` saying which (``bound``, ``fallback`` where the bound is below the
+    optimum, or ``factor``). The gamma bound whose central controller has the printed
+    controller's poles (appendix A) and how well it matches; the feedforward filter Fs = P2 / P1
+    of eq. (4.44) with the thesis's P1 and with ours; the constant of eq. (4.45) by our rule
+    (mean gain of Fs over the band where the feedforward acts) for each; the gain the runs of
+    chapter 5 use (``None`` where the folder chooses the filter); the prefilter's answer to the
+    1000 N step (section 4.6).
     """
 
     printed: "synthesis.Design"
@@ -129,6 +136,11 @@ class Designs:
     feedforward_ours: "feedforward.FeedforwardFilter"
     feedforward_constant: float
     prefilter_step: "weights.PrefilterStep"
+    choices: "DesignChoices"
+    gamma_rule_applied: str
+    feedforward_ours_constant: float
+    feedforward_gain: float | None
+    feedforward_band_Hz: tuple[float, float]
 
     def by_name(self, name: str) -> "synthesis.Design":
         """``printed``, ``ours`` or ``optimal``."""
@@ -136,32 +148,93 @@ class Designs:
             raise KeyError(f"no design {name!r}; choose from {DESIGNS}")
         return getattr(self, name)
 
+    @property
+    def weights_met(self) -> bool:
+        """Whether our controller meets the performance weights: ||F_l(P, K)||_inf <= 1."""
+        return self.ours.analysis.closed_loop_hinf_norm <= 1.0
+
+    def statement(self) -> str:
+        """One line on what this rig's design can and cannot meet, for the pages and
+        ``python -m fes report`` (:func:`fes.synthesis.weights_statement`)."""
+        from fes import synthesis
+
+        return synthesis.weights_statement(self.optimal.gamma, self.ours.gamma,
+                                           self.ours.analysis.closed_loop_hinf_norm,
+                                           self.gamma_rule_applied)
+
 
 DESIGNS = ("printed", "ours", "optimal")
 
 
+def _no_design(rig: RigData, cause: str) -> RigDataError:
+    return RigDataError(str(rig.directory / "rig.toml"), f"no stabilizing H-infinity controller "
+                        f"exists for this rig and these weights ({cause})",
+                        key="[design] W1, W2, W3",
+                        expected="weights the rig can meet: lower W1's low-frequency gain or "
+                                 "raise W2 and W3's crossover (data/README.md, [design])")
+
+
 def designs(rig: RigData) -> Designs:
-    """The designs of :class:`Designs` for a data folder."""
+    """The designs of :class:`Designs` for a data folder.
+
+    Raises
+    ------
+    RigDataError
+        If no stabilizing controller exists for the folder's weights (one line naming the cause
+        and what to change in ``[design]``).
+    """
     def compute() -> Designs:
+        import slycot
+
         from fes import feedforward, model, reconstruction, scenarios, synthesis, weights
 
         p = plants(rig)
         c = rig.constants
-        chosen = weights.thesis_weights()
+        chosen = rig.design
         ours_tf, thesis_tf = model.force_plant_tf(p.ours), model.force_plant_tf(p.thesis)
-        printed = synthesis.evaluate_printed(thesis_tf, chosen)
-        ours = synthesis.design_central(ours_tf, chosen, weights.THESIS_GAMMA_BOUND)
-        optimal = synthesis.design_optimal(ours_tf, chosen)
+        thesis_weights = weights.thesis_weights()
+        printed = synthesis.evaluate_printed(thesis_tf, thesis_weights)
+        own_weights = chosen.weights()
+        failures = (ValueError, ArithmeticError, np.linalg.LinAlgError,
+                    slycot.exceptions.SlycotError)
+        try:
+            optimal = synthesis.design_optimal(ours_tf, own_weights)
+        except failures as error:
+            raise _no_design(rig, f"optimal synthesis: {str(error).strip().splitlines()[-1]}")
+        policy = chosen.gamma
+        rule = policy.rule
+        try:
+            if rule == "bound":
+                try:
+                    ours = synthesis.design_central(ours_tf, own_weights, policy.value)
+                except ValueError:
+                    rule = "fallback"
+                    ours = synthesis.design_central(ours_tf, own_weights,
+                                                    policy.fallback_factor * optimal.gamma)
+            else:
+                ours = synthesis.design_central(ours_tf, own_weights,
+                                                policy.value * optimal.gamma)
+        except failures as error:
+            raise _no_design(rig, f"central controller: {str(error).strip().splitlines()[-1]}")
+        if not ours.analysis.internally_stable:
+            raise _no_design(rig, "the central controller does not stabilize the plant")
         gamma, mismatch = reconstruction.matching_gamma(
             printed.controller, synthesis.generalized_plant(printed.plant, printed.weights))
         filters = [feedforward.FeedforwardFilter(
             q.process_gain_rad_per_A_s, q.process_time_constant_s,
             c.position_process_gain_rad_per_A_s, c.position_process_time_constant_s)
             for q in (p.thesis, p.ours)]
-        constant = feedforward.mean_gain_over_band(filters[0], ours.analysis.bandwidth_Hz,
-                                                   c.sample_rate_Hz / 2)
-        return Designs(printed, ours, optimal, gamma, mismatch, filters[0], filters[1], constant,
-                       weights.prefilter_step(chosen.prefilter, scenarios.STEP_N))
+        band = chosen.feedforward.band_Hz or (min(ours.analysis.bandwidth_Hz,
+                                                  0.5 * c.sample_rate_Hz / 2),
+                                              c.sample_rate_Hz / 2)
+        thesis_constant = feedforward.mean_gain_over_band(filters[0], *band)
+        ours_constant = feedforward.mean_gain_over_band(filters[1], *band)
+        used = {"constant": chosen.feedforward.value, "mean_gain": ours_constant,
+                "filter": None}[chosen.feedforward.rule]
+        step = weights.prefilter_step(chosen.prefilter.transfer_function(), scenarios.STEP_N)
+        return Designs(printed, ours, optimal, gamma, mismatch, filters[0], filters[1],
+                       thesis_constant, step, chosen, rule, ours_constant, used,
+                       (float(band[0]), float(band[1])))
 
     return _stage("designs", rig, compute)
 
@@ -205,10 +278,10 @@ def setup(rig: RigData) -> "scenarios.Setup":
     def compute():
         from fes import scenarios
 
-        design = designs(rig).ours
+        chosen = designs(rig)
         p = plants(rig)
-        return scenarios.make_setup(rig.constants, p.ours, design.controller, design.weights,
-                                    p.uncertainty)
+        return scenarios.make_setup(rig.constants, rig.design, p.ours, chosen.ours.controller,
+                                    p.uncertainty, chosen.feedforward_gain)
 
     return _stage("setup", rig, compute)
 
@@ -234,13 +307,31 @@ def simulations(rig: RigData, samples: int | None = None,
 
 
 def experiments(rig: RigData) -> "scenarios.Experiments":
-    """Section 5.2 read off the folder's experiment logs (empty without logs)."""
+    """Section 5.2 read off the folder's experiment logs, each on its own time base (empty
+    without logs); the rig's sampled prefilter recovers the sine's commanded amplitude."""
     def compute():
         from fes import scenarios
 
-        return scenarios.experiments(rig.experiments)
+        if not rig.experiments:
+            return scenarios.experiments({}, None, rig.constants.sample_time_s)
+        sampled = setup(rig)
+        return scenarios.experiments(rig.experiments, sampled.prefilter, sampled.sample_time_s)
 
     return _stage("experiments", rig, compute)
+
+
+def experiment_twins(rig: RigData) -> Mapping[str, "simulate.Run"]:
+    """Each experiment log's twin: the simulation of section 5.1 on the log's own references
+    and time base (:func:`fes.scenarios.simulate_log`), by scenario."""
+    def compute():
+        from fes import scenarios
+
+        sampled = setup(rig)
+        return MappingProxyType({
+            scenario: scenarios.simulate_log(sampled, log, scenarios.uses_feedforward(scenario))
+            for scenario, log in rig.experiments.items()})
+
+    return _stage("experiment_twins", rig, compute)
 
 
 def observer(rig: RigData) -> "scenarios.ObserverStudy":
@@ -319,7 +410,18 @@ def ledger(rig: RigData, groups: tuple[str, ...] | None = None) -> claims.Ledger
 
 def report(rig: RigData) -> dict[str, Any]:
     """The document ``python -m fes report --json`` prints: data, claims and values."""
+    import math
+
     summary = rig.summary()
     summary["force_model"] = plants(rig).source
-    return {"data": summary, "claims": ledger(rig).records(),
-            "values": dict(compute_values(rig))}
+    chosen = designs(rig)
+    computed = dict(compute_values(rig))
+    return {"data": summary,
+            "design": {"statement": chosen.statement(), "weights_met": chosen.weights_met,
+                       "gamma_rule_applied": chosen.gamma_rule_applied,
+                       "choices": rig.design.rows()},
+            "claims": ledger(rig).records(),
+            "values": {key: value if math.isfinite(value) else None
+                       for key, value in computed.items()},
+            "invalid_values": sorted(key for key, value in computed.items()
+                                     if not math.isfinite(value))}

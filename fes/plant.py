@@ -8,7 +8,10 @@ x_f = theta_f l / 2 pi and x_p = theta_p l_p / 2 pi. With the states
     J_p omega_p' = kt i_p - B_p omega_p + (l_p / 2 pi) F
 
 The position part's J_p and B_p follow from its plant P2 = K2 / (s (T2 s + 1)) (eq. 4.43) with the
-same motor constant kt ("the same electric motor at each end", section 4.8). A move of the
+nominal motor constant kt ("the same electric motor at each end", section 4.8). The position part
+is nominal in every parameter sample: the uncertainty of section 4.7.3 is the force part's, so a
+Monte Carlo batch perturbs kt, B and k of the force part only, and its result does not depend on
+the order of the samples. A move of the
 position part therefore reaches the force loop through the spring, not as an invented signal.
 
 Parameter samples are a leading array dimension, so one rig holds a whole Monte Carlo batch. The
@@ -31,8 +34,9 @@ from fes.params import TWO_PI
 class CoupledRig:
     """Parameters of the coupled linear rig, each an array over parameter samples (or scalars).
 
-    Attributes are SI: torque constant kt (both motors), the force part's J, B, spring constant k
-    and lead l, and the position part's J_p, B_p and lead l_p.
+    Attributes are SI: the force motor's torque constant kt, the force part's J, B, spring
+    constant k and lead l (each per sample), and the position part's nominal motor constant,
+    J_p, B_p and lead l_p (one value for all samples).
     """
 
     torque_constant_Nm_per_A: np.ndarray
@@ -43,6 +47,7 @@ class CoupledRig:
     position_inertia_kg_m2: float
     position_damping_N_m_s: float
     position_lead_m: float
+    position_torque_constant_Nm_per_A: float
 
     @property
     def samples(self) -> int:
@@ -52,14 +57,23 @@ class CoupledRig:
 def coupled_rig(torque_constant_Nm_per_A: ArrayLike, inertia_kg_m2: ArrayLike,
                 damping_N_m_s: ArrayLike, spring_constant_N_per_m: ArrayLike, lead_m: float,
                 position_gain_rad_per_A_s: float, position_time_constant_s: float,
-                position_lead_m: float) -> CoupledRig:
+                position_lead_m: float,
+                position_torque_constant_Nm_per_A: float | None = None) -> CoupledRig:
     """A coupled rig from the force part's parameters and the position part's P2 (eq. 4.43).
 
-    ``B_p = kt / K2`` and ``J_p = T2 B_p`` invert eq. (3.22) for the position part, with the
-    nominal kt (the first sample's).
+    ``B_p = kt_p / K2`` and ``J_p = T2 B_p`` invert eq. (3.22) for the position part, with its
+    motor's nominal constant ``kt_p``; without it, ``torque_constant_Nm_per_A`` must be one value,
+    the same motor at each end. A batch of force parts needs the nominal ``kt_p`` given, so that
+    the position part never depends on which sample comes first.
     """
     kt = np.atleast_1d(np.asarray(torque_constant_Nm_per_A, dtype=float))
-    damping_p = float(kt.flat[0]) / position_gain_rad_per_A_s
+    if position_torque_constant_Nm_per_A is None:
+        if np.unique(kt).size != 1:
+            raise ValueError("a batch of torque constants needs the position motor's nominal "
+                             "constant, position_torque_constant_Nm_per_A")
+        position_torque_constant_Nm_per_A = float(kt.flat[0])
+    kt_p = float(position_torque_constant_Nm_per_A)
+    damping_p = kt_p / position_gain_rad_per_A_s
 
     def per_sample(value: ArrayLike) -> np.ndarray:
         array = np.broadcast_to(np.asarray(value, float), kt.shape).copy()
@@ -73,7 +87,8 @@ def coupled_rig(torque_constant_Nm_per_A: ArrayLike, inertia_kg_m2: ArrayLike,
         damping_N_m_s=per_sample(damping_N_m_s),
         spring_constant_N_per_m=per_sample(spring_constant_N_per_m),
         lead_m=float(lead_m), position_inertia_kg_m2=position_time_constant_s * damping_p,
-        position_damping_N_m_s=damping_p, position_lead_m=float(position_lead_m))
+        position_damping_N_m_s=damping_p, position_lead_m=float(position_lead_m),
+        position_torque_constant_Nm_per_A=kt_p)
 
 
 def rig_matrices(rig: CoupledRig) -> tuple[np.ndarray, np.ndarray]:
@@ -95,7 +110,7 @@ def rig_matrices(rig: CoupledRig) -> tuple[np.ndarray, np.ndarray]:
     a[:, 3, 3] = -b_p / j_p
     bm = np.zeros((count, 4, 2))
     bm[:, 1, 0] = kt / j
-    bm[:, 3, 1] = kt / j_p
+    bm[:, 3, 1] = rig.position_torque_constant_Nm_per_A / j_p
     return a, bm
 
 

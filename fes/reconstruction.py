@@ -97,7 +97,9 @@ def matching_gamma(controller: control.LTI, generalized: control.StateSpace,
         try:
             candidate = central_controller(generalized, gamma)
         except ValueError:
-            return float("inf")
+            # Below the optimum: a finite penalty that falls with gamma keeps the search's
+            # arithmetic finite and sends it upward.
+            return 1e3 + bounds[1] - gamma
         return float(np.max(pole_match(target, candidate.poles())))
 
     result = scipy.optimize.minimize_scalar(mismatch, bounds=bounds, method="bounded",

@@ -14,7 +14,8 @@ sample with these imperfections, each of a size a real bench of this kind has:
   centred in the travel, as an experimenter would place the carriage after a trial run, so the
   reference records do not touch the stops. A record too long for the travel does.
 
-This module depends on :mod:`fes.params`, :mod:`fes.signals` and the linear rig of
+This module depends on :mod:`fes.params`, :mod:`fes.signals`, :mod:`fes.choices` (the design
+choices it writes into `rig.toml`) and the linear rig of
 :mod:`fes.plant` only. It makes the records, the log texts and the ``rig.toml`` of a synthetic
 data folder, marked synthetic, with the command and seed that made them in every file; the
 procedure that identifies them, designs a controller and runs the experiments of section 5.2 with
@@ -29,11 +30,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fes import choices
 from fes.params import TWO_PI
 from fes.signals import random_binary_sequence
 
 SAMPLE_RATE_HZ = 1000.0
+"""The thesis's sample rate (section 5.1), the virtual rig's default."""
 SUBSTEPS = 10
+
+
+def time_digits(sample_rate_Hz: float) -> int:
+    """Decimals that write every sample time of a log at this rate exactly enough (3 at 1 kHz)."""
+    return max(3, math.ceil(math.log10(sample_rate_Hz) - 1e-6))
 
 
 @dataclass(frozen=True)
@@ -200,6 +208,7 @@ class RigRecipe:
     excitation: Excitation = field(default_factory=Excitation)
     spring_constant_N_per_mm: float = 320.0
     roles: tuple[str, ...] = ("estimation", "estimation", "validation")
+    sample_rate_Hz: float = SAMPLE_RATE_HZ
 
     def command(self) -> str:
         """The command line that makes this folder (without the output folder)."""
@@ -214,6 +223,8 @@ class RigRecipe:
                  default.truth.torque_constant_Nm_per_A),
                 ("--friction", self.truth.coulomb_friction_Nm, default.truth.coulomb_friction_Nm),
                 ("--spring", self.spring_constant_N_per_mm, default.spring_constant_N_per_mm),
+                ("--lead", self.truth.lead_m * 1e3, default.truth.lead_m * 1e3),
+                ("--rate", self.sample_rate_Hz, default.sample_rate_Hz),
                 ("--level", self.excitation.level_A, default.excitation.level_A),
                 ("--duration", self.excitation.duration_s, default.excitation.duration_s)):
             if value != reference:
@@ -225,7 +236,8 @@ class RigRecipe:
         """Whether the truth is the thesis's (the defaults)."""
         default = RigRecipe(seed=self.seed)
         return (self.truth == default.truth
-                and self.spring_constant_N_per_mm == default.spring_constant_N_per_mm)
+                and self.spring_constant_N_per_mm == default.spring_constant_N_per_mm
+                and self.sample_rate_Hz == default.sample_rate_Hz)
 
 
 def make_records(recipe: RigRecipe) -> tuple[Record, ...]:
@@ -235,7 +247,7 @@ def make_records(recipe: RigRecipe) -> tuple[Record, ...]:
     for index, role in enumerate(recipe.roles):
         counters[role] = counters.get(role, 0) + 1
         records.append(identification_record(recipe.truth, recipe.excitation, recipe.seed, index,
-                                             role, counters[role]))
+                                             role, counters[role], recipe.sample_rate_Hz))
     return tuple(records)
 
 
@@ -246,11 +258,12 @@ def log_text(record: Record, recipe: RigRecipe, total: dict[str, int]) -> str:
         f"command: {recipe.command()}",
         f"record: {record.role} {record.number} of {total[record.role]}, random stream "
         f"numpy.random.default_rng([{record.stream[0]}, {record.stream[1]}])",
-        f"excitation: {recipe.excitation.describe(SAMPLE_RATE_HZ)}",
+        f"excitation: {recipe.excitation.describe(recipe.sample_rate_Hz)}",
         f"truth: {recipe.truth.describe()}",
     ]
     lines = [f"# {line}" for line in header] + ["time_s,current_cmd_A,motor_angle_rad"]
-    lines += [f"{t:.3f},{i:.4f},{a:.6f}" for t, i, a in
+    digits = time_digits(recipe.sample_rate_Hz)
+    lines += [f"{t:.{digits}f},{i:.4f},{a:.6f}" for t, i, a in
               zip(record.time_s, record.current_cmd_A, record.motor_angle_rad)]
     return "\n".join(lines) + "\n"
 
@@ -287,14 +300,16 @@ def rig_toml_text(recipe: RigRecipe, records: tuple[Record, ...],
         'synthetic (virtual rig)."' if thesis else
         'description = "A virtual rig with its own truth; the logs listed below are synthetic."',
         "synthetic = true",
-        "sample_rate_Hz = " + _entry(SAMPLE_RATE_HZ, "thesis section 5.1: simulations and the "
-                                                     "real-time target run at 1000 Hz"),
+        "sample_rate_Hz = " + _entry(recipe.sample_rate_Hz, "thesis section 5.1: simulations and "
+                                     "the real-time target run at 1000 Hz"
+                                     if recipe.sample_rate_Hz == SAMPLE_RATE_HZ else made),
         "",
         "[force_part]",
         "torque_constant_Nm_per_A = " + _entry(truth.torque_constant_Nm_per_A, kt_source),
         "lead_mm = " + _entry(truth.lead_m * 1e3, "inferred, not printed in the thesis: the lead "
                               "at which the printed controller (eq. 4.29) gives the thesis's "
-                              "margins, Figure 4.13 (book, appendix A.2)"),
+                              "margins, Figure 4.13 (book, appendix A.2)"
+                              if truth.lead_m == StageTruth().lead_m else made),
         "spring_constant_N_per_mm = " + _entry(recipe.spring_constant_N_per_mm, spring_source),
         "current_limit_A = " + _entry(truth.current_limit_A, "virtual rig: peak current of the "
                                       "driver (not printed in the thesis)"),
@@ -314,17 +329,15 @@ def rig_toml_text(recipe: RigRecipe, records: tuple[Record, ...],
         "lead_mm = " + _entry(4.0, "thesis Table 3.1"),
         "max_speed_mm_per_s = " + _entry(70.0, "thesis Table 3.1 and section 3.1.2"),
         "stroke_mm = " + _entry(40.0, "thesis Table 3.1"),
-        "speed_limit_rpm = " + _entry(1000.0, "thesis section 5.1: position command limited to "
-                                      "1000 rpm"),
-        "",
-        "[load_cell]",
-        "noise_variance_N2 = " + _entry(10.0, "thesis section 5.1: zero-mean Gaussian noise of "
-                                        "variance 10 injected in simulation"),
         "",
         "[uncertainty]",
         "torque_constant_pct = " + _entry(5.0, "thesis section 4.7.3: datasheet and tests"),
         "damping_pct = " + _entry(15.0, "thesis section 4.7.3: spread of identification results"),
         "spring_constant_pct = " + _entry(5.0, "thesis section 4.7.3: tests of the spring"),
+        "",
+        "# The design choices: the thesis's, each with its source. Change one to make it this",
+        "# rig's; a key left out means the thesis's choice (data/README.md, [design]).",
+        *choices.toml_lines(choices.thesis_choices()),
         "",
         "# Logs by role; file names are relative to this folder.",
         "[identification]",
@@ -340,8 +353,8 @@ def rig_toml_text(recipe: RigRecipe, records: tuple[Record, ...],
 def recipe_with(seed: int, **changes: float) -> RigRecipe:
     """A recipe with the command line's changes to the truth and the excitation applied.
 
-    Keys: ``kp``, ``tp``, ``kt``, ``friction``, ``spring``, ``level``, ``duration``; ``None``
-    values are ignored.
+    Keys: ``kp``, ``tp``, ``kt``, ``friction``, ``spring``, ``lead`` (mm), ``rate`` (Hz),
+    ``level``, ``duration``; ``None`` values are ignored.
     """
     truth_fields = {"kp": "process_gain_rad_per_A_s", "tp": "process_time_constant_s",
                     "kt": "torque_constant_Nm_per_A", "friction": "coulomb_friction_Nm"}
@@ -349,10 +362,15 @@ def recipe_with(seed: int, **changes: float) -> RigRecipe:
     truth = StageTruth()
     excitation = Excitation()
     spring = 320.0
+    rate = SAMPLE_RATE_HZ
     for key, value in changes.items():
         if value is None:
             continue
-        if key in truth_fields:
+        if key == "lead":
+            truth = dataclasses.replace(truth, lead_m=float(value) * 1e-3)
+        elif key == "rate":
+            rate = float(value)
+        elif key in truth_fields:
             truth = dataclasses.replace(truth, **{truth_fields[key]: float(value)})
         elif key in excitation_fields:
             excitation = dataclasses.replace(excitation, **{excitation_fields[key]: float(value)})
@@ -361,7 +379,7 @@ def recipe_with(seed: int, **changes: float) -> RigRecipe:
         else:
             raise KeyError(key)
     return RigRecipe(seed=seed, truth=truth, excitation=excitation,
-                     spring_constant_N_per_mm=spring)
+                     spring_constant_N_per_mm=spring, sample_rate_Hz=rate)
 
 
 # --- experiments on the coupled rig (section 5.2) ------------------------------------------------
@@ -388,14 +406,17 @@ class CoupledTruth:
 def coupled_experiment(rig_model, force_controller, position_controller, force_ref_N: np.ndarray,
                        position_ref_m: np.ndarray, sample_time_s: float, truth: CoupledTruth,
                        noise_std_N: float, rng: np.random.Generator,
-                       feedforward_gain: float = 0.0) -> dict[str, np.ndarray]:
+                       feedforward_gain: float = 0.0,
+                       feedforward_filter=None) -> dict[str, np.ndarray]:
     """One experiment on the nonlinear coupled rig, logged as the data contract's columns.
 
     ``rig_model`` is a one-sample :class:`fes.plant.CoupledRig`; the controllers are
-    :class:`fes.simulate.DiscreteController`. The plant is integrated at ``SUBSTEPS`` per sample
-    (semi-implicit Euler with friction that sticks at standstill).
+    :class:`fes.simulate.DiscreteController`, and so is ``feedforward_filter`` (Fs of eq. 4.44,
+    in place of the constant ``feedforward_gain``). The plant is integrated at ``SUBSTEPS`` per
+    sample (semi-implicit Euler with friction that sticks at standstill).
     """
     kt = float(rig_model.torque_constant_Nm_per_A[0])
+    kt_p = rig_model.position_torque_constant_Nm_per_A
     j, b = float(rig_model.inertia_kg_m2[0]), float(rig_model.damping_N_m_s[0])
     k = float(rig_model.spring_constant_N_per_m[0])
     j_p, b_p = rig_model.position_inertia_kg_m2, rig_model.position_damping_N_m_s
@@ -409,6 +430,7 @@ def coupled_experiment(rig_model, force_controller, position_controller, force_r
     pending = [np.zeros(2)] * truth.delay_samples
     xf = np.zeros(force_controller.order)
     xp = np.zeros(position_controller.order)
+    xff = np.zeros(0 if feedforward_filter is None else feedforward_filter.order)
     log = {name: np.empty(steps) for name in ("force_N", "current_cmd_A", "position_mm",
                                               "position_current_cmd_A")}
     noise = noise_std_N * rng.standard_normal(steps)
@@ -427,9 +449,13 @@ def coupled_experiment(rig_model, force_controller, position_controller, force_r
         error_p = angle_ref[t] - angle_measured
         command_p = float(np.clip(xp @ position_controller.C + position_controller.D * error_p,
                                   -truth.position_current_limit_A, truth.position_current_limit_A))
-        command_f = float(np.clip(xf @ force_controller.C + force_controller.D * error_f
-                                  + feedforward_gain * command_p,
-                                  -truth.force_current_limit_A, truth.force_current_limit_A))
+        command_f = xf @ force_controller.C + force_controller.D * error_f \
+            + feedforward_gain * command_p
+        if feedforward_filter is not None:
+            command_f += xff @ feedforward_filter.C + feedforward_filter.D * command_p
+            xff = feedforward_filter.A @ xff + feedforward_filter.B * command_p
+        command_f = float(np.clip(command_f, -truth.force_current_limit_A,
+                                  truth.force_current_limit_A))
         log["force_N"][t] = measured
         log["current_cmd_A"][t] = command_f
         log["position_mm"][t] = 1e3 * c_p * angle_measured
@@ -442,7 +468,7 @@ def coupled_experiment(rig_model, force_controller, position_controller, force_r
             currents = decay * currents + (1.0 - decay) * applied
             spring = k * (c_f * state[0] - c_p * state[2])
             drive_f = kt * currents[0] - c_f * spring
-            drive_p = kt * currents[1] + c_p * spring
+            drive_p = kt_p * currents[1] + c_p * spring
             for index, drive, inertia, damping, limit in (
                     (1, drive_f, j, b, truth.force_friction_Nm),
                     (3, drive_p, j_p, b_p, truth.position_friction_Nm)):

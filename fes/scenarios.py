@@ -1,9 +1,11 @@
 """The scenarios of chapter 5 and the requirement tests of section 3.1.2, run with fes.simulate.
 
-The references of thesis Figure 5.2: a 1000 N force step at t = 1 s, smoothed to at most
-20000 N/s and passed through the prefilter F; the position part held still until t = 2 s, then
-moved by 5 mm (or 10 mm) under the 1000 rpm speed limit. Our position controller and the
-acceleration limit of its command are our choices (the thesis's MPC is not specified).
+The references of thesis Figure 5.2: a 1000 N force step at t = 1 s, smoothed to the rate limit
+(20000 N/s in the thesis) and passed through the prefilter F; the position part held still until
+t = 2 s, then moved by 5 mm (or 10 mm) under the speed limit (1000 rpm). The rate and speed
+limits, the prefilter, the feedforward, our position controller and the acceleration limit of its
+command are the rig's design choices (:mod:`fes.choices`, the thesis's by default; the thesis's
+MPC is not specified). Everything runs at the rig's own sample rate.
 """
 
 from __future__ import annotations
@@ -18,23 +20,13 @@ import numpy as np
 
 from fes import plant, robust, simulate, synthesis
 from fes.feedforward import FeedforwardFilter
+from fes.choices import DesignChoices
 from fes.params import TWO_PI, ForcePlantParameters, RigConstants
-from fes.weights import Weights
 
-SAMPLE_TIME_S = 1e-3
 DURATION_S = 3.0
 STEP_TIME_S = 1.0
 DISTURBANCE_TIME_S = 2.0
 STEP_N = 1000.0
-RATE_LIMIT_N_PER_S = 20000.0
-"""Thesis section 5.1: the step command is smoothed to at most 20000 N/s."""
-FEEDFORWARD_CONSTANT = 0.05
-"""Thesis eq. (4.45): the constant that replaces Fs."""
-POSITION_BANDWIDTH_RAD_S = 40.0
-POSITION_DAMPING = 1.0
-POSITION_DERIVATIVE_FILTER_S = 0.002
-POSITION_ACCELERATION_M_PER_S2 = 1.0
-"""Ours: the position command's acceleration limit (about 3 A of the position motor)."""
 SETTLING_BAND = 0.02
 """The thesis's 2 % settling criterion."""
 RECOVERY_THRESHOLD_N = 20.0
@@ -44,10 +36,10 @@ MONTE_CARLO_SAMPLES = 200
 """Uncertain plants drawn for Figures 5.8-5.9 (uniform in the box of section 4.7.3)."""
 MONTE_CARLO_SEED = 2026
 """Seed of the Monte Carlo draw and of the load-cell noise."""
-UNSTABLE_FORCE_N = 10 * STEP_N
-"""A run whose force reaches ten times the step is counted as diverging."""
 SINE_AMPLITUDE_N = 100.0
-"""Amplitude of the 12 Hz force sine of section 5.2.2 (Figure 5.16), before the prefilter."""
+"""Amplitude of the force sine that the virtual rig commands for the bandwidth experiment of
+section 5.2.2 (Figure 5.16), before the prefilter; the analysis reads the amplitude off the
+log instead (:func:`experiment_timing`)."""
 
 
 @dataclass(frozen=True)
@@ -65,8 +57,13 @@ class Setup:
     prefilter: simulate.DiscreteController
     feedforward_filter: simulate.DiscreteController
     uncertainty: robust.Uncertainty
+    sample_time_s: float
+    rate_limit_N_per_s: float
+    acceleration_limit_m_per_s2: float
+    feedforward_gain: float | None
+    """The constant of eq. (4.45) the folder's feedforward choice gives, ``None`` for the
+    filter Fs of eq. (4.44)."""
     force_current_limit_A: float = math.inf
-    sample_time_s: float = SAMPLE_TIME_S
 
     def rig(self, delta: np.ndarray | None = None) -> plant.CoupledRig:
         """The coupled rig, nominal or for perturbations ``delta`` (S, 3)."""
@@ -77,33 +74,39 @@ class Setup:
             values = robust.perturbed_parameters(p, self.uncertainty, delta)
             kt, b, k = values["kt"], values["B"], values["k"]
         return plant.coupled_rig(kt, p.inertia_kg_m2, b, k, p.lead_m, self.position_gain,
-                                 self.position_time_constant_s, self.position_lead_m)
+                                 self.position_time_constant_s, self.position_lead_m,
+                                 p.torque_constant_Nm_per_A)
 
 
-def make_setup(constants: RigConstants, force_plant: ForcePlantParameters,
-               controller: control.LTI, weights: Weights,
-               uncertainty: robust.Uncertainty) -> Setup:
-    """Discretize the force controller (fast pole removed, Tustin) and build ours for P2."""
+def make_setup(constants: RigConstants, design: DesignChoices,
+               force_plant: ForcePlantParameters, controller: control.LTI,
+               uncertainty: robust.Uncertainty, feedforward_gain: float | None) -> Setup:
+    """The sampled loops at the rig's sample rate: the force controller (fast pole removed,
+    Tustin), our position PD for P2 and the prefilter of the folder's design choices, and the
+    feedforward (``feedforward_gain``, or the filter Fs of eq. 4.44 when it is ``None``)."""
     c = constants
+    dt = c.sample_time_s
     reduced = synthesis.reduce_controller(controller, control.ss(controller).nstates - 1)
-    force = simulate.DiscreteController.from_statespace(
-        synthesis.discretize(reduced, SAMPLE_TIME_S))
+    force = simulate.DiscreteController.from_statespace(synthesis.discretize(reduced, dt))
     position = simulate.position_pd(c.position_process_gain_rad_per_A_s,
-                                    c.position_process_time_constant_s, POSITION_BANDWIDTH_RAD_S,
-                                    POSITION_DAMPING, POSITION_DERIVATIVE_FILTER_S, SAMPLE_TIME_S)
+                                    c.position_process_time_constant_s,
+                                    design.position_bandwidth_rad_per_s.value,
+                                    design.position_damping_ratio.value,
+                                    design.position_derivative_filter_s.value, dt)
     prefilter = simulate.DiscreteController.from_statespace(
-        control.c2d(control.ss(weights.prefilter), SAMPLE_TIME_S, method="tustin"))
+        control.c2d(control.ss(design.prefilter.transfer_function()), dt, method="tustin"))
     fs = FeedforwardFilter(force_plant.process_gain_rad_per_A_s,
                            force_plant.process_time_constant_s,
                            c.position_process_gain_rad_per_A_s,
                            c.position_process_time_constant_s)
     feedforward_filter = simulate.DiscreteController.from_statespace(
-        control.c2d(control.ss(fs.transfer_function()), SAMPLE_TIME_S, method="tustin"))
+        control.c2d(control.ss(fs.transfer_function()), dt, method="tustin"))
+    speed_limit = design.position_speed_limit_rad_per_s.value * c.position_lead_m / TWO_PI
     return Setup(force_plant, c.position_process_gain_rad_per_A_s,
-                 c.position_process_time_constant_s,
-                 c.position_lead_m, c.position_speed_limit_rad_per_s * c.position_lead_m / TWO_PI,
-                 math.sqrt(c.load_cell_noise_variance_N2), force, position, prefilter,
-                 feedforward_filter, uncertainty,
+                 c.position_process_time_constant_s, c.position_lead_m, speed_limit,
+                 math.sqrt(design.load_cell_noise_variance_N2.value), force, position, prefilter,
+                 feedforward_filter, uncertainty, dt, design.force_rate_limit_N_per_s.value,
+                 design.position_acceleration_limit_m_per_s2.value, feedforward_gain,
                  force_current_limit_A=c.force_current_limit_A or math.inf)
 
 
@@ -126,6 +129,8 @@ class References:
     force_ref_N: np.ndarray
     position_target_m: np.ndarray
     position_ref_m: np.ndarray
+    rate_limit_N_per_s: float = math.inf
+    """The rate limit the force command was shaped with (``inf``: none)."""
 
 
 def references(setup: Setup, move_m: float = 5e-3, rate_limit: bool = True,
@@ -133,27 +138,31 @@ def references(setup: Setup, move_m: float = 5e-3, rate_limit: bool = True,
     """The force step and the position move, shaped as section 5.1 describes."""
     time = np.arange(int(round(duration_s / setup.sample_time_s)) + 1) * setup.sample_time_s
     command = np.where(time >= STEP_TIME_S, STEP_N, 0.0)
-    force = simulate.rate_limit(command, RATE_LIMIT_N_PER_S, setup.sample_time_s) if rate_limit \
-        else command
+    force = simulate.rate_limit(command, setup.rate_limit_N_per_s, setup.sample_time_s) \
+        if rate_limit else command
     if prefilter:
         force = filter_signal(setup.prefilter, force)
     target = np.where(time >= DISTURBANCE_TIME_S, move_m, 0.0)
     position = simulate.shape_position_command(target, setup.speed_limit_m_per_s,
-                                               POSITION_ACCELERATION_M_PER_S2,
+                                               setup.acceleration_limit_m_per_s2,
                                                setup.sample_time_s)
-    return References(time, command, force, target, position)
+    return References(time, command, force, target, position,
+                      setup.rate_limit_N_per_s if rate_limit else math.inf)
 
 
 def run(setup: Setup, refs: References, *, delta: np.ndarray | None = None, noise: bool = False,
-        feedforward: float = 0.0, feedforward_filter: bool = False,
+        feedforward: float = 0.0, feedforward_filter: bool = False, designed_feedforward=False,
         seed: int = 0, observer: simulate.ForceEstimator | None = None,
         record: tuple[str, ...] = simulate.SIGNALS) -> simulate.Run:
     """One scenario, nominal or batched over perturbations.
 
     ``feedforward`` is the constant of eq. (4.45); ``feedforward_filter`` uses Fs of eq. (4.44)
-    instead; ``observer`` feeds the controller a force estimate (:mod:`fes.observer`); ``record``
+    instead; ``designed_feedforward`` uses the folder's feedforward choice (either); ``observer`` feeds the controller a force estimate (:mod:`fes.observer`); ``record``
     picks the signals to keep (a Monte Carlo batch needs only the force).
     """
+    if designed_feedforward:
+        feedforward_filter = setup.feedforward_gain is None
+        feedforward = 0.0 if feedforward_filter else setup.feedforward_gain
     return simulate.simulate(setup.rig(delta), setup.force_controller, setup.position_controller,
                              refs.force_ref_N, refs.position_ref_m, setup.sample_time_s,
                              noise_std_N=setup.noise_std_N if noise else 0.0, rng=seed,
@@ -185,7 +194,7 @@ def step_metrics(refs: References, force_N: np.ndarray) -> StepMetrics:
     """
     time = refs.time_s
     before = time < DISTURBANCE_TIME_S
-    ramp_done = STEP_TIME_S + STEP_N / RATE_LIMIT_N_PER_S
+    ramp_done = STEP_TIME_S + STEP_N / refs.rate_limit_N_per_s
     error = force_N - refs.force_ref_N
     settling = simulate.settling_time_s(time, force_N, ramp_done, refs.force_ref_N,
                                         SETTLING_BAND * STEP_N, until_s=DISTURBANCE_TIME_S)
@@ -269,13 +278,16 @@ def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
     """
     dt = setup.sample_time_s
     rig = setup.rig()
-    hold = lambda t: simulate.rate_limit(np.where(t >= 0.2, STEP_N, 0.0), RATE_LIMIT_N_PER_S,  # noqa: E731
-                                         dt)
+    hold = lambda t: simulate.rate_limit(np.where(t >= 0.2, STEP_N, 0.0),  # noqa: E731
+                                         setup.rate_limit_N_per_s, dt)
+    feedforward = {"feedforward_gain": setup.feedforward_gain or 0.0,
+                   "feedforward_filter": (setup.feedforward_filter
+                                          if setup.feedforward_gain is None else None)}
     # Force at speed: a ramp over the stroke at the largest speed, with feedforward.
     time = np.arange(int(2.0 / dt) + 1) * dt
     travel = np.clip((time - 0.8) * max_speed_m_per_s, 0.0, stroke_m)
     moving = simulate.simulate(rig, setup.force_controller, setup.position_controller,
-                               hold(time), travel, dt, feedforward_gain=FEEDFORWARD_CONSTANT,
+                               hold(time), travel, dt, **feedforward,
                                force_current_limit_A=setup.force_current_limit_A)
     speed_phase = (time > 0.9) & (time < 0.8 + stroke_m / max_speed_m_per_s)
     force_at_speed = float(np.min(moving.force_N[0][speed_phase]))
@@ -284,13 +296,15 @@ def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
     amplitude = max_speed_m_per_s / TWO_PI
     wave = np.where(time >= 0.8, amplitude * np.sin(TWO_PI * (time - 0.8)), 0.0)
     shaken = simulate.simulate(rig, setup.force_controller, setup.position_controller,
-                               hold(time), wave, dt, feedforward_gain=FEEDFORWARD_CONSTANT,
+                               hold(time), wave, dt, **feedforward,
                                force_current_limit_A=setup.force_current_limit_A)
     settled = time >= 1.8
     max_error = float(np.max(np.abs(shaken.force_N[0][settled] - hold(time)[settled])))
     # Bandwidth at 100 N: a sine of 100 N on the 1000 N hold, through the prefilter as any
     # command is, at each frequency of the sweep.
-    frequencies = np.array([1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 11.0, 12.0, 13.0, 14.0, 16.0, 20.0])
+    frequencies = np.array([1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 11.0, 12.0, 13.0, 14.0, 16.0, 20.0,
+                            25.0, 32.0, 40.0, 50.0, 64.0, 80.0, 100.0])
+    frequencies = frequencies[frequencies < 0.25 / dt]
     time = np.arange(int(3.0 / dt) + 1) * dt
     window = time >= 1.5
     sines = 100.0 * np.sin(TWO_PI * frequencies[:, None] * time[None, :]) * (time >= 0.5)
@@ -314,20 +328,111 @@ def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
 
 
 @dataclass(frozen=True)
+class ExperimentTiming:
+    """What an experiment log commanded, read off its own reference columns.
+
+    ``step_time_s``: where the force reference first leaves its initial value by 2 % of its
+    range; ``step_N``: the level it holds before the disturbance, less the initial value;
+    ``move_time_s``: the first sample where the position reference leaves its initial value
+    (``None``: no move); ``move_mm``: its final change; ``sine_*``: a sine on the force
+    reference after the step (``None``: none), its start, frequency and amplitude in the
+    reference (after the prefilter); ``disturbance_time_s``: the move, else the sine, else the
+    end of the log.
+    """
+
+    step_time_s: float
+    step_N: float
+    move_time_s: float | None
+    move_mm: float
+    sine_start_s: float | None
+    sine_frequency_Hz: float | None
+    sine_reference_amplitude_N: float | None
+    disturbance_time_s: float
+
+
+SINE_SETTLE_S = 0.2
+"""The part of a sine left out of its fit: the prefilter's transient (section 5.2.2)."""
+
+
+def _best_frequency(time_s: np.ndarray, signal: np.ndarray) -> float:
+    """The frequency of the sine in ``signal``: the FFT's peak, refined by least squares."""
+    detrended = signal - np.mean(signal)
+    dt = float(np.median(np.diff(time_s)))
+    spectrum = np.abs(np.fft.rfft(detrended * np.hanning(detrended.size)))
+    frequencies = np.fft.rfftfreq(detrended.size, dt)
+    peak = int(np.argmax(spectrum[1:])) + 1
+    step = frequencies[1]
+    low, high = max(frequencies[peak] - step, step / 4), frequencies[peak] + step
+
+    def residual(frequency: float) -> float:
+        phase = TWO_PI * frequency * time_s
+        basis = np.column_stack([np.sin(phase), np.cos(phase), np.ones_like(phase)])
+        _, sums, *_ = np.linalg.lstsq(basis, signal, rcond=None)
+        return float(sums[0]) if sums.size else 0.0
+
+    golden = (math.sqrt(5.0) - 1.0) / 2.0
+    for _ in range(60):
+        a, b = high - golden * (high - low), low + golden * (high - low)
+        if residual(a) < residual(b):
+            high = b
+        else:
+            low = a
+    return 0.5 * (low + high)
+
+
+def experiment_timing(time_s: np.ndarray, force_ref_N: np.ndarray,
+                      position_ref_mm: np.ndarray) -> ExperimentTiming:
+    """Read the step, the move and a sine off a log's reference columns (see
+    :class:`ExperimentTiming`); nothing is taken from a generator's constants."""
+    time = np.asarray(time_s, dtype=float)
+    force = np.asarray(force_ref_N, dtype=float)
+    position = np.asarray(position_ref_mm, dtype=float)
+    span = float(np.ptp(force))
+    rising = np.flatnonzero(np.abs(force - force[0]) > 0.02 * span) if span > 0 else []
+    step_time = float(time[rising[0]]) if len(rising) else float(time[0])
+    moved = np.flatnonzero(np.abs(position - position[0]) > 1e-9 * max(1.0, np.ptp(position)))
+    move_time = float(time[moved[0]]) if moved.size else None
+    move_mm = float(position[-1] - position[0])
+    # A sine: what is left of the reference after the step has settled, if it oscillates.
+    settled = time >= step_time + SINE_SETTLE_S
+    if move_time is not None:
+        settled &= time < move_time
+    sine_start = sine_frequency = sine_amplitude = None
+    if np.count_nonzero(settled) > 20:
+        tail = force[settled]
+        hold = float(np.median(tail))
+        swing = np.abs(tail - hold)
+        if span > 0 and np.max(swing) > 0.02 * span:
+            frequency = _best_frequency(time[settled], tail)
+            start = float(time[settled][np.flatnonzero(swing > 0.1 * np.max(swing))[0]])
+            fit = time >= start + SINE_SETTLE_S
+            if np.count_nonzero(fit) * frequency * float(np.median(np.diff(time))) >= 2.0:
+                sine_start, sine_frequency = start, frequency
+                sine_amplitude, _ = fit_sine(time[fit], force[fit], frequency)
+    before = (time >= step_time) & (time < (move_time or sine_start or math.inf))
+    hold_level = (float(np.median(force[before][-max(1, np.count_nonzero(before) // 4):]))
+                  if np.any(before) else float(force[-1]))
+    disturbance = move_time if move_time is not None else (
+        sine_start if sine_start is not None else float(time[-1]))
+    return ExperimentTiming(step_time, hold_level - float(force[0]), move_time, move_mm,
+                            sine_start, sine_frequency, sine_amplitude, disturbance)
+
+
+@dataclass(frozen=True)
 class ExperimentMetrics:
-    """What section 5.2 reads off a logged experiment."""
+    """What section 5.2 reads off a logged experiment with a position move."""
 
     disturbance_deviation_N: float
     disturbance_recovery_s: float
 
 
-def experiment_metrics(time_s: np.ndarray, force_ref_N: np.ndarray,
-                       force_N: np.ndarray) -> ExperimentMetrics:
-    """Largest |F - reference| after the position move and the time until it stays within
-    :data:`RECOVERY_THRESHOLD_N`, from a log's columns (measured force, noise included)."""
+def experiment_metrics(time_s: np.ndarray, force_ref_N: np.ndarray, force_N: np.ndarray,
+                       move_time_s: float) -> ExperimentMetrics:
+    """Largest |F - reference| after the position move at ``move_time_s`` and the time until it
+    stays within :data:`RECOVERY_THRESHOLD_N`, from a log's columns (noise included)."""
     return ExperimentMetrics(
-        simulate.largest_deviation(time_s, force_N, force_ref_N, DISTURBANCE_TIME_S),
-        simulate.recovery_time_s(time_s, force_N, force_ref_N, DISTURBANCE_TIME_S,
+        simulate.largest_deviation(time_s, force_N, force_ref_N, move_time_s),
+        simulate.recovery_time_s(time_s, force_N, force_ref_N, move_time_s,
                                  RECOVERY_THRESHOLD_N))
 
 
@@ -340,25 +445,101 @@ def sine_amplitude_ratio(time_s: np.ndarray, force_N: np.ndarray, frequency_Hz: 
     return amplitude / command_amplitude_N
 
 
+def prefilter_gain(prefilter: simulate.DiscreteController, frequency_Hz: float,
+                   sample_time_s: float) -> float:
+    """|F(e^{j w Ts})| of the sampled prefilter at one frequency."""
+    z = np.exp(2j * math.pi * frequency_Hz * sample_time_s)
+    resolvent = np.linalg.solve(z * np.eye(prefilter.order) - prefilter.A, prefilter.B)
+    return float(abs(prefilter.C @ resolvent + prefilter.D))
+
+
+@dataclass(frozen=True)
+class SineResult:
+    """The bandwidth experiment of Figure 5.16 read off its log.
+
+    ``command_amplitude_N`` is the sine before the prefilter, recovered from the logged
+    reference through the prefilter's gain at the fitted frequency; ``ratio`` is the logged
+    force's amplitude over it (|F T| at that frequency, the thesis's reading), and
+    ``ratio_to_reference`` over the logged reference (|T|).
+    """
+
+    scenario: str
+    frequency_Hz: float
+    reference_amplitude_N: float
+    command_amplitude_N: float
+    force_amplitude_N: float
+    fit_start_s: float
+
+    @property
+    def ratio(self) -> float:
+        return self.force_amplitude_N / self.command_amplitude_N
+
+    @property
+    def ratio_to_reference(self) -> float:
+        return self.force_amplitude_N / self.reference_amplitude_N
+
+
 @dataclass(frozen=True)
 class Experiments:
-    """Section 5.2 read off a data folder's experiment logs: metrics by scenario name, and the
-    12 Hz amplitude ratio when the folder has the sine log."""
+    """Section 5.2 read off a data folder's experiment logs: the timing of every log, the
+    disturbance metrics of every log with a move, and the sine of the bandwidth experiment
+    when a log has one."""
 
+    timing: Mapping[str, ExperimentTiming]
     metrics: Mapping[str, ExperimentMetrics]
-    amplitude_ratio_12Hz: float | None
+    sine: SineResult | None
+
+    @property
+    def amplitude_ratio_12Hz(self) -> float | None:
+        """The sine's ratio to its command (named for the thesis's 12 Hz test)."""
+        return None if self.sine is None else self.sine.ratio
 
 
-def experiments(logs: Mapping[str, Any]) -> Experiments:
-    """The metrics of every experiment log (by scenario) and the 12 Hz ratio of Figure 5.16."""
-    metrics = {scenario: experiment_metrics(log["time_s"], log["force_ref_N"], log["force_N"])
-               for scenario, log in logs.items()}
-    ratio = None
-    if "sine_12Hz" in logs:
-        log = logs["sine_12Hz"]
-        ratio = sine_amplitude_ratio(log["time_s"], log["force_N"], 12.0, SINE_AMPLITUDE_N,
-                                     DISTURBANCE_TIME_S + 0.2)
-    return Experiments(MappingProxyType(metrics), ratio)
+def experiments(logs: Mapping[str, Any], prefilter: simulate.DiscreteController,
+                sample_time_s: float) -> Experiments:
+    """The timing and metrics of every experiment log (by scenario), and the sine of Figure
+    5.16 from the first log that has one (the prefilter is the rig's, sampled, to recover the
+    commanded amplitude)."""
+    timing = {scenario: experiment_timing(log["time_s"], log["force_ref_N"],
+                                          log["position_ref_mm"])
+              for scenario, log in logs.items()}
+    metrics = {scenario: experiment_metrics(log["time_s"], log["force_ref_N"], log["force_N"],
+                                            timing[scenario].move_time_s)
+               for scenario, log in logs.items() if timing[scenario].move_time_s is not None}
+    sine = None
+    for scenario, log in logs.items():
+        found = timing[scenario]
+        if found.sine_frequency_Hz is None:
+            continue
+        start = found.sine_start_s + SINE_SETTLE_S
+        window = np.asarray(log["time_s"]) >= start
+        amplitude, _ = fit_sine(np.asarray(log["time_s"])[window],
+                                np.asarray(log["force_N"])[window], found.sine_frequency_Hz)
+        gain = prefilter_gain(prefilter, found.sine_frequency_Hz, sample_time_s)
+        sine = SineResult(scenario, found.sine_frequency_Hz, found.sine_reference_amplitude_N,
+                          found.sine_reference_amplitude_N / gain, amplitude, start)
+        break
+    return Experiments(MappingProxyType(timing), MappingProxyType(metrics), sine)
+
+
+def uses_feedforward(scenario: str) -> bool:
+    """Whether an experiment ran with the feedforward: its scenario name says so
+    (``feedforward_5mm``; data/README.md)."""
+    return scenario.startswith("feedforward")
+
+
+def simulate_log(setup: Setup, log: Any, feedforward: bool) -> simulate.Run:
+    """The simulation of section 5.1 run on a log's own references and time base: the twin of
+    that experiment, at the rig's sample rate (``feedforward``: the folder's choice)."""
+    return simulate.simulate(setup.rig(), setup.force_controller, setup.position_controller,
+                             np.asarray(log["force_ref_N"]),
+                             1e-3 * np.asarray(log["position_ref_mm"]), setup.sample_time_s,
+                             force_current_limit_A=setup.force_current_limit_A,
+                             feedforward_gain=(setup.feedforward_gain or 0.0) if feedforward
+                             else 0.0,
+                             feedforward_filter=setup.feedforward_filter
+                             if feedforward and setup.feedforward_gain is None else None,
+                             record=("force", "current"))
 
 
 @dataclass(frozen=True)
@@ -366,7 +547,8 @@ class Simulations:
     """The simulation scenarios of section 5.1 for one controller on one plant.
 
     ``runs`` by name: ``nominal`` (step and 5 mm move), ``noise`` (with load-cell noise),
-    ``feedforward_5mm`` (eq. 4.45), ``feedforward_filter_5mm`` (eq. 4.44), the same three for the
+    ``feedforward_5mm`` (the folder's feedforward choice, eq. 4.45 by default),
+    ``feedforward_filter_5mm`` (the filter of eq. 4.44), the same three for the
     10 mm move, and the Monte Carlo batches ``monte_carlo`` and ``monte_carlo_noise`` (force only).
     ``metrics`` holds the step metrics of every run that is not a batch.
     """
@@ -379,6 +561,9 @@ class Simulations:
     monte_carlo_delta: np.ndarray
     monte_carlo_seed: int
     requirements: Requirements
+    monte_carlo_spectral_radius: np.ndarray = field(repr=False)
+    """Of each Monte Carlo plant's sampled closed loop (:func:`fes.simulate.closed_loop_matrix`):
+    below 1 for a stable loop. The batches with and without noise share their plants."""
 
 
 def simulations(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
@@ -390,14 +575,13 @@ def simulations(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
     refs10 = references(setup, 10e-3)
     delta = np.random.default_rng(seed).uniform(-1.0, 1.0, (samples, 3))
     delta.flags.writeable = False
-    ff = FEEDFORWARD_CONSTANT
     runs = {
         "nominal": run(setup, refs5),
         "noise": run(setup, refs5, noise=True, seed=seed),
-        "feedforward_5mm": run(setup, refs5, feedforward=ff),
+        "feedforward_5mm": run(setup, refs5, designed_feedforward=True),
         "feedforward_filter_5mm": run(setup, refs5, feedforward_filter=True),
         "nominal_10mm": run(setup, refs10),
-        "feedforward_10mm": run(setup, refs10, feedforward=ff),
+        "feedforward_10mm": run(setup, refs10, designed_feedforward=True),
         "feedforward_filter_10mm": run(setup, refs10, feedforward_filter=True),
         "monte_carlo": run(setup, refs5, delta=delta, record=("force",)),
         "monte_carlo_noise": run(setup, refs5, delta=delta, noise=True, seed=seed,
@@ -407,7 +591,18 @@ def simulations(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
                for name, result in runs.items() if not name.startswith("monte_carlo")}
     return Simulations(setup, refs5, refs10, MappingProxyType(runs), MappingProxyType(metrics),
                        delta, seed, requirements(setup, max_speed_m_per_s, stroke_m,
-                                                 metrics["nominal"]))
+                                                 metrics["nominal"]),
+                       loop_spectral_radius(setup, delta))
+
+
+def loop_spectral_radius(setup: Setup, delta: np.ndarray,
+                         observer: simulate.ForceEstimator | None = None) -> np.ndarray:
+    """The spectral radius of the sampled closed loop for each perturbation of ``delta``."""
+    radius = simulate.spectral_radius(simulate.closed_loop_matrix(
+        setup.rig(delta), setup.force_controller, setup.position_controller,
+        setup.sample_time_s, force_observer=observer))
+    radius.flags.writeable = False
+    return radius
 
 
 @dataclass(frozen=True)
@@ -420,6 +615,9 @@ class ObserverStudy:
     with_observer: simulate.Run
     monte_carlo_without: simulate.Run
     monte_carlo_with: simulate.Run
+    spectral_radius_without: np.ndarray = field(repr=False)
+    spectral_radius_with: np.ndarray = field(repr=False)
+    """Of each Monte Carlo plant's sampled closed loop, without and with the observer."""
 
 
 def observer_study(result: Simulations, observer: simulate.ForceEstimator) -> ObserverStudy:
@@ -430,4 +628,6 @@ def observer_study(result: Simulations, observer: simulate.ForceEstimator) -> Ob
         run(setup, refs, noise=True, seed=seed, observer=observer),
         result.runs["monte_carlo_noise"],
         run(setup, refs, delta=result.monte_carlo_delta, noise=True, seed=seed,
-            observer=observer, record=("force",)))
+            observer=observer, record=("force",)),
+        result.monte_carlo_spectral_radius,
+        loop_spectral_radius(setup, result.monte_carlo_delta, observer))

@@ -166,10 +166,104 @@ def recovery_time_s(time_s: np.ndarray, response: np.ndarray, reference: np.ndar
     return float(time[outside[-1]] - start_s) if outside.size else 0.0
 
 
-def unstable_runs(force_N: np.ndarray, bound_N: float) -> int:
-    """Runs of a batch (S, T) whose force leaves ``|F| < bound_N`` or is not finite."""
-    force = np.atleast_2d(np.asarray(force_N))
-    return int(np.count_nonzero(~np.all(np.isfinite(force) & (np.abs(force) < bound_N), axis=1)))
+def _observer_matrices(observer: ForceEstimator) -> dict[str, np.ndarray]:
+    """The matrices of an observer's linear correct and predict steps, by unit probes.
+
+    ``state`` (o, o) and ``reading`` (o,) of the corrected state, ``estimate_state`` (o,) and
+    ``estimate_reading`` of the estimate, ``predict_state`` (o, o) and ``predict_currents``
+    (o, 2) of the prediction.
+    """
+    order = observer.order
+    zero_state = np.zeros((1, order))
+    base_state, base_estimate = observer.correct(zero_state, np.zeros(1))
+    probes = np.eye(order)
+    corrected, estimates = observer.correct(probes, np.zeros(order))
+    from_reading, estimate_reading = observer.correct(zero_state, np.ones(1))
+    predicted = observer.predict(probes, np.zeros((order, 2)))
+    from_currents = observer.predict(np.zeros((2, order)), np.eye(2))
+    return {
+        "state": (corrected - base_state).T, "reading": (from_reading - base_state)[0],
+        "estimate_state": np.asarray(estimates - base_estimate).reshape(order),
+        "estimate_reading": float(np.asarray(estimate_reading - base_estimate).reshape(())),
+        "predict_state": predicted.T, "predict_currents": from_currents.T,
+    }
+
+
+def closed_loop_matrix(rig: CoupledRig, force_controller: DiscreteController,
+                       position_controller: DiscreteController, sample_time_s: float, *,
+                       feedforward_gain: float = 0.0,
+                       feedforward_filter: DiscreteController | None = None,
+                       force_observer: ForceEstimator | None = None) -> np.ndarray:
+    """The sampled closed loop of :func:`simulate` as one matrix per parameter sample, (S, N, N).
+
+    The state is ``[plant (4), force controller, position controller, feedforward filter,
+    observer]``; the loop is the one :func:`simulate` runs without its current limits, noise and
+    references. Its eigenvalues decide stability: a run is stable when all lie inside the unit
+    circle, whatever its length, so a slow divergence or a growing oscillation cannot pass.
+    """
+    a, b = rig_matrices(rig)
+    ad, bd = zero_order_hold(a, b, sample_time_s)
+    count = ad.shape[0]
+    fc, pc, ffc = force_controller, position_controller, feedforward_filter
+    nf, np_, nff = fc.order, pc.order, 0 if ffc is None else ffc.order
+    no = 0 if force_observer is None else force_observer.order
+    n = 4 + nf + np_ + nff + no
+    sl = {"x": slice(0, 4), "f": slice(4, 4 + nf), "p": slice(4 + nf, 4 + nf + np_),
+          "ff": slice(4 + nf + np_, 4 + nf + np_ + nff), "o": slice(4 + nf + np_ + nff, n)}
+
+    def row(block: str, values: np.ndarray) -> np.ndarray:
+        out = np.zeros((count, n))
+        out[:, sl[block]] = values
+        return out
+
+    force = row("x", force_row(rig))                          # F in terms of z, (S, N)
+    feedback = force
+    if force_observer is not None:
+        obs = _observer_matrices(force_observer)
+        feedback = row("o", obs["estimate_state"]) + obs["estimate_reading"] * force
+    error_f = -feedback
+    error_p = row("x", np.array([0.0, 0.0, -1.0, 0.0]))
+    current_p = row("p", pc.C) + pc.D * error_p
+    current_f = row("f", fc.C) + fc.D * error_f + feedforward_gain * current_p
+    if ffc is not None:
+        current_f = current_f + row("ff", ffc.C) + ffc.D * current_p
+    m = np.zeros((count, n, n))
+    m[:, sl["x"], sl["x"]] = ad
+    m[:, sl["x"]] += bd[:, :, :1] * current_f[:, None, :] + bd[:, :, 1:] * current_p[:, None, :]
+    m[:, sl["f"], sl["f"]] = fc.A
+    m[:, sl["f"]] += fc.B[None, :, None] * error_f[:, None, :]
+    m[:, sl["p"], sl["p"]] = pc.A
+    m[:, sl["p"]] += pc.B[None, :, None] * error_p[:, None, :]
+    if ffc is not None:
+        m[:, sl["ff"], sl["ff"]] = ffc.A
+        m[:, sl["ff"]] += ffc.B[None, :, None] * current_p[:, None, :]
+    if force_observer is not None:
+        corrected = np.zeros((count, no, n))
+        corrected[:, :, sl["o"]] = obs["state"]
+        corrected += obs["reading"][None, :, None] * force[:, None, :]
+        currents = obs["predict_currents"]
+        m[:, sl["o"]] = (np.einsum("ij,sjk->sik", obs["predict_state"], corrected)
+                         + currents[None, :, :1] * current_f[:, None, :]
+                         + currents[None, :, 1:] * current_p[:, None, :])
+    return m
+
+
+def spectral_radius(matrices: np.ndarray) -> np.ndarray:
+    """Largest eigenvalue modulus of each matrix of a batch (S, N, N); ``inf`` where a matrix
+    is not finite."""
+    matrices = np.asarray(matrices, dtype=float)
+    finite = np.all(np.isfinite(matrices), axis=(-2, -1))
+    radius = np.full(matrices.shape[0], np.inf)
+    if np.any(finite):
+        radius[finite] = np.max(np.abs(np.linalg.eigvals(matrices[finite])), axis=-1)
+    return radius
+
+
+def unstable_runs(spectral_radius_: np.ndarray) -> int:
+    """Samples of a batch whose sampled closed loop has an eigenvalue on or outside the unit
+    circle (:func:`closed_loop_matrix`, :func:`spectral_radius`)."""
+    radius = np.atleast_1d(np.asarray(spectral_radius_, dtype=float))
+    return int(np.count_nonzero(~(radius < 1.0)))
 
 
 SIGNALS = ("force", "measured", "current", "position", "position_current", "feedback")

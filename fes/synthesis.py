@@ -17,6 +17,7 @@ thesis itself calls 0.9807 the H-infinity norm of F_l(P, K).
 from __future__ import annotations
 
 import json
+import math
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -235,6 +236,33 @@ def design_optimal(plant: control.LTI, weights: Weights) -> Design:
     """The optimal controller for ``plant``, analysed; ``gamma`` is the optimum."""
     controller, gamma = optimal_controller(generalized_plant(plant, weights))
     return Design(plant, weights, gamma, controller, analyse(plant, controller, weights))
+
+
+def weights_statement(optimal_gamma: float, gamma: float, achieved_norm: float,
+                      rule: str) -> str:
+    """What a design can and cannot meet, in one sentence.
+
+    The weights are met when ``||F_l(P, K)||_inf <= 1``: then every weighted map lies below its
+    bound, ``|S| < 1 / |W1|`` and so on. Above 1 the bounds are exceeded, at some frequency, by
+    up to that factor; ``optimal_gamma`` above 1 means that no controller meets them.
+
+    >>> weights_statement(0.552, 0.9807, 0.78, "bound")
+    'The performance weights are met: ||F_l(P, K)||_inf = 0.78 at gamma = 0.9807 (the optimum is 0.552).'
+    """
+    if achieved_norm <= 1.0:
+        return (f"The performance weights are met: ||F_l(P, K)||_inf = {achieved_norm:.3g} at "
+                f"gamma = {gamma:.4g} (the optimum is {optimal_gamma:.3g}).")
+    how = {"fallback": "the fixed bound cannot be met, so gamma is the fallback factor times the "
+                       "optimum",
+           "factor": "gamma is the chosen factor times the optimum",
+           "bound": "gamma is the fixed bound"}[rule]
+    excess_dB = 20.0 * math.log10(achieved_norm)
+    best = (f"no controller can meet them: the optimal gamma is {optimal_gamma:.3g}"
+            if optimal_gamma > 1.0 else
+            f"a controller nearer the optimum ({optimal_gamma:.3g}) would meet them")
+    return (f"The performance weights are NOT met: ||F_l(P, K)||_inf = {achieved_norm:.3g}, so a "
+            f"weighted map exceeds its bound by up to {100 * (achieved_norm - 1):.0f} % "
+            f"({excess_dB:.1f} dB); {best}; {how} (gamma = {gamma:.4g}).")
 
 
 def evaluate_printed(plant: control.LTI, weights: Weights) -> Design:

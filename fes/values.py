@@ -101,7 +101,12 @@ def design_values(designs: "Designs") -> ValueMap:
         "ff.ours.dc_gain": ours_filter.dc_gain,
         "ff.ours.high_frequency_gain": ours_filter.high_frequency_gain,
         "ff.constant_gain": designs.feedforward_constant,
+        "ff.ours.constant_gain": designs.feedforward_ours_constant,
+        "design.weights_met": float(designs.weights_met),
+        "design.gamma_fallback": float(designs.gamma_rule_applied == "fallback"),
     })
+    if designs.feedforward_gain is not None:
+        values["design.feedforward_gain_used"] = designs.feedforward_gain
     return values
 
 
@@ -120,9 +125,6 @@ def robustness_values(name: str, result: "ControllerRobustness") -> ValueMap:
     }
 
 
-def unstable_runs(run: simulate.Run) -> int:
-    """Runs of a batch whose force diverges (:data:`fes.scenarios.UNSTABLE_FORCE_N`)."""
-    return simulate.unstable_runs(run.force_N, scenarios.UNSTABLE_FORCE_N)
 
 
 def simulation_values(result: scenarios.Simulations) -> ValueMap:
@@ -141,8 +143,10 @@ def simulation_values(result: scenarios.Simulations) -> ValueMap:
                                                 / m["nominal"].disturbance_deviation_N),
         "sim.feedforward_10mm_deviation_ratio": (m["feedforward_10mm"].disturbance_deviation_N
                                                  / m["nominal_10mm"].disturbance_deviation_N),
-        "sim.uncertain_unstable_runs": float(unstable_runs(result.runs["monte_carlo"])
-                                             + unstable_runs(result.runs["monte_carlo_noise"])),
+        "sim.uncertain_unstable_runs": float(simulate.unstable_runs(
+            result.monte_carlo_spectral_radius)),
+        "sim.uncertain_largest_spectral_radius": float(np.max(
+            result.monte_carlo_spectral_radius)),
         "req.force_at_max_speed_N": req.force_at_max_speed_N,
         "req.max_force_error_N": req.max_force_error_N,
         "req.bandwidth_100N_Hz": req.bandwidth_100N_Hz,
@@ -167,8 +171,11 @@ def experiment_values(result: scenarios.Experiments) -> ValueMap:
             values[f"exp.feedforward_{move}_deviation_ratio"] = (
                 measured[f"feedforward_{move}"].disturbance_deviation_N
                 / measured[f"step_disturbance_{move}"].disturbance_deviation_N)
-    if result.amplitude_ratio_12Hz is not None:
-        values["exp.amplitude_ratio_12Hz"] = result.amplitude_ratio_12Hz
+    if result.sine is not None:
+        values["exp.amplitude_ratio_12Hz"] = result.sine.ratio
+        values["exp.sine_ratio_to_reference"] = result.sine.ratio_to_reference
+        values["exp.sine_frequency_Hz"] = result.sine.frequency_Hz
+        values["exp.sine_command_amplitude_N"] = result.sine.command_amplitude_N
     return values
 
 
@@ -179,8 +186,9 @@ def observer_values(study: scenarios.ObserverStudy,
     move; the 5 mm disturbance; the worst Monte Carlo deviation and unstable runs."""
     values = {"observer.process_noise_std_A": study.observer.process_noise_std_A,
               "observer.predicted_noise_ratio": study.observer.estimate_noise_ratio}
-    for name, run, batch in (("without", study.without, study.monte_carlo_without),
-                             ("with", study.with_observer, study.monte_carlo_with)):
+    for name, run, batch, radius in (
+            ("without", study.without, study.monte_carlo_without, study.spectral_radius_without),
+            ("with", study.with_observer, study.monte_carlo_with, study.spectral_radius_with)):
         noise = scenarios.noise_metrics(run)
         values.update({
             f"observer.{name}.feedback_error_std_N": noise.feedback_error_std_N,
@@ -190,6 +198,6 @@ def observer_values(study: scenarios.ObserverStudy,
                 references, run.force_N[0]).disturbance_deviation_N,
             f"observer.{name}.monte_carlo_max_deviation_N": simulate.largest_deviation(
                 batch.time_s, batch.force_N, batch.force_ref_N, scenarios.DISTURBANCE_TIME_S),
-            f"observer.{name}.monte_carlo_unstable_runs": float(unstable_runs(batch)),
+            f"observer.{name}.monte_carlo_unstable_runs": float(simulate.unstable_runs(radius)),
         })
     return values

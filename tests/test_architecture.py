@@ -61,7 +61,8 @@ def test_the_import_graph_has_no_cycle():
 
 def test_the_virtual_bench_and_the_observer_sit_below_the_simulator_and_the_pipeline():
     graph = imports()
-    assert graph["rig"] <= {"params", "signals", "plant", "simulate"}
+    assert graph["rig"] <= {"params", "signals", "plant", "simulate", "choices"}
+    assert graph["choices"] <= {"weights"}
     assert "simulate" not in graph["observer"] and "observer" not in graph["simulate"]
     assert graph["plant"] <= {"params"}
     assert {"rig", "pipeline"} <= graph["lab"]

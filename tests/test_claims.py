@@ -63,7 +63,25 @@ def test_evaluate_outcomes():
     other_rig = claims.evaluate({"a": 5.0, "b": 2.0}, reference=False, claims=registry)
     assert [r.outcome for r in other_rig.results] == ["n/a", "n/a", "pending"]
     claims.check(other_rig)
-    assert other_rig.counts() == {"reproduced": 0, "differs": 0, "pending": 1, "n/a": 2}
+    assert other_rig.counts() == {"reproduced": 0, "differs": 0, "pending": 1, "n/a": 2,
+                                  "invalid": 0}
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf")])
+@pytest.mark.parametrize("reference", [True, False])
+def test_a_value_that_is_not_finite_is_invalid_and_always_reported(bad, reference):
+    registry = (claims.Claim("a", "w", "q", "", "1.0", "a", status="reproduced"),
+                claims.Claim("b", "w", "q", "", "1.0", "b", status="differs", note="why"),
+                claims.Claim("g", "w", "q", "", "1.0", "g", relation=">=", status="reproduced"))
+    ledger = claims.evaluate({"a": 1.0, "b": bad, "g": bad}, reference=reference,
+                             claims=registry)
+    assert [r.outcome for r in ledger.results][1:] == ["invalid", "invalid"]
+    assert ledger.counts()["invalid"] == 2
+    assert ledger.records()[1]["ours"] is None
+    with pytest.raises(AssertionError, match="not finite"):
+        claims.check(ledger)
+    with pytest.raises(AssertionError, match="not finite"):
+        claims.check(ledger, ["b"])
 
 
 def test_check_catches_regressions_and_stale_statuses():

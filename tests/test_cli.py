@@ -34,7 +34,8 @@ def test_report_json_prints_the_registry(capsys):
     status, out, err = run(capsys, "report", "--json")
     assert status == 0, err
     document = json.loads(out)
-    assert set(document) == {"data", "claims", "values"}
+    assert set(document) == {"data", "design", "claims", "values", "invalid_values"}
+    assert document["design"]["weights_met"] and document["invalid_values"] == []
     assert document["data"]["reference"] is True
     ids = {claim["id"] for claim in document["claims"]}
     assert "design.printed.gain_margin_dB" in ids

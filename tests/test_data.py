@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from conftest import list_logs, write_identification_log
-from fes import data
+from fes import choices, data
 from fes.data import RigDataError
 
 
@@ -117,7 +117,35 @@ RIG_FILE_FAULTS = {
                      ["key [force_part] lead_mm", "-5 is out of range", "(0, 100]"]),
     "not a number": ("value = 1.1,", 'value = "1.1",',
                      ["torque_constant_Nm_per_A", "'1.1' is not a number"]),
-    "unknown table": ("[load_cell]", "[loadcell]", ["did you mean [load_cell]"]),
+    "unknown table": ("[position_part]", "[positionpart]", ["did you mean [position_part]"]),
+    "misspelled design table": ("[design]", "[desing]", ["did you mean [design]"]),
+    "misspelled design key": ("position_damping_ratio =", "position_damping =",
+                              ["[design] position_damping", "did you mean"]),
+    "moved key": ("[position_part]\n", "[position_part]\nspeed_limit_rpm = 1000.0\n",
+                  ["[position_part] speed_limit_rpm", "moved to [design] position_speed_limit_rpm"]),
+    "strictly proper W2": ("W2 = { numerator = [1.6, 3.0]", "W2 = { numerator = [3.0]",
+                           ["[design] W2", "must be biproper"]),
+    "unstable weight": ("denominator = [1.0, 15.18, 57.6]", "denominator = [1.0, -15.18, 57.6]",
+                        ["[design] W1", "unstable"]),
+    "improper prefilter": ("prefilter = { numerator = [0.01, 1.0]",
+                           "prefilter = { numerator = [1.0, 0.01, 1.0]",
+                           ["[design] prefilter", "improper"]),
+    "weight not numbers": ("W3 = { numerator = [1.0, 5000.0]", 'W3 = { numerator = ["1", 5000.0]',
+                           ["[design] W3", "not a list of numbers"]),
+    "unknown gamma rule": ('gamma = { rule = "bound"', 'gamma = { rule = "fixed"',
+                           ["[design] gamma", "'fixed' is not one of bound, factor"]),
+    "gamma factor below 1": ('gamma = { rule = "bound", value = 0.9807, fallback_factor = 1.1',
+                             'gamma = { rule = "factor", value = 0.9',
+                             ["[design] gamma", "out of range", "above 1"]),
+    "feedforward band above Nyquist": ('feedforward = { rule = "constant", value = 0.05',
+                                       'feedforward = { rule = "mean_gain", band_Hz = [10, 900]',
+                                       ["[design] feedforward", "above the Nyquist frequency"]),
+    "feedforward value with the filter": ('feedforward = { rule = "constant"',
+                                          'feedforward = { rule = "filter"',
+                                          ["[design] feedforward", "'value' belongs to rule"]),
+    "negative noise": ("load_cell_noise_variance_N2 = { value = 10.0",
+                       "load_cell_noise_variance_N2 = { value = -10.0",
+                       ["load_cell_noise_variance_N2", "out of range", "[0, 1e+06]"]),
     "unknown role": ("validation = [", "validaton = [", ["did you mean 'validation'"]),
 }
 
@@ -130,6 +158,27 @@ def test_rig_file_fault(rig_folder, fault):
     assert "rig.toml" in message
     for fragment in fragments:
         assert fragment in message, (fragment, message)
+
+
+def test_design_choices_are_the_thesis_s_when_absent(rig_folder):
+    rig = data.load(rig_folder)
+    assert rig.design.all_thesis
+    text = (rig_folder / "rig.toml").read_text()
+    start = text.index("\n[design]\n") + 1
+    end = text.index("# Logs by role")
+    (rig_folder / "rig.toml").write_text(text[:start] + text[end:])
+    bare = data.load(rig_folder)
+    assert bare.design == choices.thesis_choices() and bare.design.all_thesis
+    edit_rig(rig_folder, "# Logs by role",
+             '[design]\nposition_bandwidth_rad_per_s = { value = 60.0, source = "ours" }\n'
+             "# Logs by role")
+    changed = data.load(rig_folder).design
+    assert changed.position_bandwidth_rad_per_s.value == 60.0
+    assert not changed.position_bandwidth_rad_per_s.thesis and not changed.all_thesis
+    labels = {row["key"]: row["choice"] for row in changed.rows()}
+    assert labels["[design] position_bandwidth_rad_per_s"] == "this rig's choice"
+    assert labels["[design] W1"] == "thesis design choice"
+    assert labels["[design] position_damping_ratio"] == "book default"
 
 
 def test_nominal_model_without_logs(nominal_rig_folder):
@@ -251,3 +300,80 @@ def test_error_fields_are_kept():
     error = RigDataError("x.csv", "bad", column="time_s", line=3, expected="good")
     assert (error.path, error.column, error.line, error.expected) == ("x.csv", "time_s", 3, "good")
     assert str(error) == "x.csv, column 'time_s', line 3: bad (expected good)"
+
+
+# --- a folder is self-contained, and a file that is not text gets one line too ----------------
+
+@pytest.mark.parametrize("listed, problem", [
+    ("/etc/hostname", "is an absolute path"),
+    ("../outside.csv", "leaves the data folder"),
+    ("identification/../../outside.csv", "leaves the data folder"),
+])
+def test_listed_files_stay_inside_the_folder(rig_folder, listed, problem):
+    write_identification_log(rig_folder.parent / "outside.csv")
+    list_logs(rig_folder, [listed])
+    message = fault_message(rig_folder)
+    assert "rig.toml" in message and "[identification] estimation" in message
+    assert problem in message
+
+
+def test_a_link_out_of_the_folder_is_refused(rig_folder):
+    outside = write_identification_log(rig_folder.parent / "outside.csv")
+    (rig_folder / "identification" / "link.csv").symlink_to(outside)
+    list_logs(rig_folder, ["identification/link.csv"])
+    assert "link to a file outside the data folder" in fault_message(rig_folder)
+
+
+def test_a_log_listed_twice(rig_folder):
+    list_logs(rig_folder, ["identification/rbs_estimation_1.csv"],
+              ["identification/rbs_estimation_1.csv"])
+    message = fault_message(rig_folder)
+    assert "listed twice" in message and "[identification] estimation" in message
+
+
+def test_a_folder_listed_as_a_log(rig_folder):
+    list_logs(rig_folder, ["identification"])
+    assert "not a file" in fault_message(rig_folder)
+
+
+def raw_fault(folder: Path, content: bytes) -> str:
+    path = folder / "identification" / "a.csv"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(content)
+    list_logs(folder, ["identification/a.csv"])
+    message = fault_message(folder)
+    assert "identification/a.csv" in message
+    return message
+
+
+def good_log_text() -> str:
+    return ("time_s,current_cmd_A,motor_angle_rad\n"
+            + "".join(f"{i / 1000:.3f},0.5,{i * 0.01:.4f}\n" for i in range(200)))
+
+
+@pytest.mark.parametrize("content, problem", [
+    (b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR", "binary: a NUL byte"),
+    (b"PK\x03\x04\x14\0\x06\0", "spreadsheet (.xlsx), not text"),
+    (good_log_text().encode("utf-16"), "UTF-16 text"),
+    (("# Messung 20 \u00b0C\n" + good_log_text()).encode("latin-1"), "not UTF-8 text: byte"),
+    (good_log_text().replace(",", ";").encode(), "separated by semicolons"),
+    (good_log_text().replace(",", "\t").encode(), "separated by tabs"),
+    (good_log_text().replace(",", ";").replace(".", ",").encode(), "separated by semicolons"),
+    (b"", "no header line"),
+    (b"# only a comment\n", "no header line"),
+])
+def test_a_file_that_is_not_a_comma_separated_text_log(rig_folder, content, problem):
+    assert problem in raw_fault(rig_folder, content)
+
+
+def test_a_rig_file_that_is_not_text(rig_folder):
+    (rig_folder / "rig.toml").write_bytes("name = '\u00e9'\n".encode("latin-1"))
+    message = fault_message(rig_folder)
+    assert "rig.toml" in message and "not UTF-8 text" in message
+
+
+def test_a_log_with_windows_line_endings_and_a_bom_loads(rig_folder):
+    path = rig_folder / "identification" / "a.csv"
+    path.write_bytes(b"\xef\xbb\xbf" + good_log_text().replace("\n", "\r\n").encode())
+    list_logs(rig_folder, ["identification/a.csv"])
+    assert data.load(rig_folder).records("estimation")[0].samples == 200

@@ -29,7 +29,8 @@ def test_constants_are_converted_to_si():
     c = data.load().constants
     assert c.force_lead_m == pytest.approx(5e-3)
     assert c.spring_constant_N_per_m == pytest.approx(3.2e5)
-    assert c.position_speed_limit_rad_per_s == pytest.approx(1000 * 2 * math.pi / 60)
+    assert data.load().design.position_speed_limit_rad_per_s.value == pytest.approx(
+        1000 * 2 * math.pi / 60)
     assert c.uncertainty_damping == pytest.approx(0.15)
     assert c.sample_time_s == pytest.approx(1e-3)
 

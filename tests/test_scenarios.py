@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fes import data, pipeline, scenarios, values
+from fes import data, pipeline, scenarios, simulate, values
 
 
 @pytest.fixture(scope="module")
@@ -18,7 +18,7 @@ def test_references_respect_the_rate_and_speed_limits(result):
     dt = setup.sample_time_s
     assert np.max(np.abs(np.diff(refs.force_command_N))) == scenarios.STEP_N
     rate_limited = np.diff(refs.force_ref_N)
-    assert np.max(np.abs(rate_limited)) <= scenarios.RATE_LIMIT_N_PER_S * dt + 1e-9
+    assert np.max(np.abs(rate_limited)) <= setup.rate_limit_N_per_s * dt + 1e-9
     assert np.max(np.abs(np.diff(refs.position_ref_m))) / dt <= setup.speed_limit_m_per_s + 1e-9
     assert refs.position_ref_m[-1] == pytest.approx(5e-3)
     assert np.all(refs.position_ref_m[refs.time_s < scenarios.DISTURBANCE_TIME_S] == 0.0)
@@ -40,7 +40,7 @@ def test_feedforward_reduces_the_disturbance(result):
 
 def test_monte_carlo_batch_is_seeded_and_stable(result):
     assert result.runs["monte_carlo"].force_N.shape[0] == scenarios.MONTE_CARLO_SAMPLES
-    assert values.unstable_runs(result.runs["monte_carlo"]) == 0
+    assert simulate.unstable_runs(result.monte_carlo_spectral_radius) == 0
     again = np.random.default_rng(scenarios.MONTE_CARLO_SEED).uniform(
         -1, 1, (scenarios.MONTE_CARLO_SAMPLES, 3))
     np.testing.assert_array_equal(result.monte_carlo_delta, again)

@@ -87,7 +87,7 @@ def test_batches_are_independent_samples(setup):
     p, discrete, _, position = setup
     coupled = plant.coupled_rig(np.array([1.0, 1.1, 1.2]) * p.torque_constant_Nm_per_A,
                                    p.inertia_kg_m2, p.damping_N_m_s, p.spring_constant_N_per_m,
-                                   p.lead_m, 375.0, 0.76, 4e-3)
+                                   p.lead_m, 375.0, 0.76, 4e-3, p.torque_constant_Nm_per_A)
     time = np.arange(500) * SAMPLE_TIME
     run = simulate.simulate(coupled, discrete, position, np.full(500, 100.0), np.zeros(500),
                             SAMPLE_TIME)
@@ -122,3 +122,61 @@ def test_position_command_respects_speed_and_acceleration():
     assert acceleration[arrival - 1] <= 2.0 * 1.2
     assert command[-1] == pytest.approx(0.005, abs=1e-6)
     assert np.all(command[time < 1.0] == 0.0)
+
+
+def test_a_batch_does_not_depend_on_the_order_of_its_samples(setup):
+    """The position part is nominal in every sample: swapping two samples swaps their runs."""
+    p, discrete, _, position = setup
+    kt = np.array([0.95, 1.05]) * p.torque_constant_Nm_per_A
+    damping = np.array([1.1, 0.9]) * p.damping_N_m_s
+    runs = []
+    for order in ([0, 1], [1, 0]):
+        coupled = plant.coupled_rig(kt[order], p.inertia_kg_m2, damping[order],
+                                    p.spring_constant_N_per_m, p.lead_m, 375.0, 0.76, 4e-3,
+                                    p.torque_constant_Nm_per_A)
+        assert coupled.position_damping_N_m_s == pytest.approx(p.torque_constant_Nm_per_A / 375)
+        runs.append(simulate.simulate(coupled, discrete, position, np.full(300, 100.0),
+                                      np.linspace(0.0, 1e-3, 300), SAMPLE_TIME).force_N)
+    np.testing.assert_array_equal(runs[0], runs[1][::-1])
+    with pytest.raises(ValueError, match="position motor's nominal constant"):
+        plant.coupled_rig(kt, p.inertia_kg_m2, damping, p.spring_constant_N_per_m, p.lead_m,
+                          375.0, 0.76, 4e-3)
+
+
+def test_the_closed_loop_matrix_is_the_simulated_loop(setup):
+    """Stepping the matrix from a state reproduces the simulator's free response, and its
+    spectral radius tells a slowly diverging loop from a stable one, where a force bound over a
+    short run cannot."""
+    p, discrete, _, position = setup
+    coupled = plant.coupled_rig(p.torque_constant_Nm_per_A, p.inertia_kg_m2, p.damping_N_m_s,
+                                p.spring_constant_N_per_m, p.lead_m, 375.0, 0.76, 4e-3)
+    m = simulate.closed_loop_matrix(coupled, discrete, position, SAMPLE_TIME)
+    # The response to a reference pulse of one sample: z1 = B r after the first step, then the
+    # matrix alone. Compare the force row with the simulator's.
+    pulse = np.zeros(400)
+    pulse[0] = 100.0
+    run = simulate.simulate(coupled, discrete, position, pulse, np.zeros(400), SAMPLE_TIME)
+    response = np.zeros(m.shape[1])
+    response[4:4 + discrete.order] = discrete.B * 100.0
+    response[:4] = (np.einsum("ij,j->i", *(plant.zero_order_hold(
+        *plant.rig_matrices(coupled), SAMPLE_TIME)[1][0], np.array([discrete.D * 100.0, 0.0]))))
+    row = np.zeros(m.shape[1])
+    row[:4] = plant.force_row(coupled)[0]
+    forces = []
+    for _ in range(399):
+        forces.append(row @ response)
+        response = m[0] @ response
+    np.testing.assert_allclose(forces, run.force_N[0][1:], rtol=1e-9, atol=1e-9)
+    assert simulate.spectral_radius(m)[0] < 1.0
+    # A force controller with its gain raised until the loop just diverges: the run stays far
+    # below any force bound for seconds, the eigenvalues say unstable.
+    radius = {}
+    for gain in (1.0, 3.0, 6.0):
+        scaled = simulate.DiscreteController(discrete.A, discrete.B, gain * discrete.C,
+                                             gain * discrete.D)
+        radius[gain] = simulate.spectral_radius(simulate.closed_loop_matrix(
+            coupled, scaled, position, SAMPLE_TIME))[0]
+    assert radius[1.0] < 1.0 and max(radius.values()) >= 1.0
+    assert simulate.unstable_runs(np.array(list(radius.values()))) == sum(
+        r >= 1.0 for r in radius.values())
+    assert simulate.unstable_runs(np.array([0.5, np.inf, np.nan])) == 2
