@@ -21,6 +21,8 @@ from typing import Any, Callable
 
 import numpy as np
 
+from fes.weights import Weights
+
 GAMMA_RULES = ("bound", "factor")
 """``bound``: the central controller at a fixed bound, or ``fallback_factor`` times the rig's
 optimal gamma where that bound cannot be met; ``factor``: always ``value`` times the optimum."""
@@ -110,10 +112,8 @@ class DesignChoices:
         """Whether every choice is the thesis's."""
         return all(getattr(self, name).thesis for name in CHOICE_NAMES)
 
-    def weights(self):
+    def weights(self) -> Weights:
         """The weights and prefilter as :class:`fes.weights.Weights`."""
-        from fes.weights import Weights
-
         return Weights(self.W1.transfer_function(), self.W2.transfer_function(),
                        self.W3.transfer_function(), self.prefilter.transfer_function())
 
@@ -228,6 +228,16 @@ def thesis_choices() -> DesignChoices:
         load_cell_noise_variance_N2=Choice(10.0, "thesis section 5.1: Gaussian noise of "
                                                  "variance 10 N^2"),
     )
+
+
+def thesis_weights() -> Weights:
+    """The thesis's weights and prefilter, eq. (4.26)-(4.28) and (4.30).
+
+    >>> w = thesis_weights()
+    >>> round(float(w.W1.dcgain()), 1), round(float(w.W3.dcgain()), 4)
+    (250.0, 0.3333)
+    """
+    return thesis_choices().weights()
 
 
 Fault = Callable[..., Exception]
@@ -460,5 +470,5 @@ def documentation_rows() -> list[dict[str, str]]:
 
 
 __all__ = ["Choice", "TransferChoice", "GammaPolicy", "FeedforwardChoice", "DesignChoices",
-           "thesis_choices", "read_design", "DESIGN_KEYS", "GAMMA_RULES", "FEEDFORWARD_RULES",
+           "thesis_choices", "thesis_weights", "read_design", "DESIGN_KEYS", "GAMMA_RULES", "FEEDFORWARD_RULES",
            "CHOICE_NAMES", "documentation_rows"]

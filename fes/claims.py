@@ -326,7 +326,9 @@ CLAIMS: tuple[Claim, ...] = (
           "force amplitude ratio of a 12 Hz sine, experiment", "", "0.707",
           "exp.amplitude_ratio_12Hz", relation=">=", status="differs",
           note="'just above 0.707'; ours is just below: the virtual rig's delay and driver lag "
-               "cost a little amplitude at 12 Hz"),
+               "cost a little amplitude at 12 Hz. Ours is the logged force's amplitude over the "
+               "commanded one, which the log gives only after the prefilter: its reference's "
+               "amplitude divided by the prefilter's gain at the fitted frequency"),
 )
 
 

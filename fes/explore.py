@@ -7,8 +7,9 @@ bracket on the robust-stability mu of section 4.7 over a coarse grid: the comple
 bound (which also bounds the real mu from above) and the exact real lower bound. The full
 AB13MD sweep of chapter 4.7 takes seconds; this bracket takes milliseconds.
 
-The weights are the thesis's (eq. 4.26-4.28) times a gain each; ``W1``'s gain scales its
-low-frequency gain of 250 (and its whole shape with it).
+The weights are the data folder's (the thesis's eq. 4.26-4.28 unless its ``[design]`` table
+chooses others) times a gain each; ``W1``'s gain scales its low-frequency gain (and its whole
+shape with it).
 """
 
 from __future__ import annotations
@@ -21,18 +22,20 @@ import control
 import numpy as np
 
 from fes import freq, loop, robust, synthesis
+from fes.choices import thesis_choices
 from fes.params import ForcePlantParameters
 from fes.weights import Weights
 
 
 @dataclass(frozen=True)
 class Tuning:
-    """A choice of the design knobs: a gain on each thesis weight, and the bound gamma."""
+    """A choice of the design knobs: a gain on each weight, and the bound gamma (by default the
+    thesis's, a thesis design choice)."""
 
     w1_gain: float = 1.0
     w2_gain: float = 1.0
     w3_gain: float = 1.0
-    gamma: float = 0.9807
+    gamma: float = field(default_factory=lambda: thesis_choices().gamma.value)
 
     def weights(self, base: Weights) -> Weights:
         """The thesis's weights scaled by this tuning (the prefilter is left alone)."""
@@ -82,15 +85,15 @@ def explore(plant: ForcePlantParameters, plant_tf: control.TransferFunction,
             mu_omega_rad_s: np.ndarray | None = None) -> Exploration:
     """Design the central controller for ``tuning`` and evaluate it (see the module docstring).
 
-    >>> from fes import data, model, pipeline, weights
+    >>> from fes import choices, data, model, pipeline
     >>> plants = pipeline.plants(data.load())
     >>> p = plants.ours
     >>> result = explore(p, model.force_plant_tf(p), plants.uncertainty,
-    ...                  weights.thesis_weights(), Tuning())
+    ...                  choices.thesis_weights(), Tuning())
     >>> result.feasible, round(result.margins.gain_margin_dB, 1)
     (True, 10.3)
     >>> explore(p, model.force_plant_tf(p), plants.uncertainty,
-    ...         weights.thesis_weights(), Tuning(gamma=0.3)).feasible
+    ...         choices.thesis_weights(), Tuning(gamma=0.3)).feasible
     False
     """
     start = time.perf_counter()
@@ -126,13 +129,18 @@ def explore(plant: ForcePlantParameters, plant_tf: control.TransferFunction,
         compute_ms=1e3 * (time.perf_counter() - start))
 
 
-PRESETS = {
-    "the thesis's weights, gamma 0.9807": Tuning(),
-    "W1 x 3, gamma 1.5": Tuning(w1_gain=3.0, gamma=1.5),
-    "W2 x 4, gamma 0.9807": Tuning(w2_gain=4.0),
-    "W3 x 3, gamma 1.3": Tuning(w3_gain=3.0, gamma=1.3),
-}
-"""The tunings the static page shows, for readers without a kernel."""
+def presets(design_gamma: float) -> dict[str, Tuning]:
+    """The tunings the static page shows, for readers without a kernel, around the design of
+    the data folder (its weights at its gamma): one weight raised at a time, with gamma raised
+    where the larger weight needs it (for the thesis's weights at 0.9807: 1.5 and 1.3)."""
+    return {
+        f"the design, gamma {design_gamma:.4g}": Tuning(gamma=design_gamma),
+        f"W1 x 3, gamma {1.53 * design_gamma:.3g}": Tuning(w1_gain=3.0,
+                                                           gamma=1.53 * design_gamma),
+        f"W2 x 4, gamma {design_gamma:.4g}": Tuning(w2_gain=4.0, gamma=design_gamma),
+        f"W3 x 3, gamma {1.33 * design_gamma:.3g}": Tuning(w3_gain=3.0,
+                                                           gamma=1.33 * design_gamma),
+    }
 
 
 @dataclass

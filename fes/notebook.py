@@ -28,3 +28,28 @@ def glue(name: str, value, display: bool = False):
     from myst_nb import glue as myst_glue
 
     return myst_glue(name, plain(value), display=display)
+
+
+def design_note(designs, design_choices, *, choices_table: bool = False):
+    """What a page that shows the design must say first: whether the performance weights are
+    met (and by how much they are not), and which design choices are the thesis's.
+
+    Returns Markdown for the page (``IPython.display.Markdown``); with ``choices_table`` it
+    lists every choice with its value, source and origin.
+    """
+    from IPython.display import Markdown
+
+    statement = designs.statement()
+    own = [row for row in design_choices.rows() if row["choice"] == "this rig's choice"]
+    if not own:
+        origin = ("Every design choice on this page is a **thesis design choice** (or, where "
+                  "the thesis specifies none, the book's default).")
+    else:
+        origin = ("Design choices of **this rig**: " + ", ".join(f"`{row['key']}`" for row in own)
+                  + "; every other choice is a thesis design choice (or the book's default).")
+    lines = [f"**Design for this data folder.** {statement} {origin}"]
+    if choices_table:
+        lines += ["", "| `[design]` key | value | source | origin |", "|---|---|---|---|"]
+        lines += [f"| `{row['key'].split('] ')[1]}` | {row['value']} | {row['source']} | "
+                  f"{row['choice']} |" for row in design_choices.rows()]
+    return Markdown("\n".join(lines))

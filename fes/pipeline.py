@@ -186,13 +186,13 @@ def designs(rig: RigData) -> Designs:
     def compute() -> Designs:
         import slycot
 
-        from fes import feedforward, model, reconstruction, scenarios, synthesis, weights
+        from fes import choices, feedforward, model, reconstruction, scenarios, synthesis, weights
 
         p = plants(rig)
         c = rig.constants
         chosen = rig.design
         ours_tf, thesis_tf = model.force_plant_tf(p.ours), model.force_plant_tf(p.thesis)
-        thesis_weights = weights.thesis_weights()
+        thesis_weights = choices.thesis_weights()
         printed = synthesis.evaluate_printed(thesis_tf, thesis_weights)
         own_weights = chosen.weights()
         failures = (ValueError, ArithmeticError, np.linalg.LinAlgError,

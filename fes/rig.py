@@ -40,8 +40,12 @@ SUBSTEPS = 10
 
 
 def time_digits(sample_rate_Hz: float) -> int:
-    """Decimals that write every sample time of a log at this rate exactly enough (3 at 1 kHz)."""
-    return max(3, math.ceil(math.log10(sample_rate_Hz) - 1e-6))
+    """Decimals that write every sample time of a log at this rate exactly (3 at 1 kHz, 4 at
+    2 kHz), or to a nanosecond where no short decimal is exact (1.5 kHz)."""
+    for digits in range(3, 7):
+        if abs(10**digits / sample_rate_Hz - round(10**digits / sample_rate_Hz)) < 1e-9:
+            return digits
+    return 9
 
 
 @dataclass(frozen=True)

@@ -331,12 +331,12 @@ def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
 class ExperimentTiming:
     """What an experiment log commanded, read off its own reference columns.
 
-    ``step_time_s``: where the force reference first leaves its initial value by 2 % of its
-    range; ``step_N``: the level it holds before the disturbance, less the initial value;
+    ``step_time_s``: where the force reference first leaves its initial value; ``step_N``: the level it holds before the disturbance, less the initial value;
     ``move_time_s``: the first sample where the position reference leaves its initial value
     (``None``: no move); ``move_mm``: its final change; ``sine_*``: a sine on the force
     reference after the step (``None``: none), its start, frequency and amplitude in the
-    reference (after the prefilter); ``disturbance_time_s``: the move, else the sine, else the
+    reference (after the prefilter), found where the reference first swings by 1 % of the
+    sine's amplitude away from its hold; ``disturbance_time_s``: the move, else the sine, else the
     end of the log.
     """
 
@@ -388,7 +388,7 @@ def experiment_timing(time_s: np.ndarray, force_ref_N: np.ndarray,
     force = np.asarray(force_ref_N, dtype=float)
     position = np.asarray(position_ref_mm, dtype=float)
     span = float(np.ptp(force))
-    rising = np.flatnonzero(np.abs(force - force[0]) > 0.02 * span) if span > 0 else []
+    rising = np.flatnonzero(np.abs(force - force[0]) > 1e-6 * span) if span > 0 else []
     step_time = float(time[rising[0]]) if len(rising) else float(time[0])
     moved = np.flatnonzero(np.abs(position - position[0]) > 1e-9 * max(1.0, np.ptp(position)))
     move_time = float(time[moved[0]]) if moved.size else None
@@ -403,11 +403,12 @@ def experiment_timing(time_s: np.ndarray, force_ref_N: np.ndarray,
         hold = float(np.median(tail))
         swing = np.abs(tail - hold)
         if span > 0 and np.max(swing) > 0.02 * span:
-            frequency = _best_frequency(time[settled], tail)
-            start = float(time[settled][np.flatnonzero(swing > 0.1 * np.max(swing))[0]])
+            start = float(time[settled][np.flatnonzero(swing > 0.01 * np.max(swing))[0]])
             fit = time >= start + SINE_SETTLE_S
+            frequency = (_best_frequency(time[fit], force[fit]) if np.count_nonzero(fit) > 20
+                         else 0.0)
             if np.count_nonzero(fit) * frequency * float(np.median(np.diff(time))) >= 2.0:
-                sine_start, sine_frequency = start, frequency
+                sine_start, sine_frequency = start, float(frequency)
                 sine_amplitude, _ = fit_sine(time[fit], force[fit], frequency)
     before = (time >= step_time) & (time < (move_time or sine_start or math.inf))
     hold_level = (float(np.median(force[before][-max(1, np.count_nonzero(before) // 4):]))

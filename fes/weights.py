@@ -5,6 +5,8 @@
 high frequency); eq. (4.26)-(4.28). The prefilter ``F`` of eq. (4.30) shapes the force reference
 so that the actuator is not asked for an infinite rate. Each weight bounds a closed-loop map once a
 controller exists: ``|S| < gamma / |W1|``, ``|KS| < gamma / |W2|``, ``|T| < gamma / |W3|``.
+The thesis's weights are a design choice like any other: :func:`fes.choices.thesis_weights`, or a
+data folder's ``RigData.design.weights()``.
 """
 
 from __future__ import annotations
@@ -15,13 +17,6 @@ import control
 import numpy as np
 
 
-THESIS_GAMMA_BOUND = 0.9807
-"""The bound at which, we infer, the thesis's controller was computed. The thesis calls 0.9807
-the H-infinity norm of F_l(P, K); the poles of eq. (4.29) match those of the central controller
-at this bound (appendix A.3 of the book computes the match), while the norm that controller
-achieves is smaller. A design choice taken from the thesis, not a result of ours."""
-
-
 @dataclass(frozen=True)
 class Weights:
     """The three weights of the mixed-sensitivity problem and the reference prefilter."""
@@ -30,21 +25,6 @@ class Weights:
     W2: control.TransferFunction
     W3: control.TransferFunction
     prefilter: control.TransferFunction
-
-
-def thesis_weights() -> Weights:
-    """The thesis's design choices, eq. (4.26)-(4.28) and (4.30).
-
-    >>> w = thesis_weights()
-    >>> round(float(w.W1.dcgain()), 1), round(float(w.W3.dcgain()), 4)
-    (250.0, 0.3333)
-    """
-    return Weights(
-        W1=control.tf([0.05, 53.67, 14400.0], [1.0, 15.18, 57.6]),
-        W2=control.tf([1.6, 3.0], [0.16, 30.0]),
-        W3=control.tf([1.0, 5000.0], [0.01, 15000.0]),
-        prefilter=control.tf([0.01, 1.0], [0.025, 1.0]),
-    )
 
 
 @dataclass(frozen=True)

@@ -4,10 +4,12 @@ after switching back (appendix B).
 
 Every notebook executes through the real build on both rigs, so the notebooks' hidden cells (which
 assert the key numbers against the claims registry) run on the reference data, and every chapter
-is shown to work on a rig that is not the thesis's. The other rig is a virtual one with other
-constants (Kp = 600, Tp1 = 0.07 s, k = 250 N/mm), made with the command a lab or a student would
-type. The pages built on it must show its own numbers (identified, designed, analysed, simulated
-for it) and every thesis comparison must read n/a.
+is shown to work on a rig that is not the thesis's. The other rig is a virtual one far from the
+thesis's (Kp = 1500, Tp1 = 0.2 s, k = 100 N/mm, a 4 mm lead, sampled at 2 kHz), one of the rig
+matrix of ``tests/test_rigs.py``, made with the command a lab or a student would type. Its optimal
+gamma for the thesis's weights is above 1: the weights cannot be met, and the design falls back on
+the gamma rule. The pages built on it must show its own numbers (identified, designed, analysed,
+simulated for it), say that the weights are not met, and every thesis comparison must read n/a.
 
 The builds write to a scratch folder (``--path-output``) but share the stage cache and the
 executed-notebook caches of ``_build/.fes-cache`` with the developer's and CI's own builds.
@@ -32,7 +34,8 @@ import yaml
 from fes import cache, claims, cli, data, pipeline, sphinxext
 
 ROOT = Path(__file__).resolve().parent.parent
-OWN_RIG = ("--seed", "7", "--kp", "600", "--tp", "0.07", "--spring", "250")
+OWN_RIG = ("--seed", "13", "--kp", "1500", "--tp", "0.2", "--spring", "100", "--lead", "4",
+           "--rate", "2000")
 JUPYTER_BOOK = Path(sys.executable).with_name("jupyter-book")
 
 
@@ -169,6 +172,23 @@ def test_every_page_names_its_data_folder_and_fingerprint(builds):
         assert "synthetic, not the thesis reference" in page, name
 
 
+DESIGN_PAGES = ("ch04_design", "ch04_robustness", "ch04_explore", "ch05_simulation",
+                "ch05_experiments", "ch06_conclusions", "appB_own_rig")
+"""The pages that show the design, and open with what it can and cannot meet."""
+
+
+def test_pages_that_show_the_design_say_what_it_meets_and_whose_choices_it_uses(builds):
+    for name in DESIGN_PAGES:
+        reference = builds["reference"].pages[name]
+        assert "The performance weights are met" in reference, name
+        assert "thesis design choice" in reference, name
+        own = builds["own"].pages[name]
+        assert "The performance weights are NOT met" in own, name
+        assert "no controller can meet them" in own, name
+    assert "this rig's choice" not in builds["own"].pages["appB_own_rig"]
+    assert "position_acceleration_limit_m_per_s2" in builds["own"].pages["appB_own_rig"]
+
+
 def test_a_rebuild_with_nothing_changed_executes_nothing(builds):
     unchanged = builds["unchanged"]
     assert unchanged.executed == []
@@ -233,10 +253,12 @@ def test_the_own_rigs_pages_show_its_own_numbers(builds, report):
 
 def test_the_own_rig_is_identified_designed_and_simulated_for_itself(own_rig, builds, report):
     rig = data.load(own_rig)
-    assert not rig.is_reference and rig.constants.spring_constant_N_per_m == pytest.approx(250e3)
+    assert not rig.is_reference and rig.constants.spring_constant_N_per_m == pytest.approx(100e3)
+    assert rig.constants.sample_rate_Hz == 2000.0
     own = report["values"]
-    assert own["ident.process_gain_rad_per_A_s"] == pytest.approx(600.0, rel=0.01)
-    assert own["ident.process_time_constant_s"] == pytest.approx(0.07, rel=0.01)
+    assert own["ident.process_gain_rad_per_A_s"] == pytest.approx(1500.0, rel=0.01)
+    assert own["ident.process_time_constant_s"] == pytest.approx(0.2, rel=0.01)
+    assert not report["design"]["weights_met"] and own["design.optimal.gamma"] > 1.0
     reference = pipeline.compute_values(data.load())
     for key in ("model.natural_frequency_rad_s", "design.optimal.gamma",
                 "design.ours.gain_margin_dB", "design.ours.bandwidth_Hz",

@@ -105,3 +105,19 @@ def test_cache_info_and_clear(tmp_path, capsys, monkeypatch):
     status, out, _ = run(capsys, "cache", "clear")
     assert status == 0 and "removed" in out
     assert not (tmp_path / "stages").exists()
+
+
+def test_no_stabilizing_design_is_one_line_and_exit_2(rig_folder, capsys, monkeypatch):
+    """When no H-infinity controller exists for a folder's weights, the command names the cause
+    and what to change in [design], in one line, with exit status 2."""
+    from fes import synthesis
+
+    def fails(*arguments, **keywords):
+        raise ValueError("the synthesis found no stabilizing solution")
+
+    monkeypatch.setenv("FES_CACHE", "off")
+    monkeypatch.setattr(synthesis, "design_optimal", fails)
+    status, out, err = run(capsys, "report", "--data", str(rig_folder))
+    assert status == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert "no stabilizing H-infinity controller" in err and "[design] W1, W2, W3" in err

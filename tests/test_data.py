@@ -377,3 +377,12 @@ def test_a_log_with_windows_line_endings_and_a_bom_loads(rig_folder):
     path.write_bytes(b"\xef\xbb\xbf" + good_log_text().replace("\n", "\r\n").encode())
     list_logs(rig_folder, ["identification/a.csv"])
     assert data.load(rig_folder).records("estimation")[0].samples == 200
+
+
+def test_the_data_readme_documents_every_design_key():
+    text = (data.DEFAULT_DATA_DIR / "README.md").read_text(encoding="utf-8")
+    for key in choices.DESIGN_KEYS:
+        if key != "description":
+            assert f"| `{key}` |" in text, key
+    for spec in data.RIG_KEYS:
+        assert f"`{spec.where}`" in text, spec.where

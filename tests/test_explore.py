@@ -5,7 +5,7 @@ import statistics
 import numpy as np
 import pytest
 
-from fes import data, explore, model, pipeline, plots, weights
+from fes import choices, data, explore, model, pipeline, plots
 
 
 @pytest.fixture(scope="module")
@@ -13,7 +13,7 @@ def arguments():
     rig = data.load()
     plants = pipeline.plants(rig)
     return (plants.ours, model.force_plant_tf(plants.ours), plants.uncertainty,
-            weights.thesis_weights())
+            choices.thesis_weights())
 
 
 def test_thesis_tuning_gives_the_chapter_4_design(arguments):
@@ -35,7 +35,7 @@ def test_mu_bracket_contains_the_full_analysis(arguments):
 
 def test_weights_bound_their_maps(arguments):
     """Every closed-loop map lies under gamma / |W| (eq. 4.7) for a feasible tuning."""
-    for tuning in explore.PRESETS.values():
+    for tuning in explore.presets(0.9807).values():
         result = explore.explore(*arguments, tuning)
         assert result.feasible
         for values, key in ((result.sensitivity, "W1"), (result.control_sensitivity, "W2"),
@@ -50,7 +50,7 @@ def test_gamma_below_the_optimum_has_no_controller(arguments):
 
 
 def test_scaled_weights():
-    base = weights.thesis_weights()
+    base = choices.thesis_weights()
     scaled = explore.Tuning(w1_gain=2.0, w3_gain=0.5).weights(base)
     assert float(scaled.W1.dcgain()) == pytest.approx(2 * float(base.W1.dcgain()))
     assert float(scaled.W3.dcgain()) == pytest.approx(0.5 * float(base.W3.dcgain()))

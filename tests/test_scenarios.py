@@ -65,3 +65,63 @@ def test_the_feedforward_filter_of_eq_4_44_beats_no_feedforward(result):
     m = result.metrics
     assert m["feedforward_filter_5mm"].disturbance_deviation_N < m["nominal"].disturbance_deviation_N
     assert m["feedforward_filter_10mm"].disturbance_deviation_N < m["nominal_10mm"].disturbance_deviation_N
+
+
+def test_experiment_timing_is_read_off_the_logs_own_references():
+    """What the virtual rig's header says it commanded is what the analysis reads off the log."""
+    rig = data.load()
+    timing = pipeline.experiments(rig).timing
+    for scenario, log in rig.experiments.items():
+        found = timing[scenario]
+        commanded = next(c for c in log.comments if c.startswith("commanded:"))
+        assert found.step_time_s == pytest.approx(1.0) and found.step_N == pytest.approx(1000.0)
+        assert f"force step {found.step_N:g} N at {found.step_time_s:g} s" in commanded
+        if "move" in commanded:
+            assert f"position move {found.move_mm:g} mm at {found.move_time_s:g} s" in commanded
+            assert found.sine_frequency_Hz is None
+        else:
+            assert found.move_time_s is None
+            assert f"sine 100 N at {found.sine_frequency_Hz:.4g} Hz" in commanded
+    sine = pipeline.experiments(rig).sine
+    assert sine.command_amplitude_N == pytest.approx(100.0, rel=1e-3)
+    assert sine.ratio_to_reference == pytest.approx(
+        sine.ratio * sine.command_amplitude_N / sine.reference_amplitude_N)
+
+
+def shifted_folder(source, target, start_s: float, end_s: float):
+    """A copy of a data folder whose experiment logs keep only ``start_s <= t < end_s``, with
+    time counted from the first kept sample: the same experiments with other timings."""
+    import shutil
+
+    shutil.copytree(source, target)
+    for path in (target / "experiments").glob("*.csv"):
+        lines = path.read_text().splitlines()
+        header = next(i for i, line in enumerate(lines) if line.startswith("time_s"))
+        kept = []
+        for line in lines[header + 1:]:
+            time_text, rest = line.split(",", 1)
+            if start_s - 1e-9 <= float(time_text) < end_s - 1e-9:
+                kept.append(f"{float(time_text) - start_s:.3f},{rest}")
+        path.write_text("\n".join(lines[:header + 1] + kept) + "\n")
+    return target
+
+
+def test_experiments_with_other_timings_give_the_same_metrics(tmp_path):
+    """Cut 0.5 s off the start and 0.4 s off the end of every experiment log: the step is now at
+    0.5 s and the move at 1.5 s, and every metric is the same."""
+    reference = pipeline.experiments(data.load())
+    shifted_rig = data.load(shifted_folder(data.DEFAULT_DATA_DIR, tmp_path / "shifted", 0.5, 2.6))
+    shifted = pipeline.experiments(shifted_rig)
+    for scenario, metrics in reference.metrics.items():
+        moved = shifted.timing[scenario]
+        assert moved.move_time_s == pytest.approx(1.5) and moved.step_time_s == pytest.approx(0.5)
+        # Recovery ends before the cut end; the deviation is the same samples.
+        assert shifted.metrics[scenario].disturbance_deviation_N == pytest.approx(
+            metrics.disturbance_deviation_N)
+        assert shifted.metrics[scenario].disturbance_recovery_s == pytest.approx(
+            metrics.disturbance_recovery_s)
+    assert shifted.sine.frequency_Hz == pytest.approx(12.0, rel=1e-4)
+    assert shifted.sine.ratio == pytest.approx(reference.sine.ratio, abs=0.01)
+    twins = pipeline.experiment_twins(shifted_rig)
+    assert twins["step_disturbance_5mm"].force_N.shape[1] == shifted_rig.experiments[
+        "step_disturbance_5mm"].samples

@@ -6,19 +6,20 @@ import control
 import numpy as np
 import pytest
 
-from fes import data, feedforward, freq, lft, model, pipeline, reconstruction, synthesis, weights
+from fes import choices, data, feedforward, freq, lft, model, pipeline, reconstruction, synthesis, weights
 from fes.params import ForcePlantParameters
 
 THESIS_PLANT = model.force_plant_tf(ForcePlantParameters(1.1, 0.054 * 1.1 / 750, 1.1 / 750,
                                                          3.2e5, 5e-3))
-W = weights.thesis_weights()
+W = choices.thesis_weights()
+THESIS_GAMMA_BOUND = choices.thesis_choices().gamma.value
 OMEGA = freq.frequency_grid(1e-2, 1e6, 20000)
 
 
 @pytest.fixture(scope="module")
 def central():
     return synthesis.central_controller(synthesis.generalized_plant(THESIS_PLANT, W),
-                                        weights.THESIS_GAMMA_BOUND)
+                                        THESIS_GAMMA_BOUND)
 
 
 def test_generalized_plant_closes_to_eq_4_24(central):
@@ -36,7 +37,7 @@ def test_generalized_plant_closes_to_eq_4_24(central):
 def test_central_controller_meets_its_bound_and_stabilises(central):
     analysis = synthesis.analyse(THESIS_PLANT, central, W)
     assert analysis.internally_stable
-    assert analysis.closed_loop_hinf_norm < weights.THESIS_GAMMA_BOUND
+    assert analysis.closed_loop_hinf_norm < THESIS_GAMMA_BOUND
     # The dense sweep agrees with python-control's norm (an independent computation).
     closed = lft.lower_lft(synthesis.generalized_plant(THESIS_PLANT, W), central)
     assert analysis.closed_loop_hinf_norm == pytest.approx(float(control.norm(closed, "inf")),
@@ -56,7 +57,7 @@ def test_central_controller_matches_the_printed_one(central):
 def test_no_central_controller_below_the_optimum():
     generalized = synthesis.generalized_plant(THESIS_PLANT, W)
     _, optimum = synthesis.optimal_controller(generalized)
-    assert 0.5 < optimum < weights.THESIS_GAMMA_BOUND
+    assert 0.5 < optimum < THESIS_GAMMA_BOUND
     with pytest.raises(ValueError):
         synthesis.central_controller(generalized, 0.9 * optimum)
 
@@ -135,7 +136,7 @@ def test_reconstruction_of_the_spring_from_the_printed_zeros():
 def test_matching_gamma_recovers_the_thesis_bound():
     generalized = synthesis.generalized_plant(THESIS_PLANT, W)
     gamma, mismatch = reconstruction.matching_gamma(synthesis.printed_controller(), generalized)
-    assert gamma == pytest.approx(weights.THESIS_GAMMA_BOUND, abs=1e-3)
+    assert gamma == pytest.approx(THESIS_GAMMA_BOUND, abs=1e-3)
     assert mismatch < 1e-3
 
 
