@@ -187,6 +187,7 @@ def test_pages_that_show_the_design_say_what_it_meets_and_whose_choices_it_uses(
         assert "no controller can meet them" in own, name
     assert "this rig's choice" not in builds["own"].pages["appB_own_rig"]
     assert "position_acceleration_limit_m_per_s2" in builds["own"].pages["appB_own_rig"]
+    assert "position_acceleration_limit_m_per_s2" in builds["own"].pages["ch04_design"]
 
 
 def test_a_rebuild_with_nothing_changed_executes_nothing(builds):

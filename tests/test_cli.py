@@ -45,18 +45,6 @@ def test_report_json_prints_the_registry(capsys):
     assert document["values"]["ident.process_gain_rad_per_A_s"] > 0
 
 
-def test_report_on_another_rig_reads_na(rig_folder, capsys):
-    rig_toml = rig_folder / "rig.toml"
-    rig_toml.write_text(rig_toml.read_text().replace("value = 320.0", "value = 250.0"))
-    status, out, err = run(capsys, "report", "--json", "--data", str(rig_folder))
-    assert status == 0, err
-    document = json.loads(out)
-    assert document["data"]["reference"] is False
-    statuses = {c["id"]: c["status"] for c in document["claims"]}
-    assert statuses["ident.damping"] == "n/a"
-    assert set(statuses.values()) == {"n/a"}
-
-
 def test_table_and_check_commands(capsys):
     status, table, _ = run(capsys, "report")
     assert status == 0 and "ident.damping" in table and "reproduced" in table

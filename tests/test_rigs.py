@@ -49,7 +49,9 @@ def test_a_rig_unlike_the_thesis_gets_a_complete_report(name, tmp_path, capsys, 
     values = document["values"]
     assert document["invalid_values"] == []
     assert all(value is not None and math.isfinite(value) for value in values.values())
-    assert all(claim["status"] in ("n/a", "pending") for claim in document["claims"])
+    # Not the thesis reference: every claim is computed and reads n/a.
+    assert document["data"]["reference"] is False
+    assert {claim["status"] for claim in document["claims"]} == {"n/a"}
 
     # Its own rig: the sample rate, the identification and the constants are its own.
     assert document["data"]["sample_rate_Hz"] == rate
