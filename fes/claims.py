@@ -12,7 +12,8 @@ tolerance that the printed precision implies, which computed value (a dotted key
     the computation belongs to a chapter not written yet; no value is made up meanwhile.
 
 A value that is not finite (``nan``, ``inf``) is never compared: its outcome is ``invalid``, on
-any data folder, and :func:`check` always reports it.
+any data folder, and :func:`check` always reports it. A claim whose value needs logs the data
+folder does not have (experiment claims on a folder without experiment logs) reads ``no data``.
 
 :func:`evaluate` compares, :func:`check` fails when a comparison no longer gives the expected
 status (the notebooks' hidden assertion cells and the tests call it). With a data folder that is
@@ -30,9 +31,10 @@ from typing import Iterable, Mapping
 
 RELATIONS = ("=", "<=", ">=")
 STATUSES = ("reproduced", "differs", "pending")
-OUTCOMES = STATUSES + ("n/a", "invalid")
+OUTCOMES = STATUSES + ("n/a", "no data", "invalid")
 """What a comparison can give: an expected status, ``n/a`` on a folder that is not the thesis
-reference, or ``invalid`` for a value that is not finite."""
+reference, ``no data`` where the folder lacks the logs the value needs, or ``invalid`` for a value
+that is not finite."""
 
 
 def printed_half_unit(printed: str) -> float:
@@ -403,7 +405,7 @@ class Ledger:
 
 
 def evaluate(values: Mapping[str, float], reference: bool,
-             claims: Iterable[Claim] = CLAIMS) -> Ledger:
+             claims: Iterable[Claim] = CLAIMS, no_data: Iterable[str] = ()) -> Ledger:
     """Compare each claim with our value of the same quantity.
 
     Parameters
@@ -413,11 +415,17 @@ def evaluate(values: Mapping[str, float], reference: bool,
     reference
         Whether the data folder is the thesis reference; if not, outcomes read ``n/a`` for every
         computed value, since a different rig is not expected to give the thesis's numbers.
+    no_data
+        Prefixes of value keys (``exp.``) whose logs the folder does not have: their claims read
+        ``no data`` instead of ``pending``.
     """
     results = []
+    lacking = tuple(no_data)
     for claim in claims:
         ours = values.get(claim.value)
-        if ours is None:
+        if ours is None and lacking and claim.value.startswith(lacking):
+            outcome = "no data"
+        elif ours is None:
             outcome = "pending"
         elif not math.isfinite(float(ours)):
             outcome = "invalid"
@@ -435,8 +443,8 @@ def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
     A claim expected ``reproduced`` that now differs is a regression; a claim expected
     ``differs`` that now reproduces has a stale reason; a ``pending`` claim that now has a value,
     or a non-pending one that has none, means the registry needs updating. Outcomes ``n/a`` (a
-    data folder that is not the thesis reference) are not checked; ``invalid`` (a value that is
-    not finite) always fails, on every folder.
+    data folder that is not the thesis reference) and ``no data`` (the folder lacks the logs)
+    are not checked; ``invalid`` (a value that is not finite) always fails, on every folder.
 
     Raises
     ------
@@ -455,7 +463,7 @@ def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
         claim = result.claim
         if wanted is not None and claim.id not in wanted:
             continue
-        if result.outcome == "n/a" or result.outcome == claim.status:
+        if result.outcome in ("n/a", "no data") or result.outcome == claim.status:
             continue
         if result.outcome == "invalid":
             problems.append(f"{claim.id} ({claim.where}): our value {result.ours} is not finite")
@@ -486,6 +494,7 @@ def headline(counts: Mapping[str, int]) -> str:
     '3 claims: 2 reproduced, 0 differs, 0 pending, 0 n/a, 1 invalid'
     """
     total = sum(counts.values())
-    shown = [status for status in OUTCOMES if status != "invalid" or counts.get(status)]
+    shown = [status for status in OUTCOMES
+             if status not in ("invalid", "no data") or counts.get(status)]
     parts = ", ".join(f"{counts.get(status, 0)} {status}" for status in shown)
     return f"{total} claims: {parts}"

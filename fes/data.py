@@ -48,6 +48,14 @@ EXPERIMENT_COLUMNS: tuple[str, ...] = (
 """Columns of an experiment log (section 5.2): both loops of the coupled rig."""
 
 IDENTIFICATION_ROLES: tuple[str, ...] = ("estimation", "validation")
+EXPERIMENT_SCENARIOS: Mapping[str, str] = MappingProxyType({
+    "step_disturbance_5mm": "force step, then a 5 mm position move (Figures 5.11-5.12)",
+    "step_disturbance_10mm": "force step, then a 10 mm position move (Figure 5.13)",
+    "feedforward_5mm": "as step_disturbance_5mm, with the feedforward on (Figure 5.14)",
+    "feedforward_10mm": "as step_disturbance_10mm, with the feedforward on (Figure 5.15)",
+    "sine_12Hz": "force step, then a sine on the force command (Figure 5.16)",
+})
+"""The experiments of section 5.2 a data folder may list under ``[experiments]``, by name."""
 MIN_SAMPLES = 100
 """Fewest data rows a log may have."""
 SAMPLE_TIME_TOLERANCE = 0.01
@@ -374,6 +382,12 @@ def _log_listing(document: dict, where: str) -> list[tuple[str, str, str]]:
     for scenario, name in experiments.items():
         if scenario == "description":
             continue
+        if scenario not in EXPERIMENT_SCENARIOS:
+            hint = _suggest(scenario, tuple(EXPERIMENT_SCENARIOS))
+            raise RigDataError(where, "unknown experiment" + (f"; did you mean '{hint}'?" if hint
+                                                              else ""),
+                               key=f"[experiments] {scenario}",
+                               expected="one of " + ", ".join(EXPERIMENT_SCENARIOS))
         if not isinstance(name, str):
             raise RigDataError(where, "not a file name", key=f"[experiments] {scenario}",
                                expected='a file name such as "experiments/step.csv"')

@@ -400,12 +400,21 @@ def compute_values(rig: RigData, groups: tuple[str, ...] | None = None) -> Mappi
     return MappingProxyType(merged)
 
 
+def no_data(rig: RigData) -> tuple[str, ...]:
+    """The value prefixes whose logs the folder lacks: ``exp.`` without experiment logs,
+    ``ident.`` without identification logs (their claims read ``no data``)."""
+    return (("exp.",) if not rig.experiments else ()) + (
+        ("ident.",) if not rig.identification else ())
+
+
 def ledger(rig: RigData, groups: tuple[str, ...] | None = None) -> claims.Ledger:
     """The claims registry compared with our values for this data folder (all groups, or the
     chosen ones: the claims of the others then read ``pending``)."""
     if groups is not None:
-        return claims.evaluate(compute_values(rig, groups), rig.is_reference)
-    return _stage("ledger", rig, lambda: claims.evaluate(compute_values(rig), rig.is_reference))
+        return claims.evaluate(compute_values(rig, groups), rig.is_reference,
+                               no_data=no_data(rig))
+    return _stage("ledger", rig, lambda: claims.evaluate(compute_values(rig), rig.is_reference,
+                                                         no_data=no_data(rig)))
 
 
 def report(rig: RigData) -> dict[str, Any]:

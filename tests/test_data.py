@@ -386,3 +386,16 @@ def test_the_data_readme_documents_every_design_key():
             assert f"| `{key}` |" in text, key
     for spec in data.RIG_KEYS:
         assert f"`{spec.where}`" in text, spec.where
+
+
+def test_an_unknown_experiment_name_lists_the_known_ones(rig_folder):
+    edit_rig(rig_folder, "step_disturbance_5mm =", "step_and_disturbance_5mm =")
+    message = fault_message(rig_folder)
+    assert "[experiments] step_and_disturbance_5mm" in message and "did you mean" in message
+    assert all(name in message for name in data.EXPERIMENT_SCENARIOS)
+
+
+def test_the_virtual_lab_makes_exactly_the_known_experiments():
+    from fes import lab
+
+    assert tuple(lab.EXPERIMENTS) == tuple(data.EXPERIMENT_SCENARIOS)
