@@ -64,7 +64,10 @@ def test_evaluate_outcomes():
     assert [r.outcome for r in other_rig.results] == ["n/a", "n/a", "pending"]
     claims.check(other_rig)
     assert other_rig.counts() == {"reproduced": 0, "differs": 0, "pending": 1, "n/a": 2,
-                                  "invalid": 0}
+                                  "no data": 0, "invalid": 0}
+    without_logs = claims.evaluate({"a": 5.0}, reference=False, claims=registry, no_data=("b",))
+    assert [r.outcome for r in without_logs.results] == ["n/a", "no data", "pending"]
+    claims.check(without_logs)
 
 
 @pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf")])
