@@ -64,6 +64,120 @@ SAMPLE_TIME_TOLERANCE = 0.01
 _TEXT_KEYS = {"rig": {"name", "description", "generated_by", "synthetic"}}
 _LOG_SECTIONS = ("identification", "experiments")
 _DESIGN_SECTION = "design"
+_IMPORT_SECTIONS = ("columns", "csv")
+
+UNITS: Mapping[str, Mapping[str, float]] = MappingProxyType({
+    "s": MappingProxyType({"s": 1.0, "ms": 1e-3, "us": 1e-6}),
+    "A": MappingProxyType({"A": 1.0, "mA": 1e-3}),
+    "rad": MappingProxyType({"rad": 1.0, "deg": math.pi / 180.0, "rev": 2.0 * math.pi,
+                             "counts": math.nan}),
+    "N": MappingProxyType({"N": 1.0, "kN": 1e3}),
+    "mm": MappingProxyType({"mm": 1.0, "m": 1e3, "um": 1e-3}),
+})
+"""For each unit of the contract's columns (the suffix of their names), the units a lab's export
+may use instead and the factor to the contract's; ``counts`` needs ``counts_per_rev``."""
+
+
+@dataclass(frozen=True)
+class ImportSettings:
+    """How to read a lab's own CSV export: ``rig.toml``'s ``[csv]`` and ``[columns.*]`` tables.
+
+    ``columns`` maps a log kind (``identification`` or ``experiment``) to a mapping from the
+    contract's column to the export's header and the factor that converts its unit.
+    """
+
+    delimiter: str = ","
+    decimal: str = "."
+    columns: Mapping[str, Mapping[str, tuple[str, float]]] = field(
+        default_factory=lambda: MappingProxyType({}))
+
+    def column_map(self, kind: str) -> Mapping[str, tuple[str, float]]:
+        return self.columns.get(kind, MappingProxyType({}))
+
+
+def contract_unit(column: str) -> str:
+    """The unit a contract column's name ends with (``motor_angle_rad`` -> ``rad``)."""
+    return column.rsplit("_", 1)[1]
+
+
+def _header_stem(header: str) -> tuple[str, str | None]:
+    """A header as a quantity stem and a unit: ``Motor angle [deg]`` -> (``motor_angle``,
+    ``deg``), ``motor_angle_rad`` -> (``motor_angle``, ``rad``)."""
+    import re
+
+    words = [w for w in re.split(r"[^0-9a-zA-Z]+", header.strip()) if w]
+    units = {unit.lower(): unit for table in UNITS.values() for unit in table}
+    if len(words) > 1 and words[-1].lower() in units:
+        return "_".join(words[:-1]).lower(), units[words[-1].lower()]
+    return "_".join(words).lower(), None
+
+
+def read_import_settings(document: dict, where: str) -> ImportSettings:
+    """Validate ``[csv]`` and ``[columns.identification]`` / ``[columns.experiments]``."""
+    csv_table = document.get("csv", {})
+    if not isinstance(csv_table, dict):
+        raise RigDataError(where, "[csv] is not a table", key="csv")
+    for key in csv_table:
+        if key not in ("delimiter", "decimal", "description"):
+            raise RigDataError(where, "unknown key", key=f"[csv] {key}",
+                               expected="delimiter, decimal")
+    delimiter = csv_table.get("delimiter", ",")
+    decimal = csv_table.get("decimal", ".")
+    if delimiter not in (",", ";", "\t", "|"):
+        raise RigDataError(where, f"{delimiter!r} is not a delimiter fes reads",
+                           key="[csv] delimiter", expected='",", ";", "\\t" or "|"')
+    if decimal not in (".", ","):
+        raise RigDataError(where, f"{decimal!r} is not a decimal mark", key="[csv] decimal",
+                           expected='"." or ","')
+    if decimal == delimiter:
+        raise RigDataError(where, "the decimal mark is also the delimiter", key="[csv] decimal",
+                           expected='delimiter = ";" with decimal = ","')
+    columns_table = document.get("columns", {})
+    if not isinstance(columns_table, dict):
+        raise RigDataError(where, "[columns] is not a table", key="columns")
+    kinds = {"identification": IDENTIFICATION_COLUMNS, "experiments": EXPERIMENT_COLUMNS}
+    columns: dict[str, Mapping[str, tuple[str, float]]] = {}
+    for kind, table in columns_table.items():
+        if kind not in kinds:
+            raise RigDataError(where, "unknown table", key=f"[columns.{kind}]",
+                               expected="[columns.identification] or [columns.experiments]")
+        mapping = {}
+        for column, spec in table.items():
+            key = f"[columns.{kind}] {column}"
+            if column not in kinds[kind]:
+                hint = _suggest(column, kinds[kind])
+                raise RigDataError(where, "not a column of the contract"
+                                   + (f"; did you mean '{hint}'?" if hint else ""), key=key,
+                                   expected="one of " + ", ".join(kinds[kind]))
+            if isinstance(spec, str):
+                spec = {"column": spec}
+            if not isinstance(spec, dict) or not isinstance(spec.get("column"), str):
+                raise RigDataError(where, "not a column mapping", key=key,
+                                   expected='{ column = "header in your file", unit = "..." }')
+            unknown = sorted(set(spec) - {"column", "unit", "counts_per_rev"})
+            if unknown:
+                raise RigDataError(where, f"unknown field '{unknown[0]}'", key=key,
+                                   expected="column, unit and (for counts) counts_per_rev")
+            target = contract_unit(column)
+            unit = spec.get("unit", target)
+            allowed = UNITS[target]
+            if unit not in allowed:
+                raise RigDataError(where, f"unit {unit!r} is not one fes converts to {target}",
+                                   key=key, expected="one of " + ", ".join(allowed))
+            factor = allowed[unit]
+            if unit == "counts":
+                per_rev = spec.get("counts_per_rev")
+                if isinstance(per_rev, bool) or not isinstance(per_rev, (int, float)) or (
+                        not per_rev > 0):
+                    raise RigDataError(where, "an angle in counts needs counts_per_rev", key=key,
+                                       expected="counts_per_rev = <encoder counts per turn>")
+                factor = 2.0 * math.pi / float(per_rev)
+            elif "counts_per_rev" in spec:
+                raise RigDataError(where, "counts_per_rev belongs to unit = \"counts\"", key=key)
+            mapping[column] = (spec["column"].strip(), factor)
+        columns["identification" if kind == "identification" else "experiment"] = (
+            MappingProxyType(mapping))
+    return ImportSettings(delimiter.replace("\\t", "\t"), decimal, MappingProxyType(columns))
 
 
 class RigDataError(ValueError):
@@ -302,7 +416,7 @@ def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants
             raise RigDataError(where, f"a design choice now, moved to {new}", key=old,
                                expected=f"{new} (see data/README.md)")
     known_sections = ({spec.section for spec in RIG_KEYS} | set(_LOG_SECTIONS)
-                      | {_DESIGN_SECTION})
+                      | {_DESIGN_SECTION} | set(_IMPORT_SECTIONS))
     for section, content in document.items():
         if section not in known_sections:
             hint = _suggest(section, sorted(known_sections))
@@ -310,7 +424,7 @@ def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants
                                + (f"; did you mean [{hint}]?" if hint else ""),
                                expected="tables " + ", ".join(f"[{s}]" for s in
                                                               sorted(known_sections)))
-        if section in _LOG_SECTIONS or section == _DESIGN_SECTION:
+        if section in _LOG_SECTIONS or section in _IMPORT_SECTIONS or section == _DESIGN_SECTION:
             continue
         if not isinstance(content, dict):
             raise RigDataError(where, f"[{section}] is not a table", key=section)
@@ -397,15 +511,20 @@ def _log_listing(document: dict, where: str) -> list[tuple[str, str, str]]:
 
 def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, name: str,
              kind: str, role: str, display: str | None = None,
-             min_samples: int = MIN_SAMPLES) -> Log:
+             min_samples: int = MIN_SAMPLES, settings: ImportSettings | None = None) -> Log:
     """Read one CSV log and check it against the data contract.
 
     Checks, each with its own message: the file exists; the header has every column of
     ``columns`` (a near-miss is named as a likely misspelling); every row has as many fields as the
     header; every cell of those columns is a finite number; there are at least ``min_samples``
     rows; ``time_s`` increases, at the sample rate of ``rig.toml``, uniformly within
-    :data:`SAMPLE_TIME_TOLERANCE`.
+    :data:`SAMPLE_TIME_TOLERANCE`. ``settings`` (``[csv]`` and ``[columns.*]`` of ``rig.toml``)
+    say how a lab's own export names its columns, in which units, with which delimiter and
+    decimal mark; the log is converted to the contract's columns and units as it is read.
     """
+    settings = settings or ImportSettings()
+    mapping = settings.column_map(kind)
+    source = {column: mapping.get(column, (column, 1.0))[0] for column in columns}
     where = display or str(path)
     if not path.exists():
         raise RigDataError(where, "file not found", expected=f"a {kind} log listed in rig.toml")
@@ -417,7 +536,8 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
     header_line = 0
     rows: list[list[str]] = []
     line_numbers: list[int] = []
-    for number, fields in enumerate(csv.reader(io.StringIO(text, newline="")), start=1):
+    reader = csv.reader(io.StringIO(text, newline=""), delimiter=settings.delimiter)
+    for number, fields in enumerate(reader, start=1):
         if not fields or all(not f.strip() for f in fields):
             continue
         if fields[0].lstrip().startswith("#"):
@@ -433,25 +553,49 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
     if header is None:
         raise RigDataError(where, "no header line", expected="a header: " + ",".join(columns))
     if len(header) == 1:
-        for separator, name in ((";", "semicolons"), ("\t", "tabs"), ("|", "bars")):
-            if separator in header[0]:
-                raise RigDataError(where, f"fields are separated by {name}, not commas",
+        for separator, name in ((";", "semicolons"), ("\t", "tabs"), ("|", "bars"),
+                                (",", "commas")):
+            if separator in header[0] and separator != settings.delimiter:
+                written = "\\t" if separator == "\t" else separator
+                declared = "commas" if settings.delimiter == "," else repr(settings.delimiter)
+                raise RigDataError(where, f"fields are separated by {name}, not {declared}",
                                    line=header_line,
-                                   expected="comma-separated values with a decimal point "
-                                            "(export as CSV with ',' between fields)")
+                                   expected=f'delimiter = "{written}" under [csv] in rig.toml '
+                                            "(and decimal = \",\" for a decimal comma), or a "
+                                            "comma-separated export")
 
     duplicates = sorted({c for c in header if header.count(c) > 1})
     if duplicates:
         raise RigDataError(where, "appears twice in the header", column=duplicates[0],
                            line=header_line)
-    unknown = [c for c in header if c not in columns]
+    unknown = [c for c in header if c not in source.values()]
+    table = "identification" if kind == "identification" else "experiments"
     for column in columns:
-        if column not in header:
+        wanted = source[column]
+        if wanted in header:
+            continue
+        if column in mapping:
+            near = _suggest(wanted, unknown)
+            raise RigDataError(where, f"the header has no '{wanted}', which rig.toml maps to "
+                                      f"{column}" + (f"; '{near}', a misspelling?" if near else ""),
+                               column=wanted, line=header_line,
+                               expected=f"the header that [columns.{table}] {column} names")
+        stem, unit = _header_stem(column)
+        same = [h for h in unknown if _header_stem(h)[0] == stem and _header_stem(h)[1]
+                and _header_stem(h)[1] != unit]
+        if same:
+            other = _header_stem(same[0])[1]
+            problem = (f"missing; the header has '{same[0]}', the same quantity in {other}: "
+                       f"map it in rig.toml as [columns.{table}] {column} = "
+                       f'{{ column = "{same[0]}", unit = "{other}" }}')
+        else:
             near = _suggest(column, unknown)
-            problem = (f"missing; the header has '{near}' instead, a misspelling?" if near
-                       else "missing from the header")
-            raise RigDataError(where, problem, column=column, line=header_line,
-                               expected="columns " + ", ".join(columns))
+            problem = (f"missing; the header has '{near}' instead, a misspelling? (or map your "
+                       f"own header under [columns.{table}] of rig.toml)" if near
+                       else f"missing from the header (map your own header under "
+                            f"[columns.{table}] of rig.toml)")
+        raise RigDataError(where, problem, column=column, line=header_line,
+                           expected="columns " + ", ".join(columns))
 
     width = len(header)
     for fields, number in zip(rows, line_numbers):
@@ -464,9 +608,13 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
 
     data: dict[str, np.ndarray] = {}
     for column in columns:
-        index = header.index(column)
+        index = header.index(source[column])
         cells = [fields[index] for fields in rows]
-        data[column] = _parse_column(cells, line_numbers, where, column)
+        if settings.decimal == ",":
+            cells = [cell.replace(",", ".") for cell in cells]
+        values = _parse_column(cells, line_numbers, where, source[column])
+        factor = mapping.get(column, (column, 1.0))[1]
+        data[column] = values * factor if factor != 1.0 else values
         data[column].flags.writeable = False
 
     _check_time(data["time_s"], line_numbers, sample_rate_Hz, where)
@@ -624,6 +772,7 @@ def load(directory: str | os.PathLike | None = None) -> RigData:
     rig_display = _display(rig_path)
     constants, document = read_constants(rig_path, rig_display)
     design = read_design_choices(document, rig_display, constants.sample_rate_Hz)
+    settings = read_import_settings(document, rig_display)
 
     identification: list[Log] = []
     experiments: dict[str, Log] = {}
@@ -640,7 +789,7 @@ def load(directory: str | os.PathLike | None = None) -> RigData:
         seen[normal] = key
         columns = IDENTIFICATION_COLUMNS if kind == "identification" else EXPERIMENT_COLUMNS
         log = read_log(path, columns, constants.sample_rate_Hz, name=name, kind=kind, role=role,
-                       display=_display(path))
+                       display=_display(path), settings=settings)
         if kind == "identification":
             identification.append(log)
         else:

@@ -224,6 +224,11 @@ class Identification:
 
 # --- checks ------------------------------------------------------------------------------------
 
+PLAUSIBLE_SPEED_RAD_S = 2.0 * np.pi * 20000.0 / 60.0
+"""20000 rpm: faster than the servo motors of such a bench turn; an angle log whose sample-to-sample
+change says more is most likely not in radians."""
+
+
 def check_record(log: Log, current_limit_A: float | None = None) -> list[str]:
     """Raise :class:`IdentificationError` for a record that cannot identify; return warnings.
 
@@ -253,6 +258,12 @@ def check_record(log: Log, current_limit_A: float | None = None) -> list[str]:
                 line=None, expected=f"a record that stays clear of the stage's end stops, from "
                                     f"t = {log['time_s'][first]:g} s")
     warnings = []
+    speed = np.max(np.abs(np.diff(angle))) / float(np.median(np.diff(log["time_s"])))
+    if speed > PLAUSIBLE_SPEED_RAD_S:
+        warnings.append(f"{log.name}: the motor angle moves at up to {speed * 60 / (2 * np.pi):.0f}"
+                        " rpm, more than a motor of this kind turns: is the angle in degrees or "
+                        "encoder counts? Declare its unit under [columns.identification] of "
+                        "rig.toml (data/README.md)")
     if current_limit_A is not None:
         beyond = int(np.count_nonzero(np.abs(current) > current_limit_A))
         if beyond:

@@ -399,3 +399,73 @@ def test_the_virtual_lab_makes_exactly_the_known_experiments():
     from fes import lab
 
     assert tuple(lab.EXPERIMENTS) == tuple(data.EXPERIMENT_SCENARIOS)
+
+
+# --- a lab's own export: its headers, units, delimiter and decimal mark -----------------------
+
+LAB_COLUMNS = '''
+[csv]
+delimiter = ";"
+decimal = ","
+
+[columns.identification]
+time_s = { column = "Time [ms]", unit = "ms" }
+current_cmd_A = { column = "Current command [mA]", unit = "mA" }
+motor_angle_rad = { column = "Motor angle [deg]", unit = "deg" }
+'''
+
+
+def lab_export(source: Path, target: Path) -> None:
+    """A reference identification log as a lab's target might export it: times in ms, current
+    in mA, angle in degrees, semicolons and decimal commas, its own header, no comments."""
+    rows = np.loadtxt(source, delimiter=",", ndmin=2, usecols=(0, 1, 2))
+    lines = ["Time [ms];Current command [mA];Motor angle [deg]"]
+    lines += [f"{1e3 * t:.3f};{1e3 * i:.4f};{np.degrees(a):.8f}".replace(".", ",")
+              for t, i, a in rows]
+    target.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def drop_experiments(folder: Path) -> None:
+    """List no experiment logs (a lab that has run none yet)."""
+    path = folder / "rig.toml"
+    text = path.read_text()
+    path.write_text(text[:text.index("[experiments]")] + "[experiments]\n")
+
+
+def test_a_lab_export_is_read_through_the_column_map(rig_folder):
+    reference = data.load(rig_folder).records("estimation")[0]
+    source = rig_folder / reference.name
+    text = source.read_text().splitlines()
+    clean = rig_folder / "clean.csv"
+    clean.write_text("\n".join(line for line in text if not line.startswith(("#", "time_s")))
+                     + "\n")
+    lab_export(clean, rig_folder / "identification" / "lab_1.csv")
+    clean.unlink()
+    list_logs(rig_folder, ["identification/lab_1.csv"])
+    edit_rig(rig_folder, "# Logs by role", LAB_COLUMNS + "\n# Logs by role")
+    drop_experiments(rig_folder)
+    log = data.load(rig_folder).records("estimation")[0]
+    for column in data.IDENTIFICATION_COLUMNS:
+        np.testing.assert_allclose(log[column], reference[column], rtol=0, atol=2e-7)
+
+
+@pytest.mark.parametrize("old, new, fragments", [
+    ('unit = "deg"', 'unit = "grad"', ["unit 'grad'", "one of rad, deg, rev, counts"]),
+    ('unit = "deg"', 'unit = "counts"', ["needs counts_per_rev"]),
+    ("motor_angle_rad = {", "motor_angle = {", ["not a column of the contract",
+                                                "did you mean 'motor_angle_rad'"]),
+    ('delimiter = ";"', 'delimiter = ","', ["decimal mark is also the delimiter"]),
+])
+def test_column_map_faults(rig_folder, old, new, fragments):
+    edit_rig(rig_folder, "# Logs by role", LAB_COLUMNS + "\n# Logs by role")
+    edit_rig(rig_folder, old, new)
+    message = fault_message(rig_folder)
+    for fragment in fragments:
+        assert fragment in message, message
+
+
+def test_a_header_in_another_unit_says_how_to_map_it(rig_folder):
+    message = log_fault(rig_folder, lambda lines: [lines[0], lines[1].replace(
+        "motor_angle_rad", "motor_angle_deg")] + lines[2:])
+    assert "'motor_angle_deg', the same quantity in deg" in message
+    assert '[columns.identification] motor_angle_rad = { column = "motor_angle_deg", unit = "deg" }' in message

@@ -219,3 +219,22 @@ def test_a_log_at_another_sample_rate_is_refused(rig_folder, capsys):
     list_logs(rig_folder, ["identification/slow.csv"])
     status, _, error = identify_cli(rig_folder, capsys)
     assert status == 2 and "sampled at 500 Hz" in error
+
+
+def test_an_angle_in_degrees_under_the_radian_header_is_flagged(rig_folder):
+    """A log in degrees whose header says radians gives a gain 57 times too large; the speed it
+    implies is no motor's, and the identification says so."""
+    from conftest import list_logs
+
+    name = "identification/rbs_estimation_1.csv"
+    path = rig_folder / name
+    lines = path.read_text().splitlines()
+    header = next(i for i, line in enumerate(lines) if line.startswith("time_s"))
+    converted = [f"{t},{i},{float(a) * 180 / np.pi:.6f}" for t, i, a in
+                 (line.split(",") for line in lines[header + 1:])]
+    path.write_text("\n".join(lines[:header + 1] + converted) + "\n")
+    list_logs(rig_folder, [name])
+    rig = data.load(rig_folder)
+    found = ident.identify(rig)
+    assert any("degrees or encoder counts" in warning for warning in found.warnings)
+    assert not any("degrees" in warning for warning in ident.identify(data.load()).warnings)
