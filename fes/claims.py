@@ -379,7 +379,8 @@ class Ledger:
         return [result.record() for result in self.results]
 
     def display_rows(self) -> list[dict[str, str]]:
-        """One row of text per claim, as the ledger page and ``fes report`` show it."""
+        """One row of text per claim, as the ledger page and ``fes report`` show it; the note,
+        which explains a comparison with the thesis, only where the comparison is made."""
         symbols = {"=": "", "<=": "<= ", ">=": ">= "}
         rows = []
         for result in self.results:
@@ -393,7 +394,8 @@ class Ledger:
                 "thesis": f"{symbols[claim.relation]}{claim.printed}{tolerance}{unit}",
                 "ours": "" if result.ours is None else f"{result.ours:.6g}{unit}",
                 "status": result.outcome,
-                "note": claim.note,
+                # A note explains a comparison with the thesis: shown only where one is made.
+                "note": claim.note if result.outcome in ("reproduced", "differs") else "",
             })
         return rows
 

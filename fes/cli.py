@@ -10,6 +10,8 @@ Commands
     The folder's fingerprint, which decides whether it is the thesis reference data.
 ``identify [--json]``
     Section 3.3: Kp and Tp1 with standard errors, VAF and fit per record, B and J.
+``init DIR [--name NAME]``
+    Write a blank data folder for a lab's own rig (every key, no thesis value, no logs).
 ``rig --out DIR --seed N [--kp --tp ...]``
     Make a synthetic data folder with the virtual rig (it refuses to overwrite a rig.toml).
 ``cache info|clear``
@@ -55,6 +57,12 @@ def _parser() -> argparse.ArgumentParser:
     identify.add_argument("--data", metavar="DIR", help=data_help)
     identify.add_argument("--json", action="store_true", help="print JSON instead of text")
 
+    blank = commands.add_parser("init", help="write a blank data folder for your own rig")
+    blank.add_argument("folder", metavar="DIR", help="folder to write")
+    blank.add_argument("--name", help="the rig's name (default: the folder's)")
+    blank.add_argument("--overwrite", action="store_true",
+                       help="replace the rig.toml and README.md of an existing folder")
+
     make = commands.add_parser("rig", help="make a synthetic data folder with the virtual rig")
     make.add_argument("--out", metavar="DIR", required=True, help="folder to write")
     make.add_argument("--seed", type=int, required=True, help="seed of the random streams")
@@ -93,6 +101,12 @@ def _check(rig: data.RigData) -> str:
         lines.append(f"  experiment ({item['scenario']}): {item['file']}, {item['samples']} samples")
     if not summary["identification"]:
         lines.append("  no identification logs: the nominal process model of rig.toml is used")
+    if not summary["experiments"]:
+        lines.append("  no experiment logs: chapter 5.2 and its claims read 'no data'")
+    from fes.params import assumed_keys
+
+    if rig.constants.assumed:
+        lines.append("  assumed, not measured: " + ", ".join(assumed_keys(rig.constants)))
     own = [row["key"] for row in rig.design.rows() if row["choice"] == "this rig's choice"]
     lines.append("  design choices: " + ("the thesis's and the book's defaults" if not own else
                                          "this rig's " + ", ".join(own)
@@ -218,6 +232,17 @@ def _main(argv: Sequence[str] | None) -> int:
         except data.RigDataError as error:
             print(f"fes: error: {error}", file=sys.stderr)
             return EXIT_BAD_DATA
+    if arguments.command == "init":
+        from fes import lab, template
+
+        try:
+            template.write_blank_folder(arguments.folder, arguments.name, arguments.overwrite)
+        except lab.OutputExists as error:
+            print(f"fes: error: {error}", file=sys.stderr)
+            return EXIT_BAD_DATA
+        print(f"{arguments.folder}: wrote a blank data folder; fill in every FILL IN of its "
+              f"rig.toml (python -m fes check --data {arguments.folder} names them)")
+        return 0
     if arguments.command == "cache":
         if arguments.action == "info":
             print(cache.describe())

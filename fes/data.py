@@ -364,19 +364,34 @@ def _suggest(word: str, candidates: list[str] | tuple[str, ...]) -> str | None:
     return matches[0] if matches else None
 
 
-def _number(raw: Any, where: str, spec: KeySpec) -> tuple[float, str]:
-    """The value and source of one numeric key, either ``x`` or ``{value = x, source = "..."}``."""
-    source = ""
+PLACEHOLDER = "FILL IN"
+"""What ``python -m fes init`` writes for a value the lab must give; validation names it."""
+
+
+def _number(raw: Any, where: str, spec: KeySpec) -> tuple[float, str, bool]:
+    """The value, source and assumed flag of one numeric key: ``x`` or
+    ``{ value = x, source = "...", assumed = true }``."""
+    source, assumed = "", False
     if isinstance(raw, dict):
-        unknown = sorted(set(raw) - {"value", "source"})
+        unknown = sorted(set(raw) - {"value", "source", "assumed"})
         if unknown:
             raise RigDataError(where, f"unknown field '{unknown[0]}'", key=spec.where,
-                               expected="only 'value' and 'source'")
+                               expected="only 'value', 'source' and 'assumed'")
         if "value" not in raw:
             raise RigDataError(where, "the table has no 'value'", key=spec.where,
                                expected='{ value = <number>, source = "..." }')
         source = str(raw.get("source", ""))
+        assumed = raw.get("assumed", False)
+        if not isinstance(assumed, bool):
+            raise RigDataError(where, f"assumed = {assumed!r} is not true or false",
+                               key=spec.where)
         raw = raw["value"]
+    if isinstance(raw, str) and raw.strip().upper() == PLACEHOLDER:
+        raise RigDataError(where, "not filled in yet", key=spec.where,
+                           expected=f"a number: {spec.description}; if you must guess it, "
+                                    "give your guess with assumed = true, and the book flags "
+                                    "it wherever it is used (data/README.md says how to "
+                                    "measure it)")
     if isinstance(raw, bool) or not isinstance(raw, (int, float)):
         raise RigDataError(where, f"{raw!r} is not a number", key=spec.where,
                            expected=f"a number: {spec.description}")
@@ -387,7 +402,7 @@ def _number(raw: Any, where: str, spec: KeySpec) -> tuple[float, str]:
     if not spec.admits(value):
         raise RigDataError(where, f"{value:g} is out of range", key=spec.where,
                            expected=f"a value in {spec.range_text}: {spec.description}")
-    return value, source
+    return value, source, assumed
 
 
 def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants, dict]:
@@ -438,8 +453,21 @@ def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants
                                    key=f"[{section}] {key}",
                                    expected="one of " + ", ".join(sorted(allowed)))
 
+    def placeholder(raw: Any) -> bool:
+        raw = raw.get("value") if isinstance(raw, dict) else raw
+        return isinstance(raw, str) and raw.strip().upper() == PLACEHOLDER
+
+    unfilled = [spec.where for spec in RIG_KEYS
+                if isinstance(document.get(spec.section), dict)
+                and placeholder(document[spec.section].get(spec.key))]
+    if len(unfilled) > 1:
+        raise RigDataError(where, f"{len(unfilled)} values not filled in yet: "
+                                  + ", ".join(unfilled),
+                           expected="a number for each (README.md of the folder says how to "
+                                    "measure it; a guess gets assumed = true)")
     values: dict[str, Any] = {}
     sources: dict[str, str] = {}
+    assumed: set[str] = set()
     for spec in RIG_KEYS:
         section = document.get(spec.section, {})
         if spec.key not in section:
@@ -448,16 +476,19 @@ def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants
                                    expected=f"a number: {spec.description}")
             values[spec.field] = None
             continue
-        value, source = _number(section[spec.key], where, spec)
+        value, source, guessed = _number(section[spec.key], where, spec)
         values[spec.field] = value * spec.to_si
         sources[spec.field] = source
+        if guessed:
+            assumed.add(spec.field)
 
     rig = document.get("rig", {})
     synthetic = rig.get("synthetic", False)
     if not isinstance(synthetic, bool):
         raise RigDataError(where, f"{synthetic!r} is not true or false", key="[rig] synthetic")
     constants = RigConstants(name=str(rig.get("name", path.parent.name)), synthetic=synthetic,
-                             sources=MappingProxyType(sources), **values)
+                             sources=MappingProxyType(sources), assumed=frozenset(assumed),
+                             **values)
     return constants, document
 
 

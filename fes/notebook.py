@@ -30,9 +30,10 @@ def glue(name: str, value, display: bool = False):
     return myst_glue(name, plain(value), display=display)
 
 
-def design_note(designs, design_choices, *, choices_table: bool = False):
+def design_note(designs, design_choices, *, choices_table: bool = False, constants=None):
     """What a page that shows the design must say first: whether the performance weights are
-    met (and by how much they are not), and which design choices are the thesis's.
+    met (and by how much they are not), which design choices are the thesis's, and (given the
+    rig's ``constants``) which constants ``rig.toml`` marks as assumed.
 
     Returns Markdown for the page (``IPython.display.Markdown``); with ``choices_table`` it
     lists every choice with its value, source and origin.
@@ -48,8 +49,28 @@ def design_note(designs, design_choices, *, choices_table: bool = False):
         origin = ("Design choices of **this rig**: " + ", ".join(f"`{row['key']}`" for row in own)
                   + "; every other choice is a thesis design choice (or the book's default).")
     lines = [f"**Design for this data folder.** {statement} {origin}"]
+    if constants is not None and constants.assumed:
+        lines += ["", assumed_text(constants)]
     if choices_table:
         lines += ["", "| `[design]` key | value | source | origin |", "|---|---|---|---|"]
         lines += [f"| `{row['key'].split('] ')[1]}` | {row['value']} | {row['source']} | "
                   f"{row['choice']} |" for row in design_choices.rows()]
     return Markdown("\n".join(lines))
+
+
+def assumed_text(constants) -> str:
+    """The line that names the rig constants ``rig.toml`` marks as assumed (empty if none)."""
+    from fes.params import assumed_keys
+
+    if not constants.assumed:
+        return ""
+    return ("**Assumed, not measured:** " + ", ".join(f"`{key}`" for key in assumed_keys(constants))
+            + " (marked `assumed = true` in `rig.toml`); every result on this page that uses "
+              "them rests on these guesses.")
+
+
+def assumptions_note(constants):
+    """:func:`assumed_text` as Markdown for a page (nothing when no constant is assumed)."""
+    from IPython.display import Markdown
+
+    return Markdown(assumed_text(constants))

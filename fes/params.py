@@ -140,6 +140,9 @@ class RigConstants:
     uncertainty_damping: float
     uncertainty_spring_constant: float
     sources: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
+    assumed: frozenset[str] = frozenset()
+    """The fields whose value ``rig.toml`` marks ``assumed = true``: a guess, not a measurement;
+    the pages that use one say so."""
 
     @property
     def sample_time_s(self) -> float:
@@ -264,6 +267,11 @@ def nominal_force_plant_parameters(constants: RigConstants) -> ForcePlantParamet
                                   constants.nominal_process_time_constant_s)
 
 
+def assumed_keys(constants: RigConstants) -> list[str]:
+    """The ``rig.toml`` keys whose values are marked assumed, as ``[section] key``."""
+    return [spec.where for spec in RIG_KEYS if spec.field in constants.assumed]
+
+
 def describe_constants(constants: RigConstants) -> list[dict[str, object]]:
     """One row per ``rig.toml`` key: the value in the file's unit, what it is, and its source."""
     rows = []
@@ -274,5 +282,6 @@ def describe_constants(constants: RigConstants) -> list[dict[str, object]]:
             "value": None if value is None else value / spec.to_si,
             "description": spec.description,
             "source": constants.sources.get(spec.field, "") if value is not None else "not given",
+            "assumed": spec.field in constants.assumed,
         })
     return rows

@@ -108,3 +108,73 @@ def pytest_terminal_summary(terminalreporter):
         terminalreporter.section("fes timings")
         for name, text in sorted(recorded.items()):
             terminalreporter.write_line(f"{name}: {text}")
+
+
+LAB_RIG = {"seed": 13, "kp": 1500.0, "tp": 0.2, "spring": 100.0, "lead": 4.0, "rate": 2000.0}
+"""The truth of the lab of ``make_lab_folder``: a rig far from the thesis's, sampled at 2 kHz."""
+
+
+def make_lab_folder(target: Path, scratch: Path) -> Path:
+    """A lab's first hour, as the docs tell it: ``python -m fes init``, the lab's own exports
+    (degrees, milliseconds, its own headers and file names, semicolons and decimal commas), a
+    filled-in ``rig.toml`` with a column map and one assumed value, and no experiments.
+
+    The exports are the virtual rig's identification records of :data:`LAB_RIG` (made in
+    ``scratch``), rewritten as a target's export would write them, without the synthetic
+    header: to the book they are the lab's measured logs.
+    """
+    from fes import cli
+
+    truth = scratch / "virtual"
+    arguments = ["rig", "--out", str(truth), "--no-experiments"]
+    for option, value in LAB_RIG.items():
+        arguments += [f"--{option}", f"{value:g}"]
+    assert cli.main(arguments) == 0
+    assert cli.main(["init", str(target), "--name", "Our bench"]) == 0
+    exports = {}
+    for index, source in enumerate(sorted((truth / "identification").glob("*.csv")), start=1):
+        rows = [[float(cell) for cell in line.split(",")]
+                for line in source.read_text().splitlines()
+                if line and not line.startswith(("#", "time_s"))]
+        lines = ["Time [ms];Current command [A];Motor angle [deg]"]
+        lines += [f"{1e3 * t:.2f};{i:.4f};{np.degrees(a):.5f}".replace(".", ",")
+                  for t, i, a in rows]
+        name = f"logs/run{index:02d}_rbs.csv"
+        (target / name).parent.mkdir(parents=True, exist_ok=True)
+        (target / name).write_text("\r\n".join(lines) + "\r\n", encoding="utf-8")
+        exports[source.stem] = name
+    values = {
+        "sample_rate_Hz": LAB_RIG["rate"], "torque_constant_Nm_per_A": 1.1,
+        "lead_mm": LAB_RIG["lead"], "spring_constant_N_per_mm": LAB_RIG["spring"],
+        "process_gain_rad_per_A_s": 375.0, "process_time_constant_s": 0.76,
+        "max_speed_mm_per_s": 70.0, "stroke_mm": 40.0, "torque_constant_pct": 5.0,
+        "damping_pct": 15.0, "spring_constant_pct": 5.0,
+    }
+    text = (target / "rig.toml").read_text(encoding="utf-8")
+    section = None
+    lines = []
+    for line in text.splitlines():
+        if line.startswith("["):
+            section = line.strip("[]")
+        key = line.split(" = ", 1)[0]
+        if '"FILL IN"' in line:
+            value = 4.0 if (section, key) == ("position_part", "lead_mm") else values[key]
+            assumed = ", assumed = true" if section == "position_part" and key.startswith(
+                "process_") else ""
+            line = f'{key} = {{ value = {value!r}, source = "our bench"{assumed} }}'
+        lines.append(line)
+    text = "\n".join(lines) + "\n"
+    text = text.replace("# [csv]\n# delimiter = \";\"\n# decimal = \",\"\n# [columns.identification]\n"
+                        "# time_s = { column = \"Time [ms]\", unit = \"ms\" }\n"
+                        "# current_cmd_A = { column = \"Current command [A]\", unit = \"A\" }\n"
+                        "# motor_angle_rad = { column = \"Motor angle [deg]\", unit = \"deg\" }\n",
+                        "[csv]\ndelimiter = \";\"\ndecimal = \",\"\n[columns.identification]\n"
+                        "time_s = { column = \"Time [ms]\", unit = \"ms\" }\n"
+                        "current_cmd_A = { column = \"Current command [A]\", unit = \"A\" }\n"
+                        "motor_angle_rad = { column = \"Motor angle [deg]\", unit = \"deg\" }\n")
+    estimation = [exports["rbs_estimation_1"], exports["rbs_estimation_2"]]
+    text = text.replace("estimation = []", "estimation = " + json.dumps(estimation))
+    text = text.replace("validation = []", "validation = " + json.dumps(
+        [exports["rbs_validation_1"]]))
+    (target / "rig.toml").write_text(text, encoding="utf-8")
+    return target

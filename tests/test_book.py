@@ -4,12 +4,16 @@ after switching back (appendix B).
 
 Every notebook executes through the real build on both rigs, so the notebooks' hidden cells (which
 assert the key numbers against the claims registry) run on the reference data, and every chapter
-is shown to work on a rig that is not the thesis's. The other rig is a virtual one far from the
-thesis's (Kp = 1500, Tp1 = 0.2 s, k = 100 N/mm, a 4 mm lead, sampled at 2 kHz), one of the rig
-matrix of ``tests/test_rigs.py``, made with the command a lab or a student would type. Its optimal
+is shown to work on a rig that is not the thesis's. The other rig is a lab's first hour
+(``conftest.make_lab_folder``): ``python -m fes init``, the lab's own exports of its RBS records
+(degrees, milliseconds, semicolons and decimal commas, its own headers and file names) read
+through a column map, two constants marked assumed, and no experiments. Its truth is far from the
+thesis's (Kp = 1500, Tp1 = 0.2 s, k = 100 N/mm, a 4 mm lead, sampled at 2 kHz), and its optimal
 gamma for the thesis's weights is above 1: the weights cannot be met, and the design falls back on
 the gamma rule. The pages built on it must show its own numbers (identified, designed, analysed,
-simulated for it), say that the weights are not met, and every thesis comparison must read n/a.
+simulated for it), say that the weights are not met, flag the assumed constants, read "no data"
+for the experiments, carry no text that is true only of the thesis's reference data, and every
+thesis comparison must read n/a.
 
 The builds write to a scratch folder (``--path-output``) but share the stage cache and the
 executed-notebook caches of ``_build/.fes-cache`` with the developer's and CI's own builds.
@@ -31,11 +35,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from fes import cache, claims, cli, data, pipeline, sphinxext
+from conftest import LAB_RIG, make_lab_folder
+from fes import cache, claims, data, pipeline, sphinxext
 
 ROOT = Path(__file__).resolve().parent.parent
-OWN_RIG = ("--seed", "13", "--kp", "1500", "--tp", "0.2", "--spring", "100", "--lead", "4",
-           "--rate", "2000")
 JUPYTER_BOOK = Path(sys.executable).with_name("jupyter-book")
 
 
@@ -131,11 +134,11 @@ def builds(own_rig, tmp_path_factory, timings) -> dict[str, Build]:
     folder) run at the same time, so that one build's serial phases and waits leave no core idle.
     Then, in the reference's tree: ``unchanged`` (nothing changed), ``own`` (after switching
     ``FES_DATA`` to the own rig) and ``back`` (after switching back). The own rig is made with
-    the command line while the reference build runs.
+    the docs' commands while the reference build runs.
     """
     site, other = tmp_path_factory.mktemp("site"), tmp_path_factory.mktemp("site-own")
     started = {"reference": (start_build(site, None), site)}
-    assert cli.main(["rig", "--out", str(own_rig), *OWN_RIG]) == 0
+    make_lab_folder(own_rig, tmp_path_factory.mktemp("lab-scratch"))
     started["own_first"] = (start_build(other, own_rig), other)
     done = {name: finish_build(process, output) for name, (process, output) in started.items()}
     for name, folder in (("unchanged", None), ("own", own_rig), ("back", None)):
@@ -169,7 +172,7 @@ def test_every_page_names_its_data_folder_and_fingerprint(builds):
     for name, page in own.pages.items():
         assert re.search(r"data folder <code[^>]*>my-rig</code>", page), name
         assert re.search(f"<code[^>]*>{own_short}</code>", page), name
-        assert "synthetic, not the thesis reference" in page, name
+        assert "measured, not the thesis reference" in page, name
 
 
 DESIGN_PAGES = ("ch04_design", "ch04_robustness", "ch04_explore", "ch05_simulation",
@@ -186,8 +189,43 @@ def test_pages_that_show_the_design_say_what_it_meets_and_whose_choices_it_uses(
         assert "The performance weights are NOT met" in own, name
         assert "no controller can meet them" in own, name
     assert "this rig's choice" not in builds["own"].pages["appB_own_rig"]
+    for name in DESIGN_PAGES + ("ch03_model", "ch03_identification"):
+        assert "Assumed, not measured" in builds["own"].pages[name], name
+        assert "Assumed, not measured" not in builds["reference"].pages[name], name
     assert "position_acceleration_limit_m_per_s2" in builds["own"].pages["appB_own_rig"]
     assert "position_acceleration_limit_m_per_s2" in builds["own"].pages["ch04_design"]
+
+
+THESIS_ONLY = ("about 8 Hz", "Both lie below the bound", "within 1 %", "0.1 deg off",
+               "just below: the", "The data are synthetic", "logs read here are synthetic",
+               "synthetic record", "at 1 kHz", "truth we planted", "the thesis's plant has",
+               "virtual rig is cleaner", "the same ordering on its rig")
+"""Text that is true only of the thesis's reference data (issue 13 found each on a lab's book)."""
+
+
+def visible_text(page: str) -> str:
+    """What a reader sees of a page: no scripts, styles or code cells' sources."""
+    import html
+
+    page = re.sub(r"<script.*?</script>|<style.*?</style>", "", page, flags=re.S)
+    page = re.sub(r'<div class="cell_input.*?</div>\s*</div>', "", page, flags=re.S)
+    return re.sub(r"\s+", " ", html.unescape(re.sub(r"<[^>]+>", " ", page)))
+
+
+def test_a_labs_book_carries_no_text_true_only_of_the_thesis_reference(builds):
+    for name, page in builds["own"].pages.items():
+        if name == "appA_reconstruction":  # the thesis's reconstruction, on the thesis's data
+            continue
+        text = visible_text(page).replace("’", "'")
+        for phrase in THESIS_ONLY:
+            assert phrase not in text, (name, phrase)
+    reference = " ".join(visible_text(page).replace("’", "'")
+                         for page in builds["reference"].pages.values())
+    assert "The data are synthetic" in reference and "within 1 %" in reference
+    assert "No experiment logs in this folder" in builds["own"].pages["ch05_experiments"]
+    assert "measured logs of this folder" in visible_text(builds["own"].pages[
+        "ch03_identification"])
+    assert "designed for another plant" in builds["own"].pages["ch04_design"]
 
 
 def test_a_rebuild_with_nothing_changed_executes_nothing(builds):
@@ -209,8 +247,10 @@ def test_switching_the_data_folder_shows_the_new_rig_on_every_page(builds, own_r
     assert own.executed == []
     assert own.ledger["data"] == str(own_rig.resolve())
     assert own.ledger["reference"] is False
-    assert {claim["status"] for claim in own.ledger["claims"]} == {"n/a"}
-    assert own.ledger["counts"]["n/a"] == len(claims.CLAIMS)
+    experiment_claims = sum(claim.value.startswith("exp.") for claim in claims.CLAIMS)
+    assert {claim["status"] for claim in own.ledger["claims"]} == {"n/a", "no data"}
+    assert own.ledger["counts"]["no data"] == experiment_claims
+    assert own.ledger["counts"]["n/a"] == len(claims.CLAIMS) - experiment_claims
     # The ledger page itself shows the new rig, not the reference's statuses.
     assert "reproduced</td>" not in own.pages["ledger"]
     assert "differs</td>" not in own.pages["ledger"]
@@ -247,26 +287,27 @@ def test_the_own_rigs_pages_show_its_own_numbers(builds, report):
     assert simulation["overshoot"] == pytest.approx(values["sim.step_overshoot_pct"])
     total = len(claims.CLAIMS)
     for page in ("ledger", "ch06_conclusions"):
-        assert executed[page]["count_na"] == total, page
+        assert executed[page]["count_na"] + executed[page]["count_no_data"] == total, page
         assert executed[page]["count_reproduced"] == 0 and executed[page]["count_differs"] == 0
     assert executed["appB_own_rig"]["folder_kind"] == "not the thesis reference"
 
 
 def test_the_own_rig_is_identified_designed_and_simulated_for_itself(own_rig, builds, report):
     rig = data.load(own_rig)
-    assert not rig.is_reference and rig.constants.spring_constant_N_per_m == pytest.approx(100e3)
-    assert rig.constants.sample_rate_Hz == 2000.0
+    assert not rig.is_reference and not rig.synthetic
+    assert rig.constants.spring_constant_N_per_m == pytest.approx(LAB_RIG["spring"] * 1e3)
+    assert rig.constants.sample_rate_Hz == LAB_RIG["rate"] and not rig.experiments
     own = report["values"]
-    assert own["ident.process_gain_rad_per_A_s"] == pytest.approx(1500.0, rel=0.01)
-    assert own["ident.process_time_constant_s"] == pytest.approx(0.2, rel=0.01)
+    assert own["ident.process_gain_rad_per_A_s"] == pytest.approx(LAB_RIG["kp"], rel=0.01)
+    assert own["ident.process_time_constant_s"] == pytest.approx(LAB_RIG["tp"], rel=0.01)
     assert not report["design"]["weights_met"] and own["design.optimal.gamma"] > 1.0
     reference = pipeline.compute_values(data.load())
     for key in ("model.natural_frequency_rad_s", "design.optimal.gamma",
                 "design.ours.gain_margin_dB", "design.ours.bandwidth_Hz",
                 "robust.ours.rs_margin_lower_pct", "robust.ours.rp_margin_pct",
-                "sim.disturbance_5mm_max_deviation_N", "exp.disturbance_5mm_max_deviation_N"):
+                "sim.disturbance_5mm_max_deviation_N"):
         assert not math.isclose(own[key], reference[key], rel_tol=1e-3), key
     assert pipeline.plants(rig).ours.process_gain_rad_per_A_s == pytest.approx(
         own["ident.process_gain_rad_per_A_s"])
     assert own["design.ours.internally_stable"] == 1.0
-    assert {record["status"] for record in report["claims"]} == {"n/a"}
+    assert {record["status"] for record in report["claims"]} == {"n/a", "no data"}

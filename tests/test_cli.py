@@ -10,6 +10,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from conftest import list_logs, write_identification_log
 from fes import cache, cli
 
@@ -109,3 +111,34 @@ def test_no_stabilizing_design_is_one_line_and_exit_2(rig_folder, capsys, monkey
     assert status == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert "no stabilizing H-infinity controller" in err and "[design] W1, W2, W3" in err
+
+
+def test_init_writes_a_blank_folder_that_names_what_to_fill_in(tmp_path, capsys):
+    folder = tmp_path / "bench"
+    status, out, err = run(capsys, "init", str(folder), "--name", "Our bench")
+    assert status == 0, err
+    text = (folder / "rig.toml").read_text()
+    assert "750" not in text and "0.054" not in text and "320" not in text
+    assert (folder / "identification").is_dir() and "thesis reference" not in (
+        folder / "README.md").read_text()
+    status, out, err = run(capsys, "check", "--data", str(folder))
+    assert status == 2 and len(err.strip().splitlines()) == 1
+    assert "12 values not filled in yet" in err and "[position_part] process_gain_rad_per_A_s" in err
+    status, _, err = run(capsys, "init", str(folder))
+    assert status == 2 and "already holds a rig.toml" in err
+
+
+def test_the_lab_path_from_raw_exports_to_a_report(tmp_path, capsys):
+    """init, the lab's own exports through the column map, check, report: its own rig."""
+    from conftest import LAB_RIG, make_lab_folder
+
+    folder = make_lab_folder(tmp_path / "bench", tmp_path / "scratch")
+    status, out, err = run(capsys, "check", "--data", str(folder))
+    assert status == 0, err
+    assert "measured logs" in out and "no experiment logs" in out
+    assert "assumed, not measured: [position_part] process_gain_rad_per_A_s" in out
+    status, out, err = run(capsys, "identify", "--data", str(folder), "--json")
+    model = json.loads(out)["model"]
+    assert model["process_gain_rad_per_A_s"] == pytest.approx(LAB_RIG["kp"], rel=0.01)
+    assert model["process_time_constant_s"] == pytest.approx(LAB_RIG["tp"], rel=0.01)
+    assert not json.loads(out)["warnings"]

@@ -2,9 +2,9 @@
 
 The matrix spans the range a lab's bench may have: process gain 300-1500 rad/(A s), time constant
 0.02-0.2 s, spring 100-600 N/mm, force-part lead 4-10 mm and sample rate 1-2 kHz (1.5 kHz, whose
-sample time is no short decimal, included). The third rig is also the one the book is built on
-in ``tests/test_book.py``, so the two share its stages through the cache. Each rig is made with
-its experiments, as a lab would make them, and must give a complete report: every value finite, a statement of what its
+sample time is no short decimal, included); ``tests/test_book.py`` builds the whole book on a
+fourth (Kp 1500, Tp1 0.2 s, 100 N/mm, 4 mm, 2 kHz) brought in from a lab's own exports. Each rig
+here is made with its experiments, as a lab would make them, and must give a complete report: every value finite, a statement of what its
 design can and cannot meet, and its own identification. Some of these rigs cannot meet the
 thesis's weights (their optimal gamma is above 1); they must still get a design.
 """
@@ -22,7 +22,6 @@ RIGS = {
     # name: (seed, Kp, Tp1, spring N/mm, lead mm, sample rate Hz)
     "slow, soft, long lead": (11, 300.0, 0.2, 100.0, 10.0, 1000.0),
     "fast, stiff, short lead, 2 kHz": (12, 1500.0, 0.02, 600.0, 4.0, 2000.0),
-    "high gain, slow, soft, 2 kHz": (13, 1500.0, 0.2, 100.0, 4.0, 2000.0),
     "middle, 1.5 kHz": (15, 1000.0, 0.1, 400.0, 8.0, 1500.0),
 }
 
