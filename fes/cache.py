@@ -496,7 +496,7 @@ def cached(stage: str, compute: Callable[[], Any], *, data_digest: str,
             return _memory[key]
     if not enabled():
         statistics.count("computed", stage)
-        result, _seconds[key] = _timed(compute)
+        result, _seconds[key] = _timed(compute, stage)
         return _remember(key, freeze(result))
     root = cache_dir()
     path = entry_path(stage, key, root)
@@ -507,7 +507,7 @@ def cached(stage: str, compute: Callable[[], Any], *, data_digest: str,
         found = _load(path, stage, key, warn=False)
         if found is not None:
             return _remember(key, found)
-        result, seconds = _timed(compute)
+        result, seconds = _timed(compute, stage)
         structure, arrays = encode(result)
         meta = {"key": key_document(stage, parameters, data_digest), "data_name": data_name,
                 "compute_seconds": seconds, "created": time.time()}
@@ -521,10 +521,17 @@ def cached(stage: str, compute: Callable[[], Any], *, data_digest: str,
 
 _nesting = threading.local()
 
+progress: Callable[[str, float | None], None] | None = None
+"""Called with a stage's name as it starts computing (``None`` for the seconds) and again when it
+is done (with its seconds); the command line sets it to print progress on standard error. A
+result read from the cache calls nothing."""
 
-def _timed(compute: Callable[[], Any]) -> tuple[Any, float]:
+
+def _timed(compute: Callable[[], Any], stage: str = "") -> tuple[Any, float]:
     """Run ``compute`` and return its result and its own time, without the time of the stages it
     computed inside (they record their own)."""
+    if progress is not None and stage:
+        progress(stage, None)
     stack = _nesting.__dict__.setdefault("stack", [])
     stack.append(0.0)
     start = time.perf_counter()
@@ -535,6 +542,8 @@ def _timed(compute: Callable[[], Any]) -> tuple[Any, float]:
         inner = stack.pop()
         if stack:
             stack[-1] += elapsed
+    if progress is not None and stage:
+        progress(stage, elapsed)
     return result, elapsed - inner
 
 

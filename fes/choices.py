@@ -377,6 +377,20 @@ DESIGN_KEYS = ("description", "W1", "W2", "W3", "prefilter", "gamma", "feedforwa
 """The keys ``[design]`` may have."""
 
 
+def check_keys(table: Any, section: str, allowed: tuple[str, ...], fault: Fault) -> None:
+    """Fail, in one line naming the key and the likely intended one, unless ``table`` is a
+    table whose every key is ``allowed``."""
+    import difflib
+
+    if not isinstance(table, dict):
+        raise fault(f"[{section}] is not a table", key=section)
+    for key in table:
+        if key not in allowed:
+            hint = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
+            raise fault("unknown key" + (f"; did you mean '{hint[0]}'?" if hint else ""),
+                        key=f"[{section}] {key}", expected="one of " + ", ".join(allowed))
+
+
 def read_design(table: Any, fault: Fault, sample_rate_Hz: float) -> DesignChoices:
     """The design choices of a ``[design]`` table (``None`` or empty: the thesis's).
 
@@ -386,15 +400,7 @@ def read_design(table: Any, fault: Fault, sample_rate_Hz: float) -> DesignChoice
     choices = thesis_choices()
     if table is None:
         return choices
-    if not isinstance(table, dict):
-        raise fault("[design] is not a table", key="design")
-    import difflib
-
-    for key in table:
-        if key not in DESIGN_KEYS:
-            hint = difflib.get_close_matches(key, DESIGN_KEYS, n=1, cutoff=0.6)
-            raise fault("unknown key" + (f"; did you mean '{hint[0]}'?" if hint else ""),
-                        key=f"[design] {key}", expected="one of " + ", ".join(DESIGN_KEYS))
+    check_keys(table, "design", DESIGN_KEYS, fault)
     changes: dict[str, Any] = {"description": str(table.get("description", ""))}
     for name in ("W1", "W2", "W3", "prefilter"):
         if name in table:

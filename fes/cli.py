@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import warnings
 from typing import TYPE_CHECKING, Sequence
@@ -155,8 +156,23 @@ def _identification_document(rig_data: data.RigData, result: "ident.Identificati
         "damping_N_m_s": result.damping_N_m_s, "damping_se": result.damping_se_N_m_s,
         "inertia_kg_m2": result.inertia_kg_m2, "inertia_se": result.inertia_se_kg_m2,
         "friction_torque_Nm": result.friction_torque_Nm,
+        "record_spread": _record_spread(result),
         "warnings": list(result.warnings),
     }
+
+
+def _record_spread(result: "ident.Identification") -> dict[str, float] | None:
+    """The sample standard deviation of Kp and Tp1 over the estimation records fitted one by
+    one: an uncertainty that, unlike the Jacobian's standard errors, does not assume white
+    residuals (``None`` with a single record)."""
+    import statistics
+
+    if len(result.per_record) < 2:
+        return None
+    return {"process_gain_rad_per_A_s": statistics.stdev(
+                fit.process_gain_rad_per_A_s for fit in result.per_record),
+            "process_time_constant_s": statistics.stdev(
+                fit.process_time_constant_s for fit in result.per_record)}
 
 
 def _identification_text(document: dict) -> str:
@@ -178,6 +194,10 @@ def _identification_text(document: dict) -> str:
         f"{linear['process_gain_rad_per_A_s']:.2f}, Tp1 = {linear['process_time_constant_s']:.5f}"
         " s",
         "  (standard errors from the Jacobian; the residuals are coloured, so they are optimistic)",
+        *([f"  spread between the estimation records: Kp +- "
+           f"{document['record_spread']['process_gain_rad_per_A_s']:.2g}, Tp1 +- "
+           f"{document['record_spread']['process_time_constant_s']:.2g} s (a more honest "
+           "uncertainty)"] if document["record_spread"] else []),
         "",
         f"  {'record':40s} {'role':10s} {'Kp':>8s} {'Tp1 (s)':>9s} {'VAF %':>8s} {'fit %':>7s}",
     ]
@@ -216,12 +236,28 @@ def _warn_in_one_line(message, category, filename, lineno, file=None, line=None)
     print(f"fes: warning: {message}", file=sys.stderr)
 
 
+def _progress(stage: str, seconds: float | None) -> None:
+    """One line on standard error per stage computed (a cached result prints nothing)."""
+    if seconds is None:
+        print(f"fes: computing {stage} ...", file=sys.stderr, flush=True)
+    elif seconds >= 0.5:
+        print(f"fes: {stage} took {seconds:.1f} s", file=sys.stderr, flush=True)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("always", cache.CacheWarning)
-        warnings.showwarning = _warn_in_one_line
-        return _main(argv)
+    """Run the command line; returns the exit status. On a terminal (or with ``FES_PROGRESS=1``)
+    each stage that has to be computed prints a line on standard error, so that a first report
+    (some seconds) shows it is working."""
+    previous = cache.progress
+    if sys.stderr.isatty() or os.environ.get("FES_PROGRESS", "") not in ("", "0"):
+        cache.progress = _progress
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("always", cache.CacheWarning)
+            warnings.showwarning = _warn_in_one_line
+            return _main(argv)
+    finally:
+        cache.progress = previous
 
 
 def _main(argv: Sequence[str] | None) -> int:
@@ -271,6 +307,8 @@ def _main(argv: Sequence[str] | None) -> int:
                 print(json.dumps(pipeline.report(rig_data), indent=2, allow_nan=False))
             else:
                 print(pipeline.designs(rig_data).statement())
+                for result in pipeline.requirement_results(rig_data):
+                    print(result.line())
                 print(_table(pipeline.ledger(rig_data)))
     except data.RigDataError as error:
         print(f"fes: error: {error}", file=sys.stderr)

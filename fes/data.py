@@ -28,8 +28,9 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from fes import choices
+from fes import choices, requirements
 from fes.choices import DesignChoices
+from fes.requirements import Requirements
 from fes.params import MOVED_KEYS, RIG_KEYS, KeySpec, RigConstants
 
 RIG_FILE = "rig.toml"
@@ -65,6 +66,7 @@ _TEXT_KEYS = {"rig": {"name", "description", "generated_by", "synthetic"}}
 _LOG_SECTIONS = ("identification", "experiments")
 _DESIGN_SECTION = "design"
 _IMPORT_SECTIONS = ("columns", "csv")
+_REQUIREMENTS_SECTION = "requirements"
 
 UNITS: Mapping[str, Mapping[str, float]] = MappingProxyType({
     "s": MappingProxyType({"s": 1.0, "ms": 1e-3, "us": 1e-6}),
@@ -279,6 +281,8 @@ class RigData:
         The rig constants of ``rig.toml`` in SI units.
     design
         The design choices of its ``[design]`` table, the thesis's where it gives none.
+    requirements
+        The requirements of its ``[requirements]`` table (section 3.1.2 where it gives none).
     identification
         The identification logs, estimation records first, in the order ``rig.toml`` lists them.
     experiments
@@ -296,6 +300,7 @@ class RigData:
     directory: Path
     constants: RigConstants
     design: DesignChoices = field(default_factory=choices.thesis_choices)
+    requirements: Requirements = field(default_factory=requirements.thesis_requirements)
     identification: tuple[Log, ...] = ()
     experiments: Mapping[str, Log] = field(default_factory=lambda: MappingProxyType({}))
     fingerprint: str = ""
@@ -340,14 +345,18 @@ def resolve_data_dir(explicit: str | os.PathLike | None = None) -> Path:
     """The data folder to use: ``explicit``, else ``$FES_DATA``, else the repository's ``data/``.
 
     ``explicit`` (the command line's ``--data``) is taken relative to the working directory;
-    a relative ``FES_DATA`` is taken relative to the repository root.
+    a relative ``FES_DATA`` too, where the working directory has such a folder, and else
+    relative to the repository root (the notebooks run in ``book/``; a build makes the path
+    absolute for them before they start, :mod:`fes.sphinxext`).
     """
     if explicit is not None:
         return Path(explicit).expanduser().resolve()
     from_environment = os.environ.get(ENVIRONMENT_VARIABLE, "").strip()
     if from_environment:
         path = Path(from_environment).expanduser()
-        return (path if path.is_absolute() else REPOSITORY_ROOT / path).resolve()
+        if path.is_absolute() or path.is_dir():
+            return path.resolve()
+        return (REPOSITORY_ROOT / path).resolve()
     return DEFAULT_DATA_DIR
 
 
@@ -431,7 +440,7 @@ def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants
             raise RigDataError(where, f"a design choice now, moved to {new}", key=old,
                                expected=f"{new} (see data/README.md)")
     known_sections = ({spec.section for spec in RIG_KEYS} | set(_LOG_SECTIONS)
-                      | {_DESIGN_SECTION} | set(_IMPORT_SECTIONS))
+                      | {_DESIGN_SECTION, _REQUIREMENTS_SECTION} | set(_IMPORT_SECTIONS))
     for section, content in document.items():
         if section not in known_sections:
             hint = _suggest(section, sorted(known_sections))
@@ -439,7 +448,8 @@ def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants
                                + (f"; did you mean [{hint}]?" if hint else ""),
                                expected="tables " + ", ".join(f"[{s}]" for s in
                                                               sorted(known_sections)))
-        if section in _LOG_SECTIONS or section in _IMPORT_SECTIONS or section == _DESIGN_SECTION:
+        if section in _LOG_SECTIONS or section in _IMPORT_SECTIONS or section in (
+                _DESIGN_SECTION, _REQUIREMENTS_SECTION):
             continue
         if not isinstance(content, dict):
             raise RigDataError(where, f"[{section}] is not a table", key=section)
@@ -805,6 +815,11 @@ def load(directory: str | os.PathLike | None = None) -> RigData:
     design = read_design_choices(document, rig_display, constants.sample_rate_Hz)
     settings = read_import_settings(document, rig_display)
 
+    def fault(problem: str, *, key: str | None = None, expected: str | None = None):
+        return RigDataError(rig_display, problem, key=key, expected=expected)
+
+    wanted = requirements.read_requirements(document.get(_REQUIREMENTS_SECTION), fault)
+
     identification: list[Log] = []
     experiments: dict[str, Log] = {}
     seen: dict[str, str] = {}
@@ -843,7 +858,7 @@ def load(directory: str | os.PathLike | None = None) -> RigData:
     digests = _file_digests(root)
     folder_fingerprint = _combine([(name, digest) for name, digest in digests
                                    if name.endswith((".toml", ".csv"))])
-    return RigData(directory=root, constants=constants, design=design,
+    return RigData(directory=root, constants=constants, design=design, requirements=wanted,
                    identification=tuple(identification),
                    experiments=MappingProxyType(experiments), fingerprint=folder_fingerprint,
                    is_reference=folder_fingerprint == reference_fingerprint(),

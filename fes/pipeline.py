@@ -301,7 +301,8 @@ def simulations(rig: RigData, samples: int | None = None,
     def compute():
         c = rig.constants
         return scenarios.simulations(setup(rig), c.position_max_speed_m_per_s,
-                                     c.position_stroke_m, samples=samples, seed=seed)
+                                     c.position_stroke_m, samples=samples, seed=seed,
+                                     bandwidth_amplitude_N=rig.requirements.bandwidth_amplitude_N)
 
     return _stage("simulations", rig, compute, samples=samples, seed=seed)
 
@@ -417,6 +418,14 @@ def ledger(rig: RigData, groups: tuple[str, ...] | None = None) -> claims.Ledger
                                                          no_data=no_data(rig)))
 
 
+def requirement_results(rig: RigData) -> list:
+    """The folder's requirements (``[requirements]``, section 3.1.2 by default) against our
+    simulated values: :func:`fes.requirements.check`."""
+    from fes import requirements
+
+    return requirements.check(rig.requirements, values(rig, "sim"))
+
+
 def report(rig: RigData) -> dict[str, Any]:
     """The document ``python -m fes report --json`` prints: data, claims and values."""
     import math
@@ -429,6 +438,12 @@ def report(rig: RigData) -> dict[str, Any]:
             "design": {"statement": chosen.statement(), "weights_met": chosen.weights_met,
                        "gamma_rule_applied": chosen.gamma_rule_applied,
                        "choices": rig.design.rows()},
+            "requirements": [
+                {"key": r.requirement.key, "description": r.requirement.description,
+                 "relation": r.requirement.relation, "bound": r.requirement.bound,
+                 "unit": r.requirement.unit, "ours": r.ours, "met": r.met,
+                 "thesis": r.requirement.thesis, "source": r.requirement.source}
+                for r in requirement_results(rig)],
             "claims": ledger(rig).records(),
             "values": {key: value if math.isfinite(value) else None
                        for key, value in computed.items()},

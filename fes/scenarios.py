@@ -264,7 +264,7 @@ class Requirements:
 
 
 def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
-                 nominal: StepMetrics) -> Requirements:
+                 nominal: StepMetrics, amplitude_N: float = 100.0) -> Requirements:
     """Each requirement of section 3.1.2 with the scenario that tests it.
 
     * Force at speed: 1000 N held while the position part moves at the largest speed of
@@ -272,8 +272,9 @@ def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
       during the constant-speed part.
     * Tracking error: a 1 Hz sinusoidal position move whose peak speed is the largest speed; the
       largest force error after the first period.
-    * Bandwidth at 100 N: a sine of 100 N on top of 1000 N at each frequency of a sweep, with
-      its amplitude ratio fitted; the first frequency below 1/sqrt(2).
+    * Bandwidth at ``amplitude_N`` (the thesis's 100 N, or the rig's ``[requirements]``): a sine
+      of that amplitude on top of 1000 N at each frequency of a sweep, with its amplitude ratio
+      fitted; the first frequency below 1/sqrt(2).
     * Steady-state error: as in :func:`step_metrics`, of the ``nominal`` scenario's metrics.
     """
     dt = setup.sample_time_s
@@ -307,13 +308,13 @@ def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
     frequencies = frequencies[frequencies < 0.25 / dt]
     time = np.arange(int(3.0 / dt) + 1) * dt
     window = time >= 1.5
-    sines = 100.0 * np.sin(TWO_PI * frequencies[:, None] * time[None, :]) * (time >= 0.5)
+    sines = amplitude_N * np.sin(TWO_PI * frequencies[:, None] * time[None, :]) * (time >= 0.5)
     references_N = np.array([filter_signal(setup.prefilter, hold(time) + sine) for sine in sines])
     sweep = simulate.simulate(setup.rig(np.zeros((frequencies.size, 3))), setup.force_controller,
                               setup.position_controller, references_N, np.zeros_like(time), dt,
                               force_current_limit_A=setup.force_current_limit_A,
                               record=("force",))
-    ratios = np.array([fit_sine(time[window], force[window], f)[0] / 100.0
+    ratios = np.array([fit_sine(time[window], force[window], f)[0] / amplitude_N
                        for f, force in zip(frequencies, sweep.force_N)])
     below = np.flatnonzero(ratios < 1.0 / math.sqrt(2.0))
     if below.size and below[0] > 0:
@@ -568,7 +569,8 @@ class Simulations:
 
 
 def simulations(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
-                samples: int = MONTE_CARLO_SAMPLES, seed: int = MONTE_CARLO_SEED) -> Simulations:
+                samples: int = MONTE_CARLO_SAMPLES, seed: int = MONTE_CARLO_SEED,
+                bandwidth_amplitude_N: float = 100.0) -> Simulations:
     """Every scenario of section 5.1: step and 5 mm disturbance, with and without noise and
     feedforward, the 10 mm move, the Monte Carlo batches (``samples`` plants drawn uniformly from
     the box with ``seed``, which also seeds the noise) and the requirement tests."""
@@ -592,7 +594,7 @@ def simulations(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
                for name, result in runs.items() if not name.startswith("monte_carlo")}
     return Simulations(setup, refs5, refs10, MappingProxyType(runs), MappingProxyType(metrics),
                        delta, seed, requirements(setup, max_speed_m_per_s, stroke_m,
-                                                 metrics["nominal"]),
+                                                 metrics["nominal"], bandwidth_amplitude_N),
                        loop_spectral_radius(setup, delta))
 
 

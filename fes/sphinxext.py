@@ -106,7 +106,14 @@ def git_commit(root: Path = cache.REPOSITORY_ROOT) -> str:
 
 
 def build_inputs() -> BuildInputs:
-    """The inputs of a build: the data folder of ``FES_DATA`` (validated), ``fes``, libraries."""
+    """The inputs of a build: the data folder of ``FES_DATA`` (validated), ``fes``, libraries.
+
+    A relative ``FES_DATA`` is made absolute here, as the build's working directory reads it
+    (:func:`fes.data.resolve_data_dir`), so that the kernels, which run in ``book/``, read the
+    same folder.
+    """
+    if os.environ.get(data.ENVIRONMENT_VARIABLE, "").strip():
+        os.environ[data.ENVIRONMENT_VARIABLE] = str(data.resolve_data_dir())
     rig = data.load()
     return BuildInputs(rig.directory, rig.constants.name, rig.fingerprint, rig.content_digest,
                        rig.synthetic, rig.is_reference, __version__, git_commit(),

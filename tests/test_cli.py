@@ -36,7 +36,11 @@ def test_report_json_prints_the_registry(capsys):
     status, out, err = run(capsys, "report", "--json")
     assert status == 0, err
     document = json.loads(out)
-    assert set(document) == {"data", "design", "claims", "values", "invalid_values"}
+    assert set(document) == {"data", "design", "requirements", "claims", "values",
+                             "invalid_values"}
+    met = {r["key"]: r["met"] for r in document["requirements"]}
+    assert met == {"force_at_max_speed_N": False, "max_force_error_N": True,
+                   "bandwidth_Hz": True, "steady_state_error_N": True}
     assert document["design"]["weights_met"] and document["invalid_values"] == []
     assert document["data"]["reference"] is True
     ids = {claim["id"] for claim in document["claims"]}
@@ -142,3 +146,16 @@ def test_the_lab_path_from_raw_exports_to_a_report(tmp_path, capsys):
     assert model["process_gain_rad_per_A_s"] == pytest.approx(LAB_RIG["kp"], rel=0.01)
     assert model["process_time_constant_s"] == pytest.approx(LAB_RIG["tp"], rel=0.01)
     assert not json.loads(out)["warnings"]
+
+
+def test_progress_lines_when_asked(capsys, monkeypatch, rig_folder):
+    """With FES_PROGRESS=1 (or on a terminal) each stage computed prints a line; results read
+    from the cache print none."""
+    rig_toml = rig_folder / "rig.toml"
+    rig_toml.write_text(rig_toml.read_text().replace("value = 320.0", "value = 321.0"))
+    monkeypatch.setenv("FES_PROGRESS", "1")
+    status, _, err = run(capsys, "identify", "--data", str(rig_folder))
+    assert status == 0 and "fes: computing identification ..." in err
+    monkeypatch.delenv("FES_PROGRESS")
+    status, _, err = run(capsys, "identify", "--data", str(rig_folder))
+    assert status == 0 and "computing" not in err

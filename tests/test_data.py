@@ -469,3 +469,37 @@ def test_a_header_in_another_unit_says_how_to_map_it(rig_folder):
         "motor_angle_rad", "motor_angle_deg")] + lines[2:])
     assert "'motor_angle_deg', the same quantity in deg" in message
     assert '[columns.identification] motor_angle_rad = { column = "motor_angle_deg", unit = "deg" }' in message
+
+
+def test_requirements_of_the_rig_replace_the_thesis_s(rig_folder):
+    from fes import pipeline
+
+    edit_rig(rig_folder, "# Logs by role", "[requirements]\nbandwidth_Hz = 30.0\n"
+                                           "steady_state_error_N = { value = 25.0, source = "
+                                           "\"our spec\" }\n\n# Logs by role")
+    rig = data.load(rig_folder)
+    assert rig.requirements.bandwidth.bound == 30.0 and not rig.requirements.bandwidth.thesis
+    assert rig.requirements.max_force_error.thesis
+    results = {r.requirement.key: r for r in pipeline.requirement_results(rig)}
+    assert results["bandwidth_Hz"].met is False and results["max_force_error_N"].met is True
+    assert "(this rig's): ours" in results["bandwidth_Hz"].line()
+    assert "NOT met" in results["bandwidth_Hz"].line()
+
+
+@pytest.mark.parametrize("old, new, fragment", [
+    ("# Logs by role", "[requirements]\nbandwidth = 30.0\n# Logs by role",
+     "did you mean 'bandwidth_Hz'"),
+    ("# Logs by role", "[requirements]\nbandwidth_Hz = -3.0\n# Logs by role",
+     "not a positive number"),
+])
+def test_requirement_faults(rig_folder, old, new, fragment):
+    edit_rig(rig_folder, old, new)
+    assert fragment in fault_message(rig_folder)
+
+
+def test_a_relative_fes_data_is_read_from_the_working_directory_first(rig_folder, monkeypatch):
+    monkeypatch.chdir(rig_folder.parent)
+    monkeypatch.setenv("FES_DATA", rig_folder.name)
+    assert data.resolve_data_dir() == rig_folder.resolve()
+    monkeypatch.setenv("FES_DATA", "data")  # not here: the repository's
+    assert data.resolve_data_dir() == data.DEFAULT_DATA_DIR

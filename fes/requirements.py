@@ -1,0 +1,148 @@
+"""A rig's own requirements: the ``[requirements]`` table of ``rig.toml`` (thesis section 3.1.2).
+
+The thesis states four requirements of the force excitation system (section 3.1.2): hold the
+force while the tested screw runs at its largest speed, keep the force error small under a
+position disturbance, reach a bandwidth at a given amplitude, and keep the steady-state error
+small. A lab's specification may differ: each key of ``[requirements]`` replaces one of the
+thesis's numbers, and :func:`check` tells, for the rig's own simulated results
+(:func:`fes.scenarios.requirements`), which are met. Keys left out are the thesis's.
+
+This module does no input/output: :func:`read_requirements` validates the parsed TOML table.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any, Callable, Mapping
+
+
+@dataclass(frozen=True)
+class Requirement:
+    """One requirement: the bound, which way it points, the value of ours it is checked
+    against (a key of :func:`fes.values.simulation_values`), and where it comes from."""
+
+    key: str
+    description: str
+    relation: str
+    bound: float
+    unit: str
+    value: str
+    source: str
+    thesis: bool = True
+
+    def met_by(self, ours: float) -> bool:
+        """Whether ``ours`` meets the bound (a value that is not finite meets nothing)."""
+        if not math.isfinite(ours):
+            return False
+        return ours >= self.bound if self.relation == ">=" else ours <= self.bound
+
+
+@dataclass(frozen=True)
+class Requirements:
+    """The rig's requirements, the thesis's where ``rig.toml`` gives none, and the amplitude of
+    the bandwidth test."""
+
+    force_at_max_speed: Requirement
+    max_force_error: Requirement
+    bandwidth: Requirement
+    steady_state_error: Requirement
+    bandwidth_amplitude_N: float = 100.0
+    bandwidth_amplitude_thesis: bool = True
+
+    @property
+    def items(self) -> tuple[Requirement, ...]:
+        return (self.force_at_max_speed, self.max_force_error, self.bandwidth,
+                self.steady_state_error)
+
+
+def thesis_requirements() -> Requirements:
+    """Section 3.1.2 of the thesis."""
+    source = "thesis section 3.1.2"
+    return Requirements(
+        Requirement("force_at_max_speed_N", "force held while the tested screw runs at its "
+                    "largest speed", ">=", 1000.0, "N", "req.force_at_max_speed_N", source),
+        Requirement("max_force_error_N", "largest force error under the position part's motion",
+                    "<=", 150.0, "N", "req.max_force_error_N", source),
+        Requirement("bandwidth_Hz", "force bandwidth at 100 N amplitude", ">=", 10.0,
+                    "Hz", "req.bandwidth_100N_Hz", source),
+        Requirement("steady_state_error_N", "steady-state force error", "<=", 20.0, "N",
+                    "req.steady_state_error_N", source),
+    )
+
+
+KEYS = ("description", "force_at_max_speed_N", "max_force_error_N", "bandwidth_Hz",
+        "steady_state_error_N", "bandwidth_amplitude_N")
+"""The keys ``[requirements]`` may have."""
+
+
+def _number(raw: Any, key: str, fault: Callable[..., Exception]) -> tuple[float, str]:
+    source = ""
+    if isinstance(raw, dict):
+        unknown = sorted(set(raw) - {"value", "source"})
+        if unknown or "value" not in raw:
+            raise fault("not { value = <number>, source = \"...\" }", key=key)
+        source, raw = str(raw.get("source", "")), raw["value"]
+    if isinstance(raw, bool) or not isinstance(raw, (int, float)) or not (
+            math.isfinite(raw) and raw > 0):
+        raise fault(f"{raw!r} is not a positive number", key=key,
+                    expected="a positive number in the unit the key ends with")
+    return float(raw), source
+
+
+def read_requirements(table: Any, fault: Callable[..., Exception]) -> Requirements:
+    """The requirements of a ``[requirements]`` table (``None``: the thesis's)."""
+    from fes.choices import check_keys
+
+    chosen = thesis_requirements()
+    if table is None:
+        return chosen
+    check_keys(table, "requirements", KEYS, fault)
+    changes: dict[str, Any] = {}
+    for name in ("force_at_max_speed", "max_force_error", "bandwidth", "steady_state_error"):
+        requirement = getattr(chosen, name)
+        if requirement.key in table:
+            bound, source = _number(table[requirement.key], f"[requirements] {requirement.key}",
+                                    fault)
+            changes[name] = replace(requirement, bound=bound, source=source,
+                                    thesis=bound == requirement.bound)
+    if "bandwidth_amplitude_N" in table:
+        amplitude, _ = _number(table["bandwidth_amplitude_N"],
+                               "[requirements] bandwidth_amplitude_N", fault)
+        changes["bandwidth_amplitude_N"] = amplitude
+        changes["bandwidth_amplitude_thesis"] = amplitude == chosen.bandwidth_amplitude_N
+        changes["bandwidth"] = replace(changes.get("bandwidth", chosen.bandwidth),
+                                       description=f"force bandwidth at {amplitude:g} N "
+                                                   "amplitude")
+    return replace(chosen, **changes)
+
+
+@dataclass(frozen=True)
+class RequirementResult:
+    """A requirement beside our value for it, and whether it is met."""
+
+    requirement: Requirement
+    ours: float | None
+    met: bool | None
+
+    def line(self) -> str:
+        """One line, as ``python -m fes report`` prints it."""
+        r = self.requirement
+        words = {">=": "at least", "<=": "at most"}[r.relation]
+        origin = "thesis" if r.thesis else "this rig's"
+        if self.ours is None:
+            return f"requirement {r.key}: {r.description}, {words} {r.bound:g} {r.unit} " \
+                   f"({origin}): not computed"
+        verdict = "met" if self.met else "NOT met"
+        return (f"requirement {r.key}: {r.description}, {words} {r.bound:g} {r.unit} "
+                f"({origin}): ours {self.ours:.4g} {r.unit}, {verdict}")
+
+
+def check(requirements: Requirements, values: Mapping[str, float]) -> list[RequirementResult]:
+    """Each requirement against our value of it (``values``: the computed values by key)."""
+    results = []
+    for requirement in requirements.items:
+        ours = values.get(requirement.value)
+        results.append(RequirementResult(requirement, ours,
+                                         None if ours is None else requirement.met_by(ours)))
+    return results
