@@ -24,12 +24,21 @@ Thesis values appear in this module only.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from decimal import Decimal
 from typing import Iterable, Mapping
 
-RELATIONS = ("=", "<=", ">=")
+RELATIONS = ("=", "<=", ">=", "<", ">")
+BASES = ("independent", "calibrated", "construction", "requirement")
+"""What a comparison rests on. ``independent``: ours comes from our data and methods without
+the thesis number; ``calibrated``: the thesis number (or one it depends on) fixed an unknown of
+ours, so agreement is expected; ``construction``: ours is arithmetic on the thesis's own inputs,
+or recovers a synthetic truth that was set to the thesis's value; ``requirement``: a target of
+section 3.1.2, tested on our rig. Only an independent agreement counts as reproduced in the
+headline."""
 STATUSES = ("reproduced", "differs", "pending")
 OUTCOMES = STATUSES + ("n/a", "no data", "invalid")
 """What a comparison can give: an expected status, ``n/a`` on a folder that is not the thesis
@@ -74,6 +83,11 @@ class Claim:
         For ``"="``; ``None`` means half a unit of the last printed digit.
     note
         The definition used, and for ``differs`` the reason.
+    basis
+        One of :data:`BASES`: what the comparison rests on.
+    basis_note
+        For ``calibrated`` and ``construction``: which thesis number fixed what, or what was
+        set to the thesis's value.
     """
 
     id: str
@@ -86,8 +100,14 @@ class Claim:
     relation: str = "="
     tolerance: float | None = None
     note: str = ""
+    basis: str = ""
+    basis_note: str = ""
 
     def __post_init__(self) -> None:
+        if self.basis not in BASES:
+            raise ValueError(f"{self.id}: basis must be one of {BASES}")
+        if self.basis in ("calibrated", "construction") and not self.basis_note:
+            raise ValueError(f"{self.id}: a {self.basis} claim says what in its basis_note")
         if self.relation not in RELATIONS:
             raise ValueError(f"{self.id}: relation must be one of {RELATIONS}")
         if self.status not in STATUSES:
@@ -111,6 +131,10 @@ class Claim:
             return ours <= self.thesis
         if self.relation == ">=":
             return ours >= self.thesis
+        if self.relation == "<":
+            return ours < self.thesis
+        if self.relation == ">":
+            return ours > self.thesis
         return abs(ours - self.thesis) <= self.allowed_deviation
 
 
@@ -129,88 +153,107 @@ def _for_both_controllers(group: str, name: str, where: str, quantity: str, unit
 CLAIMS: tuple[Claim, ...] = (
     # Chapter 3.3: identification
     Claim("ident.process_gain", "eq. 3.24", "process gain Kp of the decoupled stage",
-          "rad/(A s)", "750", "ident.process_gain_rad_per_A_s", status="differs",
-          note="identified from synthetic records whose truth is the thesis's value: ours is "
-               "within 1 % of it, but not within the printed precision (friction and the "
-               "driver's lag bias an output-error fit slightly)"),
+          "rad/(A s)", "750", "ident.linear.process_gain_rad_per_A_s", status="differs",
+          note="the thesis's model structure (eq. 3.23, no friction term) fitted by output error to "
+               "our synthetic records: friction, which the virtual rig has and this model does "
+               "not, pulls Kp down. Our model with Coulomb friction comes much closer (a finding "
+               "on the ledger page, value ident.process_gain_rad_per_A_s)", basis="construction",
+          basis_note="the virtual rig's truth is the thesis's Kp = 750"),
     Claim("ident.time_constant", "eq. 3.24", "time constant Tp1 of the decoupled stage", "s",
-          "0.054", "ident.process_time_constant_s", status="reproduced",
-          note="synthetic records whose truth is the thesis's value: this checks the method, "
-               "not the thesis's measurement"),
+          "0.054", "ident.linear.process_time_constant_s", status="differs",
+          note="the thesis's model structure (eq. 3.23) fitted to our synthetic records: the "
+               "friction it leaves out shortens the fitted time constant too; our model with "
+               "friction comes much closer (value ident.process_time_constant_s)",
+          basis="construction",
+          basis_note="the virtual rig's truth is the thesis's Tp1 = 0.054 s"),
     Claim("ident.vaf", "section 3.3.2, eq. 3.25", "variance accounted for by the model", "%",
-          "97.3", "ident.vaf_pct", status="differs",
+          "97.3", "ident.linear.vaf_pct", status="differs",
           note="the virtual rig's imperfections leave far less unexplained than the real bench "
-               "did; ours is the joint model with friction on the first estimation record"),
+               "did; ours is the thesis's model structure (eq. 3.23) on the first estimation "
+               "record", basis="construction",
+          basis_note="the virtual rig's imperfections are ours, not measured on the bench"),
     Claim("ident.damping", "eq. 3.26", "viscous damping B = kt / Kp", "N m s", "0.0015",
-          "params.damping_N_m_s", status="reproduced",
-          note="from kt and the identified Kp (eq. 3.22)"),
+          "ident.linear.damping_N_m_s", status="differs",
+          note="B = kt / Kp (eq. 3.26) with the thesis's model structure: friction pulls its Kp "
+               "down, so B lands just above 0.0015, outside the printed precision",
+          basis="construction",
+          basis_note="from the synthetic Kp, whose truth is the thesis's, and the datasheet kt"),
     Claim("ident.inertia", "eq. 3.26", "inertia J = Tp1 B", "kg m^2", "7.92e-5",
-          "params.inertia_kg_m2", status="differs",
-          note="J = Tp1 kt / Kp carries the small errors of both estimates, and the thesis "
-               "prints three digits"),
+          "ident.linear.inertia_kg_m2", status="differs",
+          note="J = Tp1 kt / Kp (eq. 3.26) with the thesis's model structure carries the biases of "
+               "both estimates", basis="construction",
+          basis_note="from the synthetic Kp and Tp1, whose truth is the thesis's"),
     # Section 3.1.2: requirements of the test bench
     Claim("req.force_at_speed", "section 3.1.2", "force held while the screw moves at 70 mm/s",
           "N", "1000", "req.force_at_max_speed_N", relation=">=", status="differs",
           note="not met to the letter in our simulation: while the screw runs at 70 mm/s the "
                "surplus force pulls the force a little below 1000 N (feedforward on; less than the "
-               "20 N steady-state allowance)"),
+               "20 N steady-state allowance)", basis="requirement"),
     Claim("req.tracking_error", "section 3.1.2",
           "largest force error under a position disturbance of up to 1 Hz", "N", "150",
           "req.max_force_error_N", relation="<=", status="reproduced",
-          note="met: 1 Hz sinusoidal position move with a peak speed of 70 mm/s, feedforward on"),
+          note="met: 1 Hz sinusoidal position move with a peak speed of 70 mm/s, feedforward on",
+          basis="requirement"),
     Claim("req.bandwidth", "section 3.1.2", "force bandwidth at 100 N amplitude", "Hz", "10",
           "req.bandwidth_100N_Hz", relation=">=", status="reproduced",
-          note="met: sine sweep of 100 N on 1000 N through the prefilter, amplitude fitted"),
+          note="met: sine sweep of 100 N on 1000 N through the prefilter, amplitude fitted",
+          basis="requirement"),
     Claim("req.steady_state_error", "section 3.1.2", "steady-state force error", "N", "20",
           "req.steady_state_error_N", relation="<=", status="reproduced",
-          note="met: mean error over the 0.2 s before the position move"),
+          note="met: mean error over the 0.2 s before the position move", basis="requirement"),
     # Chapter 4: design. "printed": eq. 4.29 on the thesis's plant (eq. 3.24); "ours": the
     # central controller at the same gamma bound on the identified plant.
-    Claim("design.printed.gamma_bound", "section 4.6, after eq. 4.29",
-          "gamma bound whose central controller has the printed controller's poles", "",
-          "0.9807", "design.printed.gamma_bound", status="differs",
-          note="recovered from the printed controller alone (appendix A): very close to the "
-               "thesis's gamma, but the printed four digits of the matrices do not fix the "
-               "fourth decimal of gamma"),
     Claim("design.printed.closed_loop_hinf_norm", "section 4.6, after eq. 4.29",
           "H-infinity norm of F_l(P, K) (the thesis's printed controller, eq. 4.29)", "",
           "0.9807", "design.printed.closed_loop_hinf_norm", status="differs",
-          note="0.9807 is the bound gamma at which the controller was computed (appendix A); the "
-               "closed loop it gives has a smaller norm"),
-    Claim("design.ours.closed_loop_hinf_norm", "section 4.6, after eq. 4.29",
-          "H-infinity norm of F_l(P, K) (our central controller at the same gamma bound)", "",
-          "0.9807", "design.ours.closed_loop_hinf_norm", status="differs",
-          note="the central controller at gamma = 0.9807 achieves a smaller norm than its bound"),
+          note="the thesis: 'the gamma value, which is H-infinity norm of F_l(P,K) is turned out "
+               "to be 0.9807'. The printed controller on the thesis's plant gives a smaller norm. "
+               "Our inference (a finding, not a thesis claim): 0.9807 is the bound at which the "
+               "central controller was computed (appendix A.3)", basis="independent"),
     Claim("design.printed.gain_margin_dB", "Figure 4.13",
           "gain margin of L = P K (the thesis's printed controller, eq. 4.29)", "dB", "10.3",
           "design.printed.gain_margin_dB", status="differs",
           note="just outside the printed precision: the spring constant is reconstructed "
-               "(3.2e5 N/m, a round value; appendix A) and the printed matrices are rounded"),
+               "(3.2e5 N/m, a round value; appendix A) and the printed matrices are rounded",
+          basis="calibrated",
+          basis_note="the lead (and with it the spring constant) was chosen so that the printed "
+                     "controller gives these margins (appendix A.2)"),
     Claim("design.ours.gain_margin_dB", "Figure 4.13",
           "gain margin of L = P K (our central controller at the same gamma bound)", "dB", "10.3",
-          "design.ours.gain_margin_dB", status="reproduced"),
+          "design.ours.gain_margin_dB", status="reproduced", basis="calibrated",
+          basis_note="the lead (and with it the spring constant) was chosen so that the printed "
+                     "controller gives these margins (appendix A.2); our plant has that lead and "
+                     "spring"),
     Claim("design.printed.phase_margin_deg", "Figure 4.13",
           "phase margin of L = P K (the thesis's printed controller, eq. 4.29)", "deg", "38.6",
           "design.printed.phase_margin_deg", status="differs",
           note="0.1 deg off: the printed matrices have four digits and the spring constant is "
-               "reconstructed (appendix A)"),
+               "reconstructed (appendix A)", basis="calibrated",
+          basis_note="the lead (and with it the spring constant) was chosen so that the printed "
+                     "controller gives these margins (appendix A.2)"),
     Claim("design.ours.phase_margin_deg", "Figure 4.13",
           "phase margin of L = P K (our central controller at the same gamma bound)", "deg",
-          "38.6", "design.ours.phase_margin_deg", status="reproduced"),
+          "38.6", "design.ours.phase_margin_deg", status="reproduced", basis="calibrated",
+          basis_note="the lead (and with it the spring constant) was chosen so that the printed "
+                     "controller gives these margins (appendix A.2); our plant has that lead and "
+                     "spring"),
     Claim("design.printed.bandwidth_Hz", "Figure 4.15",
           "closed-loop bandwidth with the prefilter (the thesis's printed controller)", "Hz",
           "11.1", "design.printed.bandwidth_Hz", status="differs",
           note="ours is the -3 dB frequency of |F T|; the thesis does not state its definition "
-               "and reads the value off a plot"),
+               "and reads the value off a plot", basis="independent"),
     Claim("design.ours.bandwidth_Hz", "Figure 4.15",
           "closed-loop bandwidth with the prefilter (our central controller)", "Hz", "11.1",
           "design.ours.bandwidth_Hz", status="differs",
-          note="ours is the -3 dB frequency of |F T|; the thesis does not state its definition"),
+          note="ours is the -3 dB frequency of |F T|; the thesis does not state its definition",
+          basis="independent"),
     Claim("design.prefilter_rate", "section 4.6, eq. 4.30",
           "largest rate of the prefiltered 1000 N step after its initial jump", "N/s", "20000",
           "design.prefilter_rate_N_per_s", tolerance=5000.0, status="reproduced",
-          note="'approximately 20000': one significant figure; F passes 40 % of a step at once "
-               "and rises at 24000 N/s after it"),
+          note="'approximately 20000': one significant figure. F passes 40 % of the step at once "
+               "(its jump, value design.prefilter_jump_N) and then rises at the rate shown",
+          basis="construction",
+          basis_note="arithmetic on the thesis's prefilter F of eq. 4.30"),
     # Section 4.7: robustness ("printed": eq. 4.29 on the thesis's plant; "ours": our central
     # controller on the identified plant)
     *_for_both_controllers("robust", "rs_margin_lower_pct", "section 4.7.3",
@@ -219,119 +262,187 @@ CLAIMS: tuple[Claim, ...] = (
                            note="the printed controller cancels the resonance with rounded zeros, "
                                 "so its margins move with the reconstructed spring constant; ours, "
                                 "designed for its own plant, lands close; brute force over the box "
-                                "lies inside our bracket"),
+                                "lies inside our bracket", basis="independent"),
     *_for_both_controllers("robust", "rs_margin_upper_pct", "section 4.7.3",
                            "destabilizing perturbation (1 / peak of the mu lower bound)", "%",
                            "964", status="differs",
                            note="our lower bound is an exact real perturbation (det(I - M Delta) "
                                 "= 0 solved for real Delta) and closes the gap to the upper bound "
-                                "far more tightly than the thesis's pair"),
+                                "far more tightly than the thesis's pair", basis="independent"),
     *_for_both_controllers("robust", "rs_critical_frequency_rad_s",
                            "section 4.7.3, Figure 4.32",
                            "frequency of the destabilizing perturbation", "rad/s", "49.4",
                            status="differs",
                            note="where the closed-loop poles of the destabilizing perturbation "
-                                "cross the imaginary axis; it moves with the plant and the bound"),
+                                "cross the imaginary axis; it moves with the plant and the bound",
+          basis="independent"),
     Claim("robust.printed.rp_margin_pct", "section 4.7.3",
           "robust performance margin (the thesis's printed controller)", "%", "100",
           "robust.printed.rp_margin_pct", status="differs",
           note="sensitive to the reconstructed spring constant, like the stability margin: a few "
-               "per cent of k moves it by several per cent"),
+               "per cent of k moves it by several per cent", basis="independent"),
     Claim("robust.ours.rp_margin_pct", "section 4.7.3",
           "robust performance margin (our central controller)", "%", "100",
           "robust.ours.rp_margin_pct", status="reproduced",
-          note="1 / peak of the mixed mu upper bound of N with the performance block"),
+          note="1 / peak of the mixed mu upper bound of N with the performance block",
+          basis="independent"),
     Claim("robust.printed.rp_worst_gain", "section 4.7.3, Figure 4.33",
           "worst-case gain at 100 % of the modelled uncertainty (the thesis's printed "
           "controller)", "", "0.998", "robust.printed.rp_worst_gain", status="differs",
-          note="the same few per cent as the performance margin"),
+          note="the same few per cent as the performance margin", basis="independent"),
     Claim("robust.ours.rp_worst_gain", "section 4.7.3, Figure 4.33",
           "worst-case gain at 100 % of the modelled uncertainty (our central controller)", "",
           "0.998", "robust.ours.rp_worst_gain", status="reproduced",
-          note="largest weighted closed-loop gain over the box's grid and the frequencies"),
+          note="largest weighted closed-loop gain over the box's grid and the frequencies",
+          basis="independent"),
     *_for_both_controllers("robust", "rp_critical_frequency_rad_s", "section 4.7.3, Figure 4.33",
                            "frequency of the worst-case gain", "rad/s", "54.5", status="differs",
                            note="the worst-case gain is flat near its peak, so its frequency "
-                                "moves with small changes of the plant"),
+                                "moves with small changes of the plant", basis="independent"),
     # Section 4.8: feedforward, with the thesis's P1 (eq. 3.24) and P2 (eq. 4.43)
     Claim("ff.numerator_s2", "eq. 4.44", "Fs = P2 / P1: numerator coefficient of s^2", "",
-          "20.25", "ff.numerator_s2", status="reproduced"),
+          "20.25", "ff.numerator_s2", status="reproduced", basis="construction",
+          basis_note="arithmetic on the thesis's P1 (eq. 3.24) and P2 (eq. 4.43)"),
     Claim("ff.numerator_s1", "eq. 4.44", "Fs = P2 / P1: numerator coefficient of s", "", "375",
-          "ff.numerator_s1", status="reproduced"),
+          "ff.numerator_s1", status="reproduced", basis="construction",
+          basis_note="arithmetic on the thesis's P1 (eq. 3.24) and P2 (eq. 4.43)"),
     Claim("ff.denominator_s2", "eq. 4.44", "Fs = P2 / P1: denominator coefficient of s^2", "",
-          "570", "ff.denominator_s2", status="reproduced"),
+          "570", "ff.denominator_s2", status="reproduced", basis="construction",
+          basis_note="arithmetic on the thesis's P1 (eq. 3.24) and P2 (eq. 4.43)"),
     Claim("ff.denominator_s1", "eq. 4.44", "Fs = P2 / P1: denominator coefficient of s", "",
-          "750", "ff.denominator_s1", status="reproduced"),
+          "750", "ff.denominator_s1", status="reproduced", basis="construction",
+          basis_note="arithmetic on the thesis's P1 (eq. 3.24) and P2 (eq. 4.43)"),
     Claim("ff.constant", "eq. 4.45", "constant feedforward gain replacing Fs", "", "0.05",
           "ff.constant_gain", status="differs",
           note="ours is the mean of |Fs| from the closed-loop bandwidth to the Nyquist frequency, "
                "where the thesis says the feedforward acts; the thesis does not state its band, "
-               "and |Fs| is 0.05 only at a few hertz, below the closed-loop bandwidth"),
+               "and |Fs| is 0.05 only at a few hertz, below the closed-loop bandwidth",
+          basis="independent"),
     # Section 5.1: simulation
     Claim("sim.step_overshoot", "section 5.1, Figure 5.3", "overshoot of the 1000 N step", "%",
-          "10", "sim.step_overshoot_pct", relation="<=", status="reproduced"),
+          "10", "sim.step_overshoot_pct", relation="<=", status="reproduced", basis="independent"),
     Claim("sim.step_settling_time", "section 5.1, Figure 5.3",
           "2 % settling time of the 1000 N step", "s", "0.015", "sim.step_settling_time_s",
-          relation="<=", status="reproduced",
-          note="from the end of the 20000 N/s ramp until the force stays within 20 N of its "
-               "reference"),
+          relation="<=", status="differs",
+          note="the thesis's criterion: from the step command until the force stays within 2 % of "
+               "the 1000 N final value. The 20000 N/s rate limit alone takes 50 ms to reach it, so "
+               "no rate-limited run can settle in 15 ms by this criterion. Our reading, from the "
+               "ramp's end against the prefiltered reference, gives 13 ms "
+               "(sim.step_settling_after_ramp_s)", basis="independent"),
     Claim("sim.disturbance_deviation", "section 5.1, Figure 5.4",
           "largest force deviation after the 5 mm position move", "N", "100",
           "sim.disturbance_5mm_max_deviation_N", tolerance=50.0, status="differs",
           note="'around 100 N': one significant figure. The surplus force depends on how the "
                "position part moves; its MPC is not specified, and ours (a PD with a shaped "
-               "command) moves the screw more gently"),
+               "command) moves the screw more gently", basis="independent"),
     Claim("sim.disturbance_recovery", "section 5.1, Figure 5.4",
           "time for the 5 mm disturbance to die out", "s", "0.35",
           "sim.disturbance_5mm_recovery_time_s", status="differs",
           note="ours: until the error stays within 20 N; the thesis states no threshold, and the "
-               "position controller is ours"),
+               "position controller is ours", basis="independent"),
     Claim("sim.feedforward_5mm", "section 5.1, Figure 5.6",
           "largest deviation with feedforward over that without, 5 mm move", "", "1",
-          "sim.feedforward_5mm_deviation_ratio", relation="<=", status="reproduced",
-          note="the thesis states a decrease"),
+          "sim.feedforward_5mm_deviation_ratio", relation="<", status="reproduced",
+          note="the thesis states a decrease (ratio below 1); it calls the disturbance highly "
+               "eliminated, which a reduction by this ratio does not bear out",
+          basis="independent"),
     Claim("sim.feedforward_10mm", "section 5.1, Figure 5.7",
           "largest deviation with feedforward over that without, 10 mm move", "", "1",
-          "sim.feedforward_10mm_deviation_ratio", relation="<=", status="reproduced",
-          note="the thesis states a decrease"),
+          "sim.feedforward_10mm_deviation_ratio", relation="<", status="reproduced",
+          note="the thesis states a decrease (ratio below 1); it calls the disturbance highly "
+               "eliminated, which a reduction by this ratio does not bear out",
+          basis="independent"),
     Claim("sim.uncertain_unstable_runs", "section 5.1, Figures 5.8-5.9",
           "unstable runs among the sampled uncertain plants", "", "0",
           "sim.uncertain_unstable_runs", relation="<=", status="reproduced",
           note="200 seeded samples uniform in the box; a plant counts as unstable when its "
-               "sampled closed loop has an eigenvalue on or outside the unit circle"),
+               "sampled closed loop has an eigenvalue on or outside the unit circle",
+          basis="independent"),
     # Section 5.2: experiments
     Claim("exp.disturbance_5mm_deviation", "section 5.2.2, Figure 5.12",
           "largest force deviation after the 5 mm move, experiment", "N", "100",
           "exp.disturbance_5mm_max_deviation_N", tolerance=50.0, status="differs",
           note="'around 100 N': one significant figure. Synthetic experiment on the virtual rig "
                "with our position controller, which moves the screw more gently than the "
-               "thesis's MPC"),
+               "thesis's MPC", basis="independent"),
     Claim("exp.disturbance_10mm_deviation", "section 5.2.2, Figure 5.13",
           "largest force deviation after the 10 mm move, experiment", "N", "100",
           "exp.disturbance_10mm_max_deviation_N", tolerance=50.0, status="differs",
           note="'around 100 N': one significant figure; synthetic experiment, our position "
-               "controller"),
+               "controller", basis="independent"),
     Claim("exp.disturbance_recovery", "section 5.2.2, Figures 5.12-5.13",
           "time for the disturbance to die out, experiment", "s", "0.45",
           "exp.disturbance_5mm_recovery_time_s", status="differs",
           note="ours: until the logged force stays within 20 N; slower than in simulation, as in "
-               "the thesis, from friction, delay and the driver"),
+               "the thesis, from friction, delay and the driver", basis="independent"),
     Claim("exp.feedforward_5mm", "section 5.2.2, Figure 5.14",
           "largest deviation with feedforward over that without, 5 mm move, experiment", "",
-          "1", "exp.feedforward_5mm_deviation_ratio", relation="<=", status="reproduced",
-          note="the thesis states a decrease"),
+          "1", "exp.feedforward_5mm_deviation_ratio", relation="<", status="reproduced",
+          note="the thesis states a decrease (ratio below 1); it calls the disturbance highly "
+               "eliminated, which a reduction by this ratio does not bear out",
+          basis="independent"),
     Claim("exp.feedforward_10mm", "section 5.2.2, Figure 5.15",
           "largest deviation with feedforward over that without, 10 mm move, experiment", "",
-          "1", "exp.feedforward_10mm_deviation_ratio", relation="<=", status="reproduced",
-          note="the thesis states a decrease"),
+          "1", "exp.feedforward_10mm_deviation_ratio", relation="<", status="reproduced",
+          note="the thesis states a decrease (ratio below 1); it calls the disturbance highly "
+               "eliminated, which a reduction by this ratio does not bear out",
+          basis="independent"),
     Claim("exp.amplitude_ratio_12Hz", "section 5.2.2, Figure 5.16",
           "force amplitude ratio of a 12 Hz sine, experiment", "", "0.707",
           "exp.amplitude_ratio_12Hz", relation=">=", status="differs",
           note="'just above 0.707'; ours is just below: the virtual rig's delay and driver lag "
                "cost a little amplitude at 12 Hz. Ours is the logged force's amplitude over the "
                "commanded one, which the log gives only after the prefilter: its reference's "
-               "amplitude divided by the prefilter's gain at the fitted frequency"),
+               "amplitude divided by the prefilter's gain at the fitted frequency",
+          basis="independent"),
 )
+
+
+@dataclass(frozen=True)
+class Finding:
+    """A result of ours that is not a thesis claim: an inference, with its evidence. The ledger
+    shows findings apart from the claims, so that no inference is counted as reproduced."""
+
+    id: str
+    statement: str
+    value: str
+    unit: str
+    evidence: str
+
+
+FINDINGS: tuple[Finding, ...] = (
+    Finding("finding.central_controller",
+            "The printed controller (eq. 4.29) is the central H-infinity controller at the bound "
+            "gamma whose value is given here, not the optimal controller.",
+            "design.printed.gamma_bound", "",
+            "an inference: of all bounds, this one gives a central controller (SLICOT SB10AD) "
+            "whose poles lie closest to the printed controller's, within "
+            "design.printed.gamma_bound_pole_mismatch relative (appendix A.3); the thesis calls "
+            "0.9807 the norm of F_l(P, K)"),
+    Finding("finding.central_norm",
+            "Our central controller at the thesis's 0.9807 achieves this norm of F_l(P, K), "
+            "below its bound.", "design.ours.closed_loop_hinf_norm", "",
+            "a central controller's closed-loop norm lies below the bound it was computed for"),
+    Finding("finding.friction_model",
+            "With a Coulomb friction term, the same records give this process gain.",
+            "ident.process_gain_rad_per_A_s", "rad/(A s)",
+            "our model (section 3.3 of the book), beside the thesis's structure eq. 3.23"),
+)
+"""Our inferences and findings, shown beside the ledger; never counted as reproduced."""
+
+PINNED_FILE = Path(__file__).with_name("pinned_values.json")
+"""Our value of every claim on the reference data, as last computed: ``claims.check`` fails when
+a value drifts from it beyond :data:`PIN_RELATIVE_TOLERANCE`, whatever its status.
+``python tools/pin_values.py`` rewrites it after a deliberate change."""
+PIN_RELATIVE_TOLERANCE = 1e-6
+PIN_ABSOLUTE_TOLERANCE = 1e-9
+
+
+def pinned_values() -> dict[str, float]:
+    """The pinned values of :data:`PINNED_FILE` by claim id (empty if there is none)."""
+    if not PINNED_FILE.is_file():
+        return {}
+    return json.loads(PINNED_FILE.read_text(encoding="utf-8"))["values"]
 
 
 def claims_by_id() -> dict[str, Claim]:
@@ -356,7 +467,8 @@ class ClaimResult:
             "unit": claim.unit, "thesis": claim.thesis, "relation": claim.relation,
             "ours": self.ours if self.ours is None or math.isfinite(self.ours) else None,
             "tolerance": claim.allowed_deviation if claim.relation == "=" else 0.0,
-            "status": self.outcome, "note": claim.note,
+            "status": self.outcome, "note": claim.note, "basis": claim.basis,
+            "basis_note": claim.basis_note,
         }
 
 
@@ -381,7 +493,7 @@ class Ledger:
     def display_rows(self) -> list[dict[str, str]]:
         """One row of text per claim, as the ledger page and ``fes report`` show it; the note,
         which explains a comparison with the thesis, only where the comparison is made."""
-        symbols = {"=": "", "<=": "<= ", ">=": ">= "}
+        symbols = {"=": "", "<=": "<= ", ">=": ">= ", "<": "< ", ">": "> "}
         rows = []
         for result in self.results:
             claim = result.claim
@@ -394,6 +506,7 @@ class Ledger:
                 "thesis": f"{symbols[claim.relation]}{claim.printed}{tolerance}{unit}",
                 "ours": "" if result.ours is None else f"{result.ours:.6g}{unit}",
                 "status": result.outcome,
+                "basis": claim.basis,
                 # A note explains a comparison with the thesis: shown only where one is made.
                 "note": claim.note if result.outcome in ("reproduced", "differs") else "",
             })
@@ -446,7 +559,9 @@ def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
     ``differs`` that now reproduces has a stale reason; a ``pending`` claim that now has a value,
     or a non-pending one that has none, means the registry needs updating. Outcomes ``n/a`` (a
     data folder that is not the thesis reference) and ``no data`` (the folder lacks the logs)
-    are not checked; ``invalid`` (a value that is not finite) always fails, on every folder.
+    are not checked; ``invalid`` (a value that is not finite) always fails, on every folder. On
+    the thesis reference every value must also match its pinned value (:data:`PINNED_FILE`),
+    ``differs`` included, so that no value drifts unseen.
 
     Raises
     ------
@@ -456,6 +571,7 @@ def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
         For an id that is not in the registry.
     """
     wanted = None if ids is None else set(ids)
+    pins = pinned_values() if ledger.reference else {}
     if wanted is not None:
         unknown = wanted - {result.claim.id for result in ledger.results}
         if unknown:
@@ -465,10 +581,18 @@ def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
         claim = result.claim
         if wanted is not None and claim.id not in wanted:
             continue
-        if result.outcome in ("n/a", "no data") or result.outcome == claim.status:
-            continue
         if result.outcome == "invalid":
             problems.append(f"{claim.id} ({claim.where}): our value {result.ours} is not finite")
+            continue
+        if ledger.reference and result.ours is not None and claim in CLAIMS:
+            pinned = pins.get(claim.id)
+            if pinned is None:
+                problems.append(f"{claim.id}: no pinned value (run python tools/pin_values.py)")
+            elif not math.isclose(result.ours, pinned, rel_tol=PIN_RELATIVE_TOLERANCE,
+                                  abs_tol=PIN_ABSOLUTE_TOLERANCE):
+                problems.append(f"{claim.id} ({claim.where}): our value {result.ours!r} drifted "
+                                f"from its pinned {pinned!r}")
+        if result.outcome in ("n/a", "no data") or result.outcome == claim.status:
             continue
         problems.append(f"{claim.id} ({claim.where}): expected {claim.status}, got "
                         f"{result.outcome}; thesis {claim.relation} {claim.printed} {claim.unit},"
@@ -483,8 +607,41 @@ def thesis_text(relation: str, value: str, unit: str) -> str:
     >>> thesis_text(">=", "0.707", ""), thesis_text("<=", "10", "%"), thesis_text("=", "750", "N")
     ('at least 0.707', 'at most 10 %', '750 N')
     """
-    words = {"=": "", "<=": "at most ", ">=": "at least "}[relation]
+    words = {"=": "", "<=": "at most ", ">=": "at least ", "<": "below ", ">": "above "}[relation]
     return f"{words}{value}{f' {unit}' if unit else ''}"
+
+
+def basis_counts(records: Iterable[Mapping]) -> dict[str, dict[str, int]]:
+    """How many claims of each basis have each outcome, from ``Ledger.records()`` (or the
+    ``claims`` of ``_build/ledger.json``)."""
+    table = {basis: dict.fromkeys(OUTCOMES, 0) for basis in BASES}
+    for record in records:
+        table[record["basis"]][record["status"]] += 1
+    return table
+
+
+def basis_headline(records: Iterable[Mapping]) -> str:
+    """The ledger in one line, counting as reproduced only the independent claims.
+
+    >>> basis_headline([{"basis": "independent", "status": "reproduced"},
+    ...                 {"basis": "independent", "status": "differs"},
+    ...                 {"basis": "construction", "status": "reproduced"}])
+    '3 claims; independent: 1 of 2 reproduced; calibrated, construction or requirement: 1 of 1 agree; 1 differ'
+    """
+    records = list(records)
+    table = basis_counts(records)
+    independent = table["independent"]
+    others = [table[basis] for basis in BASES if basis != "independent"]
+    agree = sum(row["reproduced"] for row in others)
+    text = (f"{len(records)} claims; independent: {independent['reproduced']} of "
+            f"{sum(independent.values())} reproduced; calibrated, construction or requirement: "
+            f"{agree} of {sum(sum(row.values()) for row in others)} agree; "
+            f"{sum(row['differs'] for row in table.values())} differ")
+    for outcome in ("pending", "n/a", "no data", "invalid"):
+        count = sum(row[outcome] for row in table.values())
+        if count:
+            text += f"; {count} {outcome}"
+    return text
 
 
 def headline(counts: Mapping[str, int]) -> str:

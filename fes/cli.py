@@ -117,13 +117,13 @@ def _check(rig: data.RigData) -> str:
 
 
 def _table(ledger: claims.Ledger) -> str:
-    columns = ("claim", "thesis", "ours", "status")
+    columns = ("claim", "thesis", "ours", "status", "basis")
     rows = [dict(zip(columns, columns))] + ledger.display_rows()
     widths = [max(len(row[column]) for row in rows) for column in columns]
     lines = ["  ".join(row[column].ljust(width) for column, width in zip(columns, widths))
              .rstrip() for row in rows]
     lines.append("")
-    lines.append(claims.headline(ledger.counts()))
+    lines.append(claims.basis_headline(ledger.records()))
     return "\n".join(lines)
 
 

@@ -178,17 +178,23 @@ class StepMetrics:
 
     overshoot_pct: float
     settling_time_s: float
+    """Our reading: from the end of the rate-limited ramp until the force stays within 2 % of
+    the step of its (prefiltered) reference."""
     steady_state_error_N: float
     disturbance_deviation_N: float
     disturbance_recovery_s: float
+    settling_time_final_s: float = math.nan
+    """The thesis's 2 % criterion: from the step command until the force stays within 2 % of
+    the final value (section 5.1)."""
 
 
 def step_metrics(refs: References, force_N: np.ndarray) -> StepMetrics:
     """The metrics of one force trace.
 
     Overshoot: largest excess over 1000 N after t = 1 s, before the disturbance, in % of the step.
-    Settling: time after the rate-limited command reaches 1000 N until the force stays within
-    2 % of the step of its reference. Steady-state error: mean |F - reference| over the 0.2 s
+    Settling, the thesis's criterion: time after the step command until the force stays within
+    2 % of the 1000 N final value; and ours: time after the rate-limited command reaches 1000 N
+    until the force stays within 2 % of the step of its reference. Steady-state error: mean |F - reference| over the 0.2 s
     before the disturbance. Disturbance: largest |F - reference| after t = 2 s, and the time until
     it stays below :data:`RECOVERY_THRESHOLD_N`.
     """
@@ -199,6 +205,8 @@ def step_metrics(refs: References, force_N: np.ndarray) -> StepMetrics:
     settling = simulate.settling_time_s(time, force_N, ramp_done, refs.force_ref_N,
                                         SETTLING_BAND * STEP_N, until_s=DISTURBANCE_TIME_S)
     window = (time >= DISTURBANCE_TIME_S - 0.2) & before
+    final = simulate.settling_time_s(time, force_N, STEP_TIME_S, STEP_N, SETTLING_BAND * STEP_N,
+                                     until_s=DISTURBANCE_TIME_S)
     return StepMetrics(
         overshoot_pct=simulate.overshoot_pct(time[before], force_N[before], STEP_TIME_S, STEP_N),
         settling_time_s=settling,
@@ -207,7 +215,8 @@ def step_metrics(refs: References, force_N: np.ndarray) -> StepMetrics:
                                                            DISTURBANCE_TIME_S),
         disturbance_recovery_s=simulate.recovery_time_s(time, force_N, refs.force_ref_N,
                                                         DISTURBANCE_TIME_S,
-                                                        RECOVERY_THRESHOLD_N))
+                                                        RECOVERY_THRESHOLD_N),
+        settling_time_final_s=final)
 
 
 HOLD_S = 0.5

@@ -245,7 +245,8 @@ def _build_finished(app, exception) -> None:
     counts = ledger.counts()
     document = {"data": str(rig.directory), "reference": rig.is_reference,
                 "fingerprint": rig.fingerprint, "inputs": app.config.fes_inputs_stamp,
-                "counts": counts, "headline": claims.headline(counts),
+                "counts": counts, "headline": claims.basis_headline(ledger.records()),
+                "basis_counts": claims.basis_counts(ledger.records()),
                 "claims": ledger.records()}
     target = Path(app.outdir).parent / "ledger.json"
     temporary = target.with_suffix(f".{os.getpid()}.tmp")

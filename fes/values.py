@@ -36,6 +36,11 @@ def identification_values(result: "Identification") -> ValueMap:
         "ident.linear.process_gain_rad_per_A_s": linear.process_gain_rad_per_A_s,
         "ident.linear.process_time_constant_s": linear.process_time_constant_s,
         "ident.linear.vaf_pct": linear.records[0].vaf_pct,
+        "ident.linear.damping_N_m_s": (result.torque_constant_Nm_per_A
+                                       / linear.process_gain_rad_per_A_s),
+        "ident.linear.inertia_kg_m2": (result.torque_constant_Nm_per_A
+                                       * linear.process_time_constant_s
+                                       / linear.process_gain_rad_per_A_s),
         "ident.damping_se": result.damping_se_N_m_s,
         "ident.inertia_se": result.inertia_se_kg_m2,
     }
@@ -133,7 +138,8 @@ def simulation_values(result: scenarios.Simulations) -> ValueMap:
     req = result.requirements
     return {
         "sim.step_overshoot_pct": m["nominal"].overshoot_pct,
-        "sim.step_settling_time_s": m["nominal"].settling_time_s,
+        "sim.step_settling_time_s": m["nominal"].settling_time_final_s,
+        "sim.step_settling_after_ramp_s": m["nominal"].settling_time_s,
         "sim.steady_state_error_N": m["nominal"].steady_state_error_N,
         "sim.disturbance_5mm_max_deviation_N": m["nominal"].disturbance_deviation_N,
         "sim.disturbance_5mm_recovery_time_s": m["nominal"].disturbance_recovery_s,

@@ -221,7 +221,7 @@ def test_a_labs_book_carries_no_text_true_only_of_the_thesis_reference(builds):
             assert phrase not in text, (name, phrase)
     reference = " ".join(visible_text(page).replace("’", "'")
                          for page in builds["reference"].pages.values())
-    assert "The data are synthetic" in reference and "within 1 %" in reference
+    assert "The data are synthetic" in reference and "truth we planted" in reference
     assert "No experiment logs in this folder" in builds["own"].pages["ch05_experiments"]
     assert "measured logs of this folder" in visible_text(builds["own"].pages[
         "ch03_identification"])

@@ -7,6 +7,12 @@ import pytest
 from fes import claims, data, pipeline
 
 
+def Claim(*arguments, **keywords) -> claims.Claim:
+    """A registry entry for these tests: independent unless the test says otherwise."""
+    keywords.setdefault("basis", "independent")
+    return claims.Claim(*arguments, **keywords)
+
+
 def test_ids_are_unique_and_values_named():
     ids = [claim.id for claim in claims.CLAIMS]
     assert len(ids) == len(set(ids))
@@ -38,25 +44,25 @@ def test_tolerance_follows_printed_precision(printed, half_unit):
 
 
 def test_comparisons():
-    equal = claims.Claim("x", "eq. 1", "q", "dB", "10.3", "v")
+    equal = Claim("x", "eq. 1", "q", "dB", "10.3", "v")
     assert equal.agrees(10.34) and not equal.agrees(10.36)
-    at_most = claims.Claim("y", "eq. 1", "q", "%", "10", "v", relation="<=")
+    at_most = Claim("y", "eq. 1", "q", "%", "10", "v", relation="<=")
     assert at_most.agrees(9.9) and not at_most.agrees(10.1)
-    at_least = claims.Claim("z", "eq. 1", "q", "Hz", "10", "v", relation=">=")
+    at_least = Claim("z", "eq. 1", "q", "Hz", "10", "v", relation=">=")
     assert at_least.agrees(11.1) and not at_least.agrees(9.0)
 
 
 def test_a_differs_claim_needs_its_reason():
     with pytest.raises(ValueError):
-        claims.Claim("x", "eq. 1", "q", "", "1", "v", status="differs")
+        Claim("x", "eq. 1", "q", "", "1", "v", status="differs")
     with pytest.raises(ValueError):
-        claims.Claim("x", "eq. 1", "q", "", "1", "v", relation="~")
+        Claim("x", "eq. 1", "q", "", "1", "v", relation="~")
 
 
 def test_evaluate_outcomes():
-    registry = (claims.Claim("a", "w", "q", "", "1.0", "a", status="reproduced"),
-                claims.Claim("b", "w", "q", "", "1.0", "b", status="differs", note="why"),
-                claims.Claim("c", "w", "q", "", "1.0", "c"))
+    registry = (Claim("a", "w", "q", "", "1.0", "a", status="reproduced"),
+                Claim("b", "w", "q", "", "1.0", "b", status="differs", note="why"),
+                Claim("c", "w", "q", "", "1.0", "c"))
     ledger = claims.evaluate({"a": 1.02, "b": 2.0}, reference=True, claims=registry)
     assert [r.outcome for r in ledger.results] == ["reproduced", "differs", "pending"]
     claims.check(ledger)
@@ -73,9 +79,9 @@ def test_evaluate_outcomes():
 @pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf")])
 @pytest.mark.parametrize("reference", [True, False])
 def test_a_value_that_is_not_finite_is_invalid_and_always_reported(bad, reference):
-    registry = (claims.Claim("a", "w", "q", "", "1.0", "a", status="reproduced"),
-                claims.Claim("b", "w", "q", "", "1.0", "b", status="differs", note="why"),
-                claims.Claim("g", "w", "q", "", "1.0", "g", relation=">=", status="reproduced"))
+    registry = (Claim("a", "w", "q", "", "1.0", "a", status="reproduced"),
+                Claim("b", "w", "q", "", "1.0", "b", status="differs", note="why"),
+                Claim("g", "w", "q", "", "1.0", "g", relation=">=", status="reproduced"))
     ledger = claims.evaluate({"a": 1.0, "b": bad, "g": bad}, reference=reference,
                              claims=registry)
     assert [r.outcome for r in ledger.results][1:] == ["invalid", "invalid"]
@@ -88,8 +94,8 @@ def test_a_value_that_is_not_finite_is_invalid_and_always_reported(bad, referenc
 
 
 def test_check_catches_regressions_and_stale_statuses():
-    registry = (claims.Claim("a", "w", "q", "", "1.0", "a", status="reproduced"),
-                claims.Claim("c", "w", "q", "", "1.0", "c"))
+    registry = (Claim("a", "w", "q", "", "1.0", "a", status="reproduced"),
+                Claim("c", "w", "q", "", "1.0", "c"))
     with pytest.raises(AssertionError, match="a .*expected reproduced, got differs"):
         claims.check(claims.evaluate({"a": 1.2}, True, registry))
     with pytest.raises(AssertionError, match="expected pending, got reproduced"):
@@ -115,3 +121,36 @@ def test_records_have_the_report_fields():
     record = pipeline.ledger(data.load()).records()[0]
     assert {"id", "where", "quantity", "unit", "thesis", "ours", "tolerance", "status",
             "note"} <= set(record)
+
+
+def test_a_value_that_drifts_from_its_pin_fails_whatever_its_status(monkeypatch):
+    registry = (Claim("a", "w", "q", "", "1.0", "a", status="differs", note="why",
+                      basis="independent"),)
+    monkeypatch.setattr(claims, "pinned_values", lambda: {"a": 2.0})
+    monkeypatch.setattr(claims, "CLAIMS", registry)
+    claims.check(claims.evaluate({"a": 2.0}, True, registry))
+    with pytest.raises(AssertionError, match="drifted from its pinned"):
+        claims.check(claims.evaluate({"a": 5.0}, True, registry))
+    # Another rig's values are not pinned.
+    claims.check(claims.evaluate({"a": 5.0}, False, registry))
+
+
+def test_every_claim_has_a_basis_and_the_headline_counts_only_independent_agreement():
+    assert all(claim.basis in claims.BASES for claim in claims.CLAIMS)
+    assert all(claim.basis_note for claim in claims.CLAIMS
+               if claim.basis in ("calibrated", "construction"))
+    registry = (Claim("a", "w", "q", "", "1.0", "a", status="reproduced",
+                             basis="construction", basis_note="set to the thesis's value"),)
+    ledger = claims.evaluate({"a": 1.0}, True, registry)
+    assert "independent: 0 of 0 reproduced" in claims.basis_headline(ledger.records())
+    assert ledger.records()[0]["basis"] == "construction"
+
+
+def test_the_pins_are_current():
+    """The pinned values are the ones the code computes now (tools/pin_values.py)."""
+    from fes import data, pipeline
+
+    ledger = pipeline.ledger(data.load())
+    pins = claims.pinned_values()
+    assert {r.claim.id for r in ledger.results if r.ours is not None} == set(pins)
+    claims.check(ledger)

@@ -47,7 +47,9 @@ def test_report_json_prints_the_registry(capsys):
     assert "design.printed.gain_margin_dB" in ids
     assert document["values"]["model.natural_frequency_rad_s"] > 0
     damping = next(c for c in document["claims"] if c["id"] == "ident.damping")
-    assert damping["status"] == "reproduced" and damping["thesis"] == 0.0015
+    assert damping["thesis"] == 0.0015 and damping["basis"] == "construction"
+    overshoot = next(c for c in document["claims"] if c["id"] == "sim.step_overshoot")
+    assert overshoot["status"] == "reproduced" and overshoot["basis"] == "independent"
     assert document["values"]["ident.process_gain_rad_per_A_s"] > 0
 
 
@@ -151,8 +153,11 @@ def test_the_lab_path_from_raw_exports_to_a_report(tmp_path, capsys):
 def test_progress_lines_when_asked(capsys, monkeypatch, rig_folder):
     """With FES_PROGRESS=1 (or on a terminal) each stage computed prints a line; results read
     from the cache print none."""
-    rig_toml = rig_folder / "rig.toml"
-    rig_toml.write_text(rig_toml.read_text().replace("value = 320.0", "value = 321.0"))
+    import uuid
+
+    rig_toml = rig_folder / "rig.toml"  # contents of its own, so nothing is cached for it
+    rig_toml.write_text(rig_toml.read_text().replace(
+        'name = "Thesis reference rig"', f'name = "progress {uuid.uuid4().hex}"'))
     monkeypatch.setenv("FES_PROGRESS", "1")
     status, _, err = run(capsys, "identify", "--data", str(rig_folder))
     assert status == 0 and "fes: computing identification ..." in err

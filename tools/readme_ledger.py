@@ -28,12 +28,21 @@ BLOCK = re.compile(r"(<!-- ledger:start -->\n)(.*?)(<!-- ledger:end -->)", re.S)
 def render(document: dict) -> str:
     """The README block for a ledger document."""
     sys.path.insert(0, str(ROOT))
-    from fes.claims import headline, thesis_text
+    from fes.claims import BASES, basis_counts, basis_headline, thesis_text
 
-    counts = document["counts"]
     differing = [claim for claim in document["claims"] if claim["status"] == "differs"]
-    lines = [f"**{headline(counts)}** (from the last build of the book on the thesis reference "
-             f"data, `{document['fingerprint'][:12]}`).", ""]
+    table = basis_counts(document["claims"])
+    lines = [f"**{basis_headline(document['claims'])}** (from the last build of the book on the "
+             f"thesis reference data, `{document['fingerprint'][:12]}`). Only an *independent* "
+             "claim, computed from our data and methods without the thesis's number, counts as "
+             "reproduced; the others agree by calibration, by construction, or as a requirement "
+             "met.", "",
+             "| basis | claims | agree | differ |", "|---|---|---|---|"]
+    for basis in BASES:
+        row = table[basis]
+        lines.append(f"| {basis} | {sum(row.values())} | {row['reproduced']} | "
+                     f"{row['differs']} |")
+    lines.append("")
     if differing:
         lines.append("The claims that differ (the ledger and chapter 6 give the reason for each):")
         lines.append("")
