@@ -237,6 +237,24 @@ CLAIMS: tuple[Claim, ...] = (
           basis_note="the lead (and with it the spring constant) was chosen so that the printed "
                      "controller gives these margins (appendix A.2); our plant has that lead and "
                      "spring"),
+    Claim("design.printed.map_d_to_e_low", "section 4.6, Figure 4.19",
+          "gain from the input disturbance to the error at low frequencies (smallest, "
+          "0.01-1 rad/s)", "dB", "0", "design.printed.map_d_to_e_low_min_dB", relation=">",
+          status="reproduced",
+          note="the thesis: 'higher than 0 dB for all low frequencies', from the units (A in, N "
+               "out); 'low frequencies' is our band", basis="independent"),
+    Claim("design.printed.map_d_to_y_low", "section 4.6, Figure 4.21",
+          "gain from the input disturbance to the output at low frequencies (smallest, "
+          "0.01-1 rad/s)", "dB", "0", "design.printed.map_d_to_y_low_min_dB", relation=">",
+          status="reproduced",
+          note="the thesis: 'higher than 0 dB for all low frequencies'; 'low frequencies' is our "
+               "band", basis="independent"),
+    Claim("design.printed.map_n_to_u_low", "section 4.6, Figure 4.23",
+          "gain from the sensor noise to the control current at low frequencies (largest, "
+          "0.01-1 rad/s)", "dB", "0", "design.printed.map_n_to_u_low_max_dB", relation="<",
+          status="reproduced",
+          note="the thesis: 'lower than 0 dB for all low frequencies'; 'low frequencies' is our "
+               "band", basis="independent"),
     Claim("design.printed.bandwidth_Hz", "Figure 4.15",
           "closed-loop bandwidth with the prefilter (the thesis's printed controller)", "Hz",
           "11.1", "design.printed.bandwidth_Hz", status="differs",
@@ -358,6 +376,14 @@ CLAIMS: tuple[Claim, ...] = (
           note="200 seeded samples uniform in the box; a plant counts as unstable when its "
                "sampled closed loop has an eigenvalue on or outside the unit circle",
           basis="independent"),
+    Claim("sim.noise_band", "section 5.1, Figure 5.5",
+          "band of the load cell's noise at no load", "N", "25", "sim.noise_band_N",
+          status="differs",
+          note="ours is the peak-to-peak of the Gaussian noise of variance 10 N^2 that the thesis "
+               "injects to stand for its load cell, over the 0.5 s before the move; the thesis "
+               "reads its 25 N off a record of the real load cell, which its Gaussian does not "
+               "reproduce", basis="construction",
+          basis_note="the noise's variance of 10 N^2 is the thesis's own simulation choice"),
     # Section 5.2: experiments
     Claim("exp.disturbance_5mm_deviation", "section 5.2.2, Figure 5.12",
           "largest force deviation after the 5 mm move, experiment", "N", "100",
@@ -375,6 +401,23 @@ CLAIMS: tuple[Claim, ...] = (
           "exp.disturbance_5mm_recovery_time_s", status="differs",
           note="ours: until the logged force stays within 20 N; slower than in simulation, as in "
                "the thesis, from friction, delay and the driver", basis="independent"),
+    Claim("exp.disturbance_10mm_recovery", "section 5.2.2, Figures 5.12-5.13",
+          "time for the 10 mm disturbance to die out, experiment", "s", "0.45",
+          "exp.disturbance_10mm_recovery_time_s", status="differs",
+          note="the thesis gives one time for both moves; ours: until the logged force stays "
+               "within 20 N", basis="independent"),
+    Claim("exp.feedforward_5mm_recovery", "section 5.2.2, Figure 5.14",
+          "time to die out with feedforward over that without, 5 mm move, experiment", "", "1",
+          "exp.feedforward_5mm_recovery_ratio", relation="<", status="reproduced",
+          note="the thesis: the settling time of the transition decreases with the feedforward",
+          basis="independent"),
+    Claim("exp.feedforward_10mm_recovery", "section 5.2.2, Figure 5.15",
+          "time to die out with feedforward over that without, 10 mm move, experiment", "", "1",
+          "exp.feedforward_10mm_recovery_ratio", relation="<", status="differs",
+          note="the thesis: the settling time of the transition decreases with the feedforward. "
+               "On the virtual rig it grows for the 10 mm move: the error takes longer to stay "
+               "within 20 N with the constant feedforward than without it",
+          basis="independent"),
     Claim("exp.feedforward_5mm", "section 5.2.2, Figure 5.14",
           "largest deviation with feedforward over that without, 5 mm move, experiment", "",
           "1", "exp.feedforward_5mm_deviation_ratio", relation="<", status="reproduced",

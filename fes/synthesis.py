@@ -112,6 +112,23 @@ def closed_loop_maps(plant_response: ArrayLike, controller_response: ArrayLike,
     }
 
 
+LOW_FREQUENCY_BAND_RAD_S = (1e-2, 1.0)
+"""The band we read the thesis's "for all low frequencies" on (ours: two decades up to
+1 rad/s, far below the bandwidth)."""
+
+
+def low_frequency_gain_range_dB(design: "Design", output: str, source: str,
+                                points: int = 60) -> tuple[float, float]:
+    """Smallest and largest gain (dB) of one of the nine maps of eq. (4.7) over
+    :data:`LOW_FREQUENCY_BAND_RAD_S`, for a design's controller on its plant."""
+    omega = freq.frequency_grid(*LOW_FREQUENCY_BAND_RAD_S, points)
+    maps = closed_loop_maps(freq.siso_response(design.plant, omega),
+                            freq.siso_response(design.controller, omega),
+                            freq.siso_response(design.weights.prefilter, omega))
+    gain = freq.magnitude_dB(maps[(output, source)])
+    return float(np.min(gain)), float(np.max(gain))
+
+
 def bandwidth_Hz(omega_rad_s: ArrayLike, response: ArrayLike) -> float:
     """The -3 dB bandwidth: the first frequency where |G| falls below 1/sqrt(2) of its value at
     the lowest frequency of the grid, located by interpolation in log frequency."""

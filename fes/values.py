@@ -91,6 +91,12 @@ def design_values(designs: "Designs") -> ValueMap:
             f"design.{name}.peak_control_A_per_N": a.peak_control_A_per_N,
             f"design.{name}.internally_stable": float(a.internally_stable),
         })
+    from fes import synthesis
+
+    for output, source in (("e", "d"), ("y", "d"), ("u", "n")):
+        low, high = synthesis.low_frequency_gain_range_dB(designs.printed, output, source)
+        values[f"design.printed.map_{source}_to_{output}_low_min_dB"] = low
+        values[f"design.printed.map_{source}_to_{output}_low_max_dB"] = high
     thesis_filter, ours_filter = designs.feedforward_thesis, designs.feedforward_ours
     values.update({
         "design.printed.gamma_bound": designs.printed_gamma_bound,
@@ -132,6 +138,14 @@ def robustness_values(name: str, result: "ControllerRobustness") -> ValueMap:
 
 
 
+def noise_band_N(run: simulate.Run) -> float:
+    """Peak-to-peak of the simulated load-cell noise (reading less true force) over the hold of
+    :func:`fes.scenarios.hold_window`: the band the thesis reads off Figure 5.5."""
+    hold = scenarios.hold_window(run.time_s)
+    noise = run.measured_force_N[0][hold] - run.force_N[0][hold]
+    return float(np.max(noise) - np.min(noise))
+
+
 def simulation_values(result: scenarios.Simulations) -> ValueMap:
     """The key numbers of section 5.1 and of the requirement tests (section 3.1.2)."""
     m = result.metrics
@@ -145,6 +159,7 @@ def simulation_values(result: scenarios.Simulations) -> ValueMap:
         "sim.disturbance_5mm_recovery_time_s": m["nominal"].disturbance_recovery_s,
         "sim.disturbance_10mm_max_deviation_N": m["nominal_10mm"].disturbance_deviation_N,
         "sim.noise.disturbance_5mm_max_deviation_N": m["noise"].disturbance_deviation_N,
+        "sim.noise_band_N": noise_band_N(result.runs["noise"]),
         "sim.feedforward_5mm_deviation_ratio": (m["feedforward_5mm"].disturbance_deviation_N
                                                 / m["nominal"].disturbance_deviation_N),
         "sim.feedforward_10mm_deviation_ratio": (m["feedforward_10mm"].disturbance_deviation_N
@@ -172,11 +187,16 @@ def experiment_values(result: scenarios.Experiments) -> ValueMap:
     if "step_disturbance_10mm" in measured:
         values["exp.disturbance_10mm_max_deviation_N"] = measured[
             "step_disturbance_10mm"].disturbance_deviation_N
+        values["exp.disturbance_10mm_recovery_time_s"] = measured[
+            "step_disturbance_10mm"].disturbance_recovery_s
     for move in ("5mm", "10mm"):
         if f"feedforward_{move}" in measured and f"step_disturbance_{move}" in measured:
             values[f"exp.feedforward_{move}_deviation_ratio"] = (
                 measured[f"feedforward_{move}"].disturbance_deviation_N
                 / measured[f"step_disturbance_{move}"].disturbance_deviation_N)
+            values[f"exp.feedforward_{move}_recovery_ratio"] = (
+                measured[f"feedforward_{move}"].disturbance_recovery_s
+                / measured[f"step_disturbance_{move}"].disturbance_recovery_s)
     if result.sine is not None:
         values["exp.amplitude_ratio_12Hz"] = result.sine.ratio
         values["exp.sine_ratio_to_reference"] = result.sine.ratio_to_reference

@@ -154,3 +154,18 @@ def test_the_pins_are_current():
     pins = claims.pinned_values()
     assert {r.claim.id for r in ledger.results if r.ours is not None} == set(pins)
     claims.check(ledger)
+
+
+def test_the_verdicts_on_the_thesis_conclusions_follow_the_values():
+    from fes import verdicts
+
+    values = dict(pipeline.compute_values(data.load()))
+    table = verdicts.thesis_conclusions(values)
+    assert [v.verdict for v in table] == ["cannot tell", "supported", "cannot tell", "supported",
+                                          "not supported", "supported"]
+    ids = claims.claims_by_id()
+    assert all(claim in ids for v in table for claim in v.claims)
+    values["robust.ours.rp_margin_upper_pct"] = 99.0
+    assert verdicts.thesis_conclusions(values)[2].verdict == "not supported"
+    values["sim.feedforward_5mm_deviation_ratio"] = 0.2
+    assert verdicts.thesis_conclusions(values)[4].verdict == "supported"
