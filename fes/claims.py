@@ -150,6 +150,20 @@ def _for_both_controllers(group: str, name: str, where: str, quantity: str, unit
                        f"{group}.{which}.{name}", **kwargs) for which, label in CONTROLLERS)
 
 
+def _low_frequency_map(source: str, output: str, name: str, figure: str,
+                       relation: str) -> Claim:
+    """A thesis statement that a loop map's gain is above (or below) 0 dB at low frequencies."""
+    sources = {"d": "input disturbance", "n": "sensor noise"}
+    word, extreme = ("higher", "smallest") if relation == ">" else ("lower", "largest")
+    key = f"design.printed.map_{source}_to_{output}_low"
+    return Claim(key, f"section 4.6, Figure {figure}",
+                 f"gain from the {sources[source]} to the {name} at low frequencies ({extreme}, "
+                 "0.01-1 rad/s)", "dB", "0", f"{key}_{'min' if relation == '>' else 'max'}_dB",
+                 relation=relation, status="reproduced",
+                 note=f"the thesis: '{word} than 0 dB for all low frequencies', from the units of "
+                      "the map; 'low frequencies' is our band", basis="independent")
+
+
 CLAIMS: tuple[Claim, ...] = (
     # Chapter 3.3: identification
     Claim("ident.process_gain", "eq. 3.24", "process gain Kp of the decoupled stage",
@@ -237,24 +251,9 @@ CLAIMS: tuple[Claim, ...] = (
           basis_note="the lead (and with it the spring constant) was chosen so that the printed "
                      "controller gives these margins (appendix A.2); our plant has that lead and "
                      "spring"),
-    Claim("design.printed.map_d_to_e_low", "section 4.6, Figure 4.19",
-          "gain from the input disturbance to the error at low frequencies (smallest, "
-          "0.01-1 rad/s)", "dB", "0", "design.printed.map_d_to_e_low_min_dB", relation=">",
-          status="reproduced",
-          note="the thesis: 'higher than 0 dB for all low frequencies', from the units (A in, N "
-               "out); 'low frequencies' is our band", basis="independent"),
-    Claim("design.printed.map_d_to_y_low", "section 4.6, Figure 4.21",
-          "gain from the input disturbance to the output at low frequencies (smallest, "
-          "0.01-1 rad/s)", "dB", "0", "design.printed.map_d_to_y_low_min_dB", relation=">",
-          status="reproduced",
-          note="the thesis: 'higher than 0 dB for all low frequencies'; 'low frequencies' is our "
-               "band", basis="independent"),
-    Claim("design.printed.map_n_to_u_low", "section 4.6, Figure 4.23",
-          "gain from the sensor noise to the control current at low frequencies (largest, "
-          "0.01-1 rad/s)", "dB", "0", "design.printed.map_n_to_u_low_max_dB", relation="<",
-          status="reproduced",
-          note="the thesis: 'lower than 0 dB for all low frequencies'; 'low frequencies' is our "
-               "band", basis="independent"),
+    _low_frequency_map("d", "e", "error", "4.19", ">"),
+    _low_frequency_map("d", "y", "output", "4.21", ">"),
+    _low_frequency_map("n", "u", "control current", "4.23", "<"),
     Claim("design.printed.bandwidth_Hz", "Figure 4.15",
           "closed-loop bandwidth with the prefilter (the thesis's printed controller)", "Hz",
           "11.1", "design.printed.bandwidth_Hz", status="differs",
