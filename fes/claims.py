@@ -204,9 +204,13 @@ CLAIMS: tuple[Claim, ...] = (
                "surplus force pulls the force a little below 1000 N (feedforward on; less than the "
                "20 N steady-state allowance)", basis="requirement"),
     Claim("req.tracking_error", "section 3.1.2",
-          "largest force error under a position disturbance of up to 1 Hz", "N", "150",
-          "req.max_force_error_N", relation="<=", status="reproduced",
-          note="met: 1 Hz sinusoidal position move with a peak speed of 70 mm/s, feedforward on",
+          "largest force error in response to a step disturbance (a position disturbance of "
+          "at most 1 Hz)", "N", "150", "req.max_force_error_N", relation="<=",
+          status="reproduced",
+          note="met, as the thesis words it: the largest deviation after the 5 mm and 10 mm "
+               "position moves (step disturbances) in simulation, without feedforward. A 1 Hz "
+               "sinusoidal move at the full 70 mm/s, with feedforward, is also within it "
+               "(value req.sine_disturbance_error_N)",
           basis="requirement"),
     Claim("req.bandwidth", "section 3.1.2", "force bandwidth at 100 N amplitude", "Hz", "10",
           "req.bandwidth_100N_Hz", relation=">=", status="reproduced",

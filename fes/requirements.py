@@ -62,7 +62,7 @@ def thesis_requirements() -> Requirements:
     return Requirements(
         Requirement("force_at_max_speed_N", "force held while the tested screw runs at its "
                     "largest speed", ">=", 1000.0, "N", "req.force_at_max_speed_N", source),
-        Requirement("max_force_error_N", "largest force error under the position part's motion",
+        Requirement("max_force_error_N", "largest force error in response to a step disturbance",
                     "<=", 150.0, "N", "req.max_force_error_N", source),
         Requirement("bandwidth_Hz", "force bandwidth at 100 N amplitude", ">=", 10.0,
                     "Hz", "req.bandwidth_100N_Hz", source),

@@ -169,7 +169,9 @@ def simulation_values(result: scenarios.Simulations) -> ValueMap:
         "sim.uncertain_largest_spectral_radius": float(np.max(
             result.monte_carlo_spectral_radius)),
         "req.force_at_max_speed_N": req.force_at_max_speed_N,
-        "req.max_force_error_N": req.max_force_error_N,
+        "req.max_force_error_N": max(m["nominal"].disturbance_deviation_N,
+                                     m["nominal_10mm"].disturbance_deviation_N),
+        "req.sine_disturbance_error_N": req.max_force_error_N,
         "req.bandwidth_100N_Hz": req.bandwidth_100N_Hz,
         "req.steady_state_error_N": req.steady_state_error_N,
     }

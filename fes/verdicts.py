@@ -64,7 +64,8 @@ def thesis_conclusions(values: Mapping[str, float]) -> tuple[Verdict, ...]:
                 "with the desired performance.",
                 SUPPORTED if requirements_met else NOT_SUPPORTED,
                 ("req.tracking_error", "req.steady_state_error", "req.force_at_speed"),
-                f"in simulation the force error stays within {v['req.max_force_error_N']:.1f} N "
+                f"in simulation the force error after the step disturbances stays within "
+                f"{v['req.max_force_error_N']:.1f} N "
                 f"(at most 150 N) and the steady-state error is "
                 f"{v['req.steady_state_error_N']:.1f} N (at most 20 N); the force held at full "
                 f"speed, {v['req.force_at_max_speed_N']:.1f} N, is a little below 1000 N"),
