@@ -19,9 +19,12 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any, Callable
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from fes.weights import Weights
+if TYPE_CHECKING:
+    from fes.weights import Weights
 
 GAMMA_RULES = ("bound", "factor")
 """``bound``: the central controller at a fixed bound, or ``fallback_factor`` times the rig's
@@ -112,8 +115,11 @@ class DesignChoices:
         """Whether every choice is the thesis's."""
         return all(getattr(self, name).thesis for name in CHOICE_NAMES)
 
-    def weights(self) -> Weights:
-        """The weights and prefilter as :class:`fes.weights.Weights`."""
+    def weights(self) -> "Weights":
+        """The weights and prefilter as :class:`fes.weights.Weights` (imports python-control,
+        which reading a data folder does not need)."""
+        from fes.weights import Weights
+
         return Weights(self.W1.transfer_function(), self.W2.transfer_function(),
                        self.W3.transfer_function(), self.prefilter.transfer_function())
 
@@ -230,7 +236,7 @@ def thesis_choices() -> DesignChoices:
     )
 
 
-def thesis_weights() -> Weights:
+def thesis_weights() -> "Weights":
     """The thesis's weights and prefilter, eq. (4.26)-(4.28) and (4.30).
 
     >>> w = thesis_weights()

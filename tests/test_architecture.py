@@ -66,3 +66,15 @@ def test_the_virtual_bench_and_the_observer_sit_below_the_simulator_and_the_pipe
     assert "simulate" not in graph["observer"] and "observer" not in graph["simulate"]
     assert graph["plant"] <= {"params"}
     assert {"rig", "pipeline"} <= graph["lab"]
+
+
+def test_reading_a_data_folder_does_not_import_python_control():
+    """Loading and validating a folder, and reading a cached ledger, stay light (no control)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from fes import data, claims, choices, requirements; "
+            "data.load(); assert 'control' not in sys.modules, 'control imported'")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
