@@ -158,7 +158,7 @@ def run(setup: Setup, refs: References, *, delta: np.ndarray | None = None, nois
 
     ``feedforward`` is the constant of eq. (4.45); ``feedforward_filter`` uses Fs of eq. (4.44)
     instead; ``designed_feedforward`` uses the folder's feedforward choice (either); ``observer`` feeds the controller a force estimate (:mod:`fes.observer`); ``record``
-    picks the signals to keep (a Monte Carlo batch needs only the force).
+    picks the signals to keep (a Monte Carlo batch keeps the force and the current).
     """
     if designed_feedforward:
         feedforward_filter = setup.feedforward_gain is None
@@ -560,7 +560,8 @@ class Simulations:
     ``runs`` by name: ``nominal`` (step and 5 mm move), ``noise`` (with load-cell noise),
     ``feedforward_5mm`` (the folder's feedforward choice, eq. 4.45 by default),
     ``feedforward_filter_5mm`` (the filter of eq. 4.44), the same three for the
-    10 mm move, and the Monte Carlo batches ``monte_carlo`` and ``monte_carlo_noise`` (force only).
+    10 mm move, and the Monte Carlo batches ``monte_carlo`` and ``monte_carlo_noise`` (force
+    and current).
     ``metrics`` holds the step metrics of every run that is not a batch.
     """
 
@@ -595,9 +596,9 @@ def simulations(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
         "nominal_10mm": run(setup, refs10),
         "feedforward_10mm": run(setup, refs10, designed_feedforward=True),
         "feedforward_filter_10mm": run(setup, refs10, feedforward_filter=True),
-        "monte_carlo": run(setup, refs5, delta=delta, record=("force",)),
+        "monte_carlo": run(setup, refs5, delta=delta, record=("force", "current")),
         "monte_carlo_noise": run(setup, refs5, delta=delta, noise=True, seed=seed,
-                                 record=("force",)),
+                                 record=("force", "current")),
     }
     metrics = {name: step_metrics(refs10 if "10mm" in name else refs5, result.force_N[0])
                for name, result in runs.items() if not name.startswith("monte_carlo")}
