@@ -102,6 +102,9 @@ class Claim:
     note: str = ""
     basis: str = ""
     basis_note: str = ""
+    assumes: str = ""
+    """An assumption of ours the value rests on (our position controller, for the claims the
+    position part's motion sets); such a claim is not counted as independently reproduced."""
 
     def __post_init__(self) -> None:
         if self.basis not in BASES:
@@ -164,6 +167,11 @@ def _low_frequency_map(source: str, output: str, name: str, figure: str,
                       "the map; 'low frequencies' is our band", basis="independent")
 
 
+POSITION_LOOP = ("our position controller: the thesis's model predictive controller is not "
+                 "given, and the surplus force depends on how the position part moves")
+"""The assumption behind every claim that the position part's motion sets."""
+
+
 CLAIMS: tuple[Claim, ...] = (
     # Chapter 3.3: identification
     Claim("ident.process_gain", "eq. 3.24", "process gain Kp of the decoupled stage",
@@ -202,7 +210,8 @@ CLAIMS: tuple[Claim, ...] = (
           "N", "1000", "req.force_at_max_speed_N", relation=">=", status="differs",
           note="not met to the letter in our simulation: while the screw runs at 70 mm/s the "
                "surplus force pulls the force a little below 1000 N (feedforward on; less than the "
-               "20 N steady-state allowance)", basis="requirement"),
+               "20 N steady-state allowance)", basis="requirement",
+          assumes=POSITION_LOOP),
     Claim("req.tracking_error", "section 3.1.2",
           "largest force error in response to a step disturbance (a position disturbance of "
           "at most 1 Hz)", "N", "150", "req.max_force_error_N", relation="<=",
@@ -211,7 +220,8 @@ CLAIMS: tuple[Claim, ...] = (
                "position moves (step disturbances) in simulation, without feedforward. A 1 Hz "
                "sinusoidal move at the full 70 mm/s, with feedforward, is also within it "
                "(value req.sine_disturbance_error_N)",
-          basis="requirement"),
+          basis="requirement",
+          assumes=POSITION_LOOP),
     Claim("req.bandwidth", "section 3.1.2", "force bandwidth at 100 N amplitude", "Hz", "10",
           "req.bandwidth_100N_Hz", relation=">=", status="reproduced",
           note="met: sine sweep of 100 N on 1000 N through the prefilter, amplitude fitted",
@@ -355,24 +365,28 @@ CLAIMS: tuple[Claim, ...] = (
           "sim.disturbance_5mm_max_deviation_N", tolerance=50.0, status="differs",
           note="'around 100 N': one significant figure. The surplus force depends on how the "
                "position part moves; its MPC is not specified, and ours (a PD with a shaped "
-               "command) moves the screw more gently", basis="independent"),
+               "command) moves the screw more gently", basis="independent",
+          assumes=POSITION_LOOP),
     Claim("sim.disturbance_recovery", "section 5.1, Figure 5.4",
           "time for the 5 mm disturbance to die out", "s", "0.35",
           "sim.disturbance_5mm_recovery_time_s", status="differs",
           note="ours: until the error stays within 20 N; the thesis states no threshold, and the "
-               "position controller is ours", basis="independent"),
+               "position controller is ours", basis="independent",
+          assumes=POSITION_LOOP),
     Claim("sim.feedforward_5mm", "section 5.1, Figure 5.6",
           "largest deviation with feedforward over that without, 5 mm move", "", "1",
           "sim.feedforward_5mm_deviation_ratio", relation="<", status="reproduced",
           note="the thesis states a decrease (ratio below 1); it calls the disturbance highly "
                "eliminated, which a reduction by this ratio does not bear out",
-          basis="independent"),
+          basis="independent",
+          assumes=POSITION_LOOP),
     Claim("sim.feedforward_10mm", "section 5.1, Figure 5.7",
           "largest deviation with feedforward over that without, 10 mm move", "", "1",
           "sim.feedforward_10mm_deviation_ratio", relation="<", status="reproduced",
           note="the thesis states a decrease (ratio below 1); it calls the disturbance highly "
                "eliminated, which a reduction by this ratio does not bear out",
-          basis="independent"),
+          basis="independent",
+          assumes=POSITION_LOOP),
     Claim("sim.uncertain_unstable_runs", "section 5.1, Figures 5.8-5.9",
           "unstable runs among the sampled uncertain plants", "", "0",
           "sim.uncertain_unstable_runs", relation="<=", status="reproduced",
@@ -393,46 +407,54 @@ CLAIMS: tuple[Claim, ...] = (
           "exp.disturbance_5mm_max_deviation_N", tolerance=50.0, status="differs",
           note="'around 100 N': one significant figure. Synthetic experiment on the virtual rig "
                "with our position controller, which moves the screw more gently than the "
-               "thesis's MPC", basis="independent"),
+               "thesis's MPC", basis="independent",
+          assumes=POSITION_LOOP),
     Claim("exp.disturbance_10mm_deviation", "section 5.2.2, Figure 5.13",
           "largest force deviation after the 10 mm move, experiment", "N", "100",
           "exp.disturbance_10mm_max_deviation_N", tolerance=50.0, status="differs",
           note="'around 100 N': one significant figure; synthetic experiment, our position "
-               "controller", basis="independent"),
+               "controller", basis="independent",
+          assumes=POSITION_LOOP),
     Claim("exp.disturbance_recovery", "section 5.2.2, Figures 5.12-5.13",
           "time for the disturbance to die out, experiment", "s", "0.45",
           "exp.disturbance_5mm_recovery_time_s", status="differs",
           note="ours: until the logged force stays within 20 N; slower than in simulation, as in "
-               "the thesis, from friction, delay and the driver", basis="independent"),
+               "the thesis, from friction, delay and the driver", basis="independent",
+          assumes=POSITION_LOOP),
     Claim("exp.disturbance_10mm_recovery", "section 5.2.2, Figures 5.12-5.13",
           "time for the 10 mm disturbance to die out, experiment", "s", "0.45",
           "exp.disturbance_10mm_recovery_time_s", status="differs",
           note="the thesis gives one time for both moves; ours: until the logged force stays "
-               "within 20 N", basis="independent"),
+               "within 20 N", basis="independent",
+          assumes=POSITION_LOOP),
     Claim("exp.feedforward_5mm_recovery", "section 5.2.2, Figure 5.14",
           "time to die out with feedforward over that without, 5 mm move, experiment", "", "1",
           "exp.feedforward_5mm_recovery_ratio", relation="<", status="reproduced",
           note="the thesis: the settling time of the transition decreases with the feedforward",
-          basis="independent"),
+          basis="independent",
+          assumes=POSITION_LOOP),
     Claim("exp.feedforward_10mm_recovery", "section 5.2.2, Figure 5.15",
           "time to die out with feedforward over that without, 10 mm move, experiment", "", "1",
           "exp.feedforward_10mm_recovery_ratio", relation="<", status="differs",
           note="the thesis: the settling time of the transition decreases with the feedforward. "
                "On the virtual rig it grows for the 10 mm move: the error takes longer to stay "
                "within 20 N with the constant feedforward than without it",
-          basis="independent"),
+          basis="independent",
+          assumes=POSITION_LOOP),
     Claim("exp.feedforward_5mm", "section 5.2.2, Figure 5.14",
           "largest deviation with feedforward over that without, 5 mm move, experiment", "",
           "1", "exp.feedforward_5mm_deviation_ratio", relation="<", status="reproduced",
           note="the thesis states a decrease (ratio below 1); it calls the disturbance highly "
                "eliminated, which a reduction by this ratio does not bear out",
-          basis="independent"),
+          basis="independent",
+          assumes=POSITION_LOOP),
     Claim("exp.feedforward_10mm", "section 5.2.2, Figure 5.15",
           "largest deviation with feedforward over that without, 10 mm move, experiment", "",
           "1", "exp.feedforward_10mm_deviation_ratio", relation="<", status="reproduced",
           note="the thesis states a decrease (ratio below 1); it calls the disturbance highly "
                "eliminated, which a reduction by this ratio does not bear out",
-          basis="independent"),
+          basis="independent",
+          assumes=POSITION_LOOP),
     Claim("exp.amplitude_ratio_12Hz", "section 5.2.2, Figure 5.16",
           "force amplitude ratio of a 12 Hz sine, experiment", "", "0.707",
           "exp.amplitude_ratio_12Hz", relation=">=", status="differs",
@@ -514,7 +536,7 @@ class ClaimResult:
             "ours": self.ours if self.ours is None or math.isfinite(self.ours) else None,
             "tolerance": claim.allowed_deviation if claim.relation == "=" else 0.0,
             "status": self.outcome, "note": claim.note, "basis": claim.basis,
-            "basis_note": claim.basis_note,
+            "basis_note": claim.basis_note, "assumes": claim.assumes,
         }
 
 
@@ -552,7 +574,7 @@ class Ledger:
                 "thesis": f"{symbols[claim.relation]}{claim.printed}{tolerance}{unit}",
                 "ours": "" if result.ours is None else f"{result.ours:.6g}{unit}",
                 "status": result.outcome,
-                "basis": claim.basis,
+                "basis": claim.basis + (" (assumes our position loop)" if claim.assumes else ""),
                 # A note explains a comparison with the thesis: shown only where one is made.
                 "note": claim.note if result.outcome in ("reproduced", "differs") else "",
             })
@@ -679,8 +701,12 @@ def basis_headline(records: Iterable[Mapping]) -> str:
     independent = table["independent"]
     others = [table[basis] for basis in BASES if basis != "independent"]
     agree = sum(row["reproduced"] for row in others)
-    text = (f"{len(records)} claims; independent: {independent['reproduced']} of "
-            f"{sum(independent.values())} reproduced; calibrated, construction or requirement: "
+    assuming = sum(1 for record in records if record["basis"] == "independent"
+                   and record.get("assumes") and record["status"] == "reproduced")
+    text = (f"{len(records)} claims; independent: {independent['reproduced'] - assuming} of "
+            f"{sum(independent.values())} reproduced"
+            + (f" (and {assuming} more that rest on our position loop)" if assuming else "")
+            + f"; calibrated, construction or requirement: "
             f"{agree} of {sum(sum(row.values()) for row in others)} agree; "
             f"{sum(row['differs'] for row in table.values())} differ")
     for outcome in ("pending", "n/a", "no data", "invalid"):

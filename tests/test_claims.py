@@ -143,6 +143,10 @@ def test_every_claim_has_a_basis_and_the_headline_counts_only_independent_agreem
                              basis="construction", basis_note="set to the thesis's value"),)
     ledger = claims.evaluate({"a": 1.0}, True, registry)
     assert "independent: 0 of 0 reproduced" in claims.basis_headline(ledger.records())
+    assuming = (Claim("b", "w", "q", "", "1.0", "b", status="reproduced",
+                      assumes="our position controller"),)
+    text = claims.basis_headline(claims.evaluate({"b": 1.0}, True, assuming).records())
+    assert "independent: 0 of 1 reproduced (and 1 more that rest on our position loop)" in text
     assert ledger.records()[0]["basis"] == "construction"
 
 

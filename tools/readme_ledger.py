@@ -36,7 +36,8 @@ def render(document: dict) -> str:
              f"thesis reference data, `{document['fingerprint'][:12]}`). Only an *independent* "
              "claim, computed from our data and methods without the thesis's number, counts as "
              "reproduced; the others agree by calibration, by construction, or as a requirement "
-             "met.", "",
+             "met. Claims that the position part's motion sets rest on our position controller "
+             "(the thesis's is not given) and are counted apart.", "",
              "| basis | claims | agree | differ |", "|---|---|---|---|"]
     for basis in BASES:
         row = table[basis]
