@@ -476,11 +476,6 @@ def toml_lines(design: DesignChoices) -> list[str]:
     return lines
 
 
-def documentation_rows() -> list[dict[str, str]]:
-    """The ``[design]`` keys with the thesis's defaults, for ``data/README.md`` and its test."""
-    return thesis_choices().rows()
-
-
 __all__ = ["Choice", "TransferChoice", "GammaPolicy", "FeedforwardChoice", "DesignChoices",
            "thesis_choices", "thesis_weights", "read_design", "DESIGN_KEYS", "GAMMA_RULES", "FEEDFORWARD_RULES",
-           "CHOICE_NAMES", "documentation_rows"]
+           "CHOICE_NAMES"]

@@ -213,7 +213,7 @@ def designs(rig: RigData) -> Designs:
                                                     policy.fallback_factor * optimal.gamma)
             else:
                 ours = synthesis.design_central(ours_tf, own_weights,
-                                                policy.value * optimal.gamma)
+                                                policy.bound(optimal.gamma))
         except failures as error:
             raise _no_design(rig, f"central controller: {str(error).strip().splitlines()[-1]}")
         if not ours.analysis.internally_stable:

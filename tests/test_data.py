@@ -503,3 +503,33 @@ def test_a_relative_fes_data_is_read_from_the_working_directory_first(rig_folder
     assert data.resolve_data_dir() == rig_folder.resolve()
     monkeypatch.setenv("FES_DATA", "data")  # not here: the repository's
     assert data.resolve_data_dir() == data.DEFAULT_DATA_DIR
+
+
+@pytest.mark.parametrize("gamma, feedforward", [
+    ('{ rule = "factor", value = 1.5, source = "test" }', '{ rule = "filter" }'),
+    ('{ rule = "bound", value = 0.3, fallback_factor = 1.2 }',
+     '{ rule = "mean_gain", band_Hz = [5.0, 200.0] }'),
+])
+def test_the_design_follows_the_folder_s_gamma_and_feedforward_rules(rig_folder, gamma,
+                                                                     feedforward):
+    from fes import pipeline
+
+    text = (rig_folder / "rig.toml").read_text()
+    lines = [f"gamma = {gamma}" if line.startswith("gamma = ") else
+             f"feedforward = {feedforward}" if line.startswith("feedforward = ") else line
+             for line in text.splitlines()]
+    (rig_folder / "rig.toml").write_text("\n".join(lines) + "\n")
+    rig = data.load(rig_folder)
+    designs = pipeline.designs(rig)
+    optimum = designs.optimal.gamma
+    if 'rule = "factor"' in gamma:
+        assert designs.gamma_rule_applied == "factor"
+        assert designs.ours.gamma == pytest.approx(1.5 * optimum)
+        assert designs.feedforward_gain is None  # the filter Fs of eq. 4.44
+    else:  # 0.3 is below the optimum: the fallback applies
+        assert designs.gamma_rule_applied == "fallback"
+        assert designs.ours.gamma == pytest.approx(1.2 * optimum)
+        assert designs.feedforward_band_Hz == (5.0, 200.0)
+        assert designs.feedforward_gain == pytest.approx(designs.feedforward_ours_constant)
+    assert {row["choice"] for row in rig.design.rows()
+            if row["key"] in ("[design] gamma", "[design] feedforward")} == {"this rig's choice"}
