@@ -358,8 +358,8 @@ CLAIMS: tuple[Claim, ...] = (
           note="the thesis's criterion: from the step command until the force stays within 2 % of "
                "the 1000 N final value. The 20000 N/s rate limit alone takes 50 ms to reach it, so "
                "no rate-limited run can settle in 15 ms by this criterion. Our reading, from the "
-               "ramp's end against the prefiltered reference, gives 13 ms "
-               "(sim.step_settling_after_ramp_s)", basis="independent"),
+               "ramp's end against the prefiltered reference, is within 15 ms "
+               "(value sim.step_settling_after_ramp_s)", basis="independent"),
     Claim("sim.disturbance_deviation", "section 5.1, Figure 5.4",
           "largest force deviation after the 5 mm position move", "N", "100",
           "sim.disturbance_5mm_max_deviation_N", tolerance=50.0, status="differs",

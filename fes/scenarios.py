@@ -249,6 +249,14 @@ def noise_metrics(run: simulate.Run, sample: int = 0) -> NoiseMetrics:
                         float(np.std(run.current_cmd_A[sample][hold])), float(np.std(force)))
 
 
+def noise_band_N(run: simulate.Run, sample: int = 0) -> float:
+    """Peak-to-peak of the simulated load-cell noise (reading less true force) over the hold of
+    :func:`hold_window`: the band the thesis reads off its load cell's record (Figure 5.5)."""
+    hold = hold_window(run.time_s)
+    noise = run.measured_force_N[sample][hold] - run.force_N[sample][hold]
+    return float(np.max(noise) - np.min(noise))
+
+
 def fit_sine(time_s: np.ndarray, signal: np.ndarray, frequency_Hz: float) -> tuple[float, float]:
     """Amplitude and phase (rad) of the sine of a given frequency that best fits a signal.
 
@@ -499,11 +507,6 @@ class Experiments:
     timing: Mapping[str, ExperimentTiming]
     metrics: Mapping[str, ExperimentMetrics]
     sine: SineResult | None
-
-    @property
-    def amplitude_ratio_12Hz(self) -> float | None:
-        """The sine's ratio to its command (named for the thesis's 12 Hz test)."""
-        return None if self.sine is None else self.sine.ratio
 
 
 def experiments(logs: Mapping[str, Any], prefilter: simulate.DiscreteController,

@@ -138,14 +138,6 @@ def robustness_values(name: str, result: "ControllerRobustness") -> ValueMap:
 
 
 
-def noise_band_N(run: simulate.Run) -> float:
-    """Peak-to-peak of the simulated load-cell noise (reading less true force) over the hold of
-    :func:`fes.scenarios.hold_window`: the band the thesis reads off Figure 5.5."""
-    hold = scenarios.hold_window(run.time_s)
-    noise = run.measured_force_N[0][hold] - run.force_N[0][hold]
-    return float(np.max(noise) - np.min(noise))
-
-
 def simulation_values(result: scenarios.Simulations) -> ValueMap:
     """The key numbers of section 5.1 and of the requirement tests (section 3.1.2)."""
     m = result.metrics
@@ -159,7 +151,7 @@ def simulation_values(result: scenarios.Simulations) -> ValueMap:
         "sim.disturbance_5mm_recovery_time_s": m["nominal"].disturbance_recovery_s,
         "sim.disturbance_10mm_max_deviation_N": m["nominal_10mm"].disturbance_deviation_N,
         "sim.noise.disturbance_5mm_max_deviation_N": m["noise"].disturbance_deviation_N,
-        "sim.noise_band_N": noise_band_N(result.runs["noise"]),
+        "sim.noise_band_N": scenarios.noise_band_N(result.runs["noise"]),
         "sim.feedforward_5mm_deviation_ratio": (m["feedforward_5mm"].disturbance_deviation_N
                                                 / m["nominal"].disturbance_deviation_N),
         "sim.feedforward_10mm_deviation_ratio": (m["feedforward_10mm"].disturbance_deviation_N
