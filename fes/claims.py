@@ -8,6 +8,12 @@ tolerance that the printed precision implies, which computed value (a dotted key
     ours agrees within the tolerance (for a bound: satisfies it);
 ``differs``
     ours does not, and ``note`` says why;
+``consistent``
+    ours does not, but the thesis value, read to its printed precision (the range a printed
+    number stands for), meets the interval that the reconstruction leaves open: the claim's value
+    over the lead interval that the printed digits of the margins allow (appendix A.2; computed
+    at both ends, keys ``<value>@lead_min`` and ``<value>@lead_max``). Our data cannot tell such
+    a claim from a reproduction, nor confirm it;
 ``pending``
     the computation belongs to a chapter not written yet; no value is made up meanwhile.
 
@@ -39,7 +45,10 @@ ours, so agreement is expected; ``construction``: ours is arithmetic on the thes
 or recovers a synthetic truth that was set to the thesis's value; ``requirement``: a target of
 section 3.1.2, tested on our rig. Only an independent agreement counts as reproduced in the
 headline."""
-STATUSES = ("reproduced", "differs", "pending")
+STATUSES = ("reproduced", "consistent", "differs", "pending")
+INTERVAL_ENDS = ("lead_min", "lead_max")
+"""The ends of the lead interval (:func:`fes.reconstruction.consistent_lead_interval`) at which
+a claim that depends on the reconstructed lead and spring is also computed."""
 OUTCOMES = STATUSES + ("n/a", "no data", "invalid")
 """What a comparison can give: an expected status, ``n/a`` on a folder that is not the thesis
 reference, ``no data`` where the folder lacks the logs the value needs, or ``invalid`` for a value
@@ -115,8 +124,9 @@ class Claim:
             raise ValueError(f"{self.id}: relation must be one of {RELATIONS}")
         if self.status not in STATUSES:
             raise ValueError(f"{self.id}: status must be one of {STATUSES}")
-        if self.status == "differs" and not self.note:
-            raise ValueError(f"{self.id}: a claim that differs needs the reason in its note")
+        if self.status in ("differs", "consistent") and not self.note:
+            raise ValueError(f"{self.id}: a claim that is {self.status} needs the reason in its "
+                             "note")
 
     @property
     def thesis(self) -> float:
@@ -148,9 +158,13 @@ CONTROLLERS = (("printed", "the thesis's printed controller, eq. 4.29"),
 
 def _for_both_controllers(group: str, name: str, where: str, quantity: str, unit: str,
                           printed: str, **kwargs) -> tuple[Claim, ...]:
-    """The same claim once for the printed controller and once for ours."""
+    """The same claim once for the printed controller and once for ours; a keyword given as a
+    dict (``{"printed": ..., "ours": ...}``) differs between the two."""
     return tuple(Claim(f"{group}.{which}.{name}", where, f"{quantity} ({label})", unit, printed,
-                       f"{group}.{which}.{name}", **kwargs) for which, label in CONTROLLERS)
+                       f"{group}.{which}.{name}",
+                       **{key: value[which] if isinstance(value, dict) else value
+                          for key, value in kwargs.items()})
+                 for which, label in CONTROLLERS)
 
 
 def _low_frequency_map(source: str, output: str, name: str, figure: str,
@@ -240,9 +254,11 @@ CLAIMS: tuple[Claim, ...] = (
                "central controller was computed (appendix A.3)", basis="independent"),
     Claim("design.printed.gain_margin_dB", "Figure 4.13",
           "gain margin of L = P K (the thesis's printed controller, eq. 4.29)", "dB", "10.3",
-          "design.printed.gain_margin_dB", status="differs",
-          note="just outside the printed precision: the spring constant is reconstructed "
-               "(3.2e5 N/m, a round value; appendix A) and the printed matrices are rounded",
+          "design.printed.gain_margin_dB", status="consistent",
+          note="at the rig file's round lead and spring (5 mm, 320 N/mm: k l^2 a little below the "
+               "zero pair's) just outside the printed precision; the lead interval is where both "
+               "margins round to the printed ones, so the thesis value lies in it by "
+               "construction (appendix A.2)",
           basis="calibrated",
           basis_note="the lead (and with it the spring constant) was chosen so that the printed "
                      "controller gives these margins (appendix A.2)"),
@@ -254,9 +270,10 @@ CLAIMS: tuple[Claim, ...] = (
                      "spring"),
     Claim("design.printed.phase_margin_deg", "Figure 4.13",
           "phase margin of L = P K (the thesis's printed controller, eq. 4.29)", "deg", "38.6",
-          "design.printed.phase_margin_deg", status="differs",
-          note="0.1 deg off: the printed matrices have four digits and the spring constant is "
-               "reconstructed (appendix A)", basis="calibrated",
+          "design.printed.phase_margin_deg", status="consistent",
+          note="at the rig file's round lead and spring (5 mm, 320 N/mm) 0.1 deg off; the lead "
+               "interval is where both margins round to the printed ones, so the thesis value "
+               "lies in it by construction (appendix A.2)", basis="calibrated",
           basis_note="the lead (and with it the spring constant) was chosen so that the printed "
                      "controller gives these margins (appendix A.2)"),
     Claim("design.ours.phase_margin_deg", "Figure 4.13",
@@ -270,9 +287,12 @@ CLAIMS: tuple[Claim, ...] = (
     _low_frequency_map("n", "u", "control current", "4.23", "<"),
     Claim("design.printed.bandwidth_Hz", "Figure 4.15",
           "closed-loop bandwidth with the prefilter (the thesis's printed controller)", "Hz",
-          "11.1", "design.printed.bandwidth_Hz", status="differs",
-          note="ours is the -3 dB frequency of |F T|; the thesis does not state its definition "
-               "and reads the value off a plot", basis="independent"),
+          "11.1", "design.printed.bandwidth_Hz", status="consistent",
+          note="ours is the -3 dB frequency of |F T|, our definition: the thesis does not state "
+               "its own and reads the value off a plot. At the rig file's round lead and spring "
+               "it differs; over the lead interval the printed digits allow (appendix A.2) it "
+               "meets the thesis's 11.05-11.15 Hz, so our data can neither confirm nor refute it",
+          basis="independent"),
     Claim("design.ours.bandwidth_Hz", "Figure 4.15",
           "closed-loop bandwidth with the prefilter (our central controller)", "Hz", "11.1",
           "design.ours.bandwidth_Hz", status="differs",
@@ -289,11 +309,18 @@ CLAIMS: tuple[Claim, ...] = (
     # controller on the identified plant)
     *_for_both_controllers("robust", "rs_margin_lower_pct", "section 4.7.3",
                            "robust stability margin, lower bound (1 / peak of the mu upper bound)",
-                           "%", "951", status="differs",
-                           note="the printed controller cancels the resonance with rounded zeros, "
-                                "so its margins move with the reconstructed spring constant; ours, "
-                                "designed for its own plant, lands close; brute force over the box "
-                                "lies inside our bracket", basis="independent"),
+                           "%", "951", status={"printed": "differs", "ours": "consistent"},
+                           note={"printed": "the printed controller cancels the resonance with "
+                                            "rounded zeros, so its margin moves with the "
+                                            "reconstructed spring constant, and stays below the "
+                                            "thesis's over the whole lead interval; brute force "
+                                            "over the box lies inside our bracket",
+                                 "ours": "at the rig file's round lead and spring ours lands a "
+                                         "little above; over the lead interval the printed "
+                                         "digits allow (appendix A.2) it meets the thesis's "
+                                         "value; brute force over the box lies inside our "
+                                         "bracket"},
+                           basis="independent"),
     *_for_both_controllers("robust", "rs_margin_upper_pct", "section 4.7.3",
                            "destabilizing perturbation (1 / peak of the mu lower bound)", "%",
                            "964", status="differs",
@@ -513,6 +540,15 @@ def pinned_values() -> dict[str, float]:
     return json.loads(PINNED_FILE.read_text(encoding="utf-8"))["values"]
 
 
+def pin_entries(result: "ClaimResult") -> dict[str, float]:
+    """What a claim's result pins: our value under the claim's id and, for a claim with a lead
+    interval, its two ends under ``<id>@low`` and ``<id>@high``."""
+    entries = {} if result.ours is None else {result.claim.id: result.ours}
+    if result.interval is not None:
+        entries[f"{result.claim.id}@low"], entries[f"{result.claim.id}@high"] = result.interval
+    return entries
+
+
 def claims_by_id() -> dict[str, Claim]:
     """The registry as a mapping from id to claim."""
     return {claim.id: claim for claim in CLAIMS}
@@ -526,6 +562,9 @@ class ClaimResult:
     claim: Claim
     ours: float | None
     outcome: str
+    interval: tuple[float, float] | None = None
+    """Our value's range over the lead interval (appendix A.2), for a claim that depends on the
+    reconstructed lead and spring; ``None`` for the others."""
 
     def record(self) -> dict:
         """The JSON record of ``fes report --json``."""
@@ -537,6 +576,7 @@ class ClaimResult:
             "tolerance": claim.allowed_deviation if claim.relation == "=" else 0.0,
             "status": self.outcome, "note": claim.note, "basis": claim.basis,
             "basis_note": claim.basis_note, "assumes": claim.assumes,
+            "interval": None if self.interval is None else list(self.interval),
         }
 
 
@@ -573,10 +613,13 @@ class Ledger:
                 "quantity": claim.quantity,
                 "thesis": f"{symbols[claim.relation]}{claim.printed}{tolerance}{unit}",
                 "ours": "" if result.ours is None else f"{result.ours:.6g}{unit}",
+                "interval": ("" if result.interval is None else
+                             f"{result.interval[0]:.4g} to {result.interval[1]:.4g}{unit}"),
                 "status": result.outcome,
                 "basis": claim.basis + (" (assumes our position loop)" if claim.assumes else ""),
                 # A note explains a comparison with the thesis: shown only where one is made.
-                "note": claim.note if result.outcome in ("reproduced", "differs") else "",
+                "note": claim.note if result.outcome in ("reproduced", "consistent",
+                                                         "differs") else "",
             })
         return rows
 
@@ -585,6 +628,16 @@ class Ledger:
             if result.claim.id == claim_id:
                 return result
         raise KeyError(claim_id)
+
+
+def lead_interval(values: Mapping[str, float], key: str) -> tuple[float, float] | None:
+    """The range of a value over the lead interval, from its values at both ends
+    (``<key>@lead_min``, ``<key>@lead_max``), or ``None`` where they were not computed or are not
+    finite."""
+    ends = [values.get(f"{key}@{end}") for end in INTERVAL_ENDS]
+    if any(end is None or not math.isfinite(float(end)) for end in ends):
+        return None
+    return (float(min(ends)), float(max(ends)))
 
 
 def evaluate(values: Mapping[str, float], reference: bool,
@@ -606,6 +659,7 @@ def evaluate(values: Mapping[str, float], reference: bool,
     lacking = tuple(no_data)
     for claim in claims:
         ours = values.get(claim.value)
+        outcome = None
         if ours is None and lacking and claim.value.startswith(lacking):
             outcome = "no data"
         elif ours is None:
@@ -614,9 +668,16 @@ def evaluate(values: Mapping[str, float], reference: bool,
             outcome = "invalid"
         elif not reference:
             outcome = "n/a"
-        else:
+        interval = lead_interval(values, claim.value)
+        if outcome is None:
             outcome = "reproduced" if claim.agrees(float(ours)) else "differs"
-        results.append(ClaimResult(claim, None if ours is None else float(ours), outcome))
+            tolerance = claim.allowed_deviation
+            if (outcome == "differs" and interval is not None and claim.relation == "="
+                    and interval[0] <= claim.thesis + tolerance
+                    and claim.thesis - tolerance <= interval[1]):
+                outcome = "consistent"
+        results.append(ClaimResult(claim, None if ours is None else float(ours), outcome,
+                                   interval))
     return Ledger(tuple(results), reference)
 
 
@@ -660,6 +721,15 @@ def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
                                   abs_tol=PIN_ABSOLUTE_TOLERANCE):
                 problems.append(f"{claim.id} ({claim.where}): our value {result.ours!r} drifted "
                                 f"from its pinned {pinned!r}")
+            for key, value in pin_entries(result).items():
+                if key == claim.id:
+                    continue
+                if key not in pins:
+                    problems.append(f"{key}: no pinned value (run python tools/pin_values.py)")
+                elif not math.isclose(value, pins[key], rel_tol=PIN_RELATIVE_TOLERANCE,
+                                      abs_tol=PIN_ABSOLUTE_TOLERANCE):
+                    problems.append(f"{key} ({claim.where}): the interval's end {value!r} "
+                                    f"drifted from its pinned {pins[key]!r}")
         if result.outcome in ("n/a", "no data") or result.outcome == claim.status:
             continue
         problems.append(f"{claim.id} ({claim.where}): expected {claim.status}, got "
@@ -708,7 +778,9 @@ def basis_headline(records: Iterable[Mapping]) -> str:
             + (f" (and {assuming} more that rest on our position loop)" if assuming else "")
             + f"; calibrated, construction or requirement: "
             f"{agree} of {sum(sum(row.values()) for row in others)} agree; "
-            f"{sum(row['differs'] for row in table.values())} differ")
+            + (f"{consistent} consistent with the reconstruction's interval; "
+               if (consistent := sum(row["consistent"] for row in table.values())) else "")
+            + f"{sum(row['differs'] for row in table.values())} differ")
     for outcome in ("pending", "n/a", "no data", "invalid"):
         count = sum(row[outcome] for row in table.values())
         if count:

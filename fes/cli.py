@@ -117,7 +117,7 @@ def _check(rig: data.RigData) -> str:
 
 
 def _table(ledger: claims.Ledger) -> str:
-    columns = ("claim", "thesis", "ours", "status", "basis")
+    columns = ("claim", "thesis", "ours", "interval", "status", "basis")
     rows = [dict(zip(columns, columns))] + ledger.display_rows()
     widths = [max(len(row[column]) for row in rows) for column in columns]
     lines = ["  ".join(row[column].ljust(width) for column, width in zip(columns, widths))

@@ -29,7 +29,8 @@ import numpy as np
 
 if TYPE_CHECKING:
     from fes.choices import DesignChoices
-    from fes import feedforward, ident, robust, scenarios, simulate, synthesis, weights
+    from fes import feedforward, ident, reconstruction, robust, scenarios, simulate, synthesis
+    from fes import weights
     from fes.params import ForcePlantParameters
 
 T = TypeVar("T")
@@ -174,6 +175,20 @@ def _no_design(rig: RigData, cause: str) -> RigDataError:
                                  "raise W2 and W3's crossover (data/README.md, [design])")
 
 
+def _central_by_rule(plant, chosen_weights, policy, optimal_gamma: float):
+    """The central controller at the bound the folder's gamma rule gives, and the rule applied
+    (``bound``, ``fallback`` where the bound lies below the optimum, or ``factor``)."""
+    from fes import synthesis
+
+    if policy.rule == "bound":
+        try:
+            return synthesis.design_central(plant, chosen_weights, policy.value), "bound"
+        except ValueError:
+            return (synthesis.design_central(plant, chosen_weights,
+                                             policy.fallback_factor * optimal_gamma), "fallback")
+    return synthesis.design_central(plant, chosen_weights, policy.bound(optimal_gamma)), "factor"
+
+
 def designs(rig: RigData) -> Designs:
     """The designs of :class:`Designs` for a data folder.
 
@@ -201,19 +216,8 @@ def designs(rig: RigData) -> Designs:
             optimal = synthesis.design_optimal(ours_tf, own_weights)
         except failures as error:
             raise _no_design(rig, f"optimal synthesis: {str(error).strip().splitlines()[-1]}")
-        policy = chosen.gamma
-        rule = policy.rule
         try:
-            if rule == "bound":
-                try:
-                    ours = synthesis.design_central(ours_tf, own_weights, policy.value)
-                except ValueError:
-                    rule = "fallback"
-                    ours = synthesis.design_central(ours_tf, own_weights,
-                                                    policy.fallback_factor * optimal.gamma)
-            else:
-                ours = synthesis.design_central(ours_tf, own_weights,
-                                                policy.bound(optimal.gamma))
+            ours, rule = _central_by_rule(ours_tf, own_weights, chosen.gamma, optimal.gamma)
         except failures as error:
             raise _no_design(rig, f"central controller: {str(error).strip().splitlines()[-1]}")
         if not ours.analysis.internally_stable:
@@ -269,6 +273,90 @@ def robustness(rig: RigData, controller: str = "ours") -> ControllerRobustness:
     if controller not in DESIGNS:
         raise KeyError(f"no design {controller!r}; choose from {DESIGNS}")
     return _stage("robustness", rig, compute, controller=controller)
+
+
+# --- appendix A.2: what the reconstructed lead leaves open ----------------------------------------
+
+@dataclass(frozen=True)
+class LeadIntervalDesigns:
+    """The designs of section 4.6 at each end of the lead interval the printed digits leave open
+    (:func:`fes.reconstruction.consistent_lead_interval`): the printed controller on the thesis's
+    plant and our controller, redesigned by the folder's gamma rule, on ours, each with the end's
+    lead and spring (``ends``: name to (printed, ours))."""
+
+    interval: "reconstruction.LeadInterval"
+    ends: Mapping[str, tuple["synthesis.Design", "synthesis.Design"]]
+
+
+def _end_parameters(parameters: "ForcePlantParameters", lead_m: float, spring_N_per_m: float):
+    import dataclasses
+
+    return dataclasses.replace(parameters, lead_m=lead_m, spring_constant_N_per_m=spring_N_per_m)
+
+
+def lead_interval_designs(rig: RigData) -> LeadIntervalDesigns | None:
+    """:class:`LeadIntervalDesigns` on the thesis reference folder, ``None`` on any other (its
+    claims are not compared with the thesis, so no interval is needed)."""
+    if not rig.is_reference:
+        return None
+
+    def compute() -> LeadIntervalDesigns:
+        from fes import choices, freq, model, reconstruction, synthesis
+
+        p = plants(rig)
+        chosen = designs(rig)
+        by_id = claims.claims_by_id()
+        gain, phase = (by_id[f"design.printed.{name}"] for name in ("gain_margin_dB",
+                                                                    "phase_margin_deg"))
+        product = reconstruction.stiffness_product_N_m(
+            reconstruction.lightly_damped_zero(chosen.printed.controller), p.thesis.inertia_kg_m2)
+        interval = reconstruction.consistent_lead_interval(
+            chosen.printed.controller, p.thesis.torque_constant_Nm_per_A,
+            p.thesis.inertia_kg_m2, p.thesis.damping_N_m_s, product,
+            (gain.thesis, phase.thesis), (gain.allowed_deviation, phase.allowed_deviation),
+            np.linspace(4.0e-3, 6.0e-3, 201), freq.frequency_grid(1e-2, 1e7, 60000))
+        ends = {}
+        for name, (lead, spring) in interval.ends().items():
+            printed = synthesis.evaluate_printed(
+                model.force_plant_tf(_end_parameters(p.thesis, lead, spring)),
+                choices.thesis_weights())
+            ours, _ = _central_by_rule(
+                model.force_plant_tf(_end_parameters(p.ours, lead, spring)),
+                rig.design.weights(), rig.design.gamma, chosen.optimal.gamma)
+            ends[name] = (printed, ours)
+        return LeadIntervalDesigns(interval, MappingProxyType(ends))
+
+    return _stage("lead_interval_designs", rig, compute)
+
+
+def lead_interval_robustness(rig: RigData) -> Mapping[str, tuple[ControllerRobustness, ...]] | None:
+    """Section 4.7 for the printed controller and ours at each end of the lead interval
+    (:func:`lead_interval_designs`), by end name; ``None`` on a folder that is not the
+    reference."""
+    studied = lead_interval_designs(rig)
+    if studied is None:
+        return None
+
+    def compute():
+        from fes import robust
+
+        p = plants(rig)
+        results = {}
+        for name, (lead, spring) in studied.interval.ends().items():
+            pair = []
+            for label, parameters, design in (
+                    ("printed", p.thesis, studied.ends[name][0]),
+                    ("ours", p.ours, studied.ends[name][1])):
+                end = _end_parameters(parameters, lead, spring)
+                pair.append(ControllerRobustness(
+                    label,
+                    robust.robust_stability(end, p.uncertainty, design.controller, design.weights),
+                    robust.robust_performance(end, p.uncertainty, design.controller,
+                                              design.weights)))
+            results[name] = tuple(pair)
+        return MappingProxyType(results)
+
+    return _stage("lead_interval_robustness", rig, compute)
 
 
 # --- chapter 5 and 6.2 -------------------------------------------------------------------------
@@ -369,10 +457,12 @@ def _group_values(rig: RigData, group: str) -> dict[str, float]:
         return {**values.model_values(plants(rig).ours),
                 **({} if found is None else values.identification_values(found))}
     if group == "design":
-        return values.design_values(designs(rig))
+        return {**values.design_values(designs(rig)),
+                **values.interval_design_values(lead_interval_designs(rig))}
     if group == "robust":
         return {**values.robustness_values("printed", robustness(rig, "printed")),
-                **values.robustness_values("ours", robustness(rig, "ours"))}
+                **values.robustness_values("ours", robustness(rig, "ours")),
+                **values.interval_robustness_values(lead_interval_robustness(rig))}
     if group == "sim":
         return values.simulation_values(simulations(rig))
     if group == "exp":

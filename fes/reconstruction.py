@@ -105,3 +105,83 @@ def matching_gamma(controller: control.LTI, generalized: control.StateSpace,
     result = scipy.optimize.minimize_scalar(mismatch, bounds=bounds, method="bounded",
                                             options={"xatol": 1e-7})
     return float(result.x), float(result.fun)
+
+
+@dataclass(frozen=True)
+class LeadInterval:
+    """The leads (and springs) that the printed digits leave open (appendix A.2).
+
+    At the ``stiffness_product`` k l^2 of the cancelled zero pair, every lead in
+    [``lead_min_m``, ``lead_max_m``] gives the printed controller margins that round to the
+    thesis's printed ones; the spring is k = (k l^2) / l^2, so the largest lead has the softest
+    spring. ``printed_margins`` are the thesis's (gain margin dB, phase margin deg) and
+    ``half_units`` the half unit of their last printed digit.
+    """
+
+    stiffness_product_N_m: float
+    lead_min_m: float
+    lead_max_m: float
+    printed_margins: tuple[float, float]
+    half_units: tuple[float, float]
+
+    @property
+    def spring_min_N_per_m(self) -> float:
+        return self.stiffness_product_N_m / self.lead_max_m**2
+
+    @property
+    def spring_max_N_per_m(self) -> float:
+        return self.stiffness_product_N_m / self.lead_min_m**2
+
+    def ends(self) -> dict[str, tuple[float, float]]:
+        """(lead m, spring N/m) at each end, by name: ``lead_min`` and ``lead_max``."""
+        return {"lead_min": (self.lead_min_m, self.spring_max_N_per_m),
+                "lead_max": (self.lead_max_m, self.spring_min_N_per_m)}
+
+
+def consistent_lead_interval(controller: control.LTI, torque_constant_Nm_per_A: float,
+                             inertia_kg_m2: float, damping_N_m_s: float,
+                             stiffness_product: float, printed_margins: tuple[float, float],
+                             half_units: tuple[float, float], leads_m: ArrayLike,
+                             omega_rad_s: ArrayLike, refinements: int = 12) -> LeadInterval:
+    """The interval of leads on ``leads_m`` whose margins round to ``printed_margins``.
+
+    Both margins must lie within their half unit of the printed values. The scan finds the
+    consistent grid points, then each end is refined by bisection between the last consistent
+    and the first inconsistent lead (``refinements`` halvings).
+
+    Raises
+    ------
+    ValueError
+        If no lead of the grid is consistent, or the consistent leads are not one interval.
+    """
+    leads = np.asarray(leads_m, dtype=float)
+    omega = np.asarray(omega_rad_s, dtype=float)
+    arguments = (torque_constant_Nm_per_A, inertia_kg_m2, damping_N_m_s, stiffness_product)
+
+    def consistent(candidates: np.ndarray) -> np.ndarray:
+        scan = lead_scan(controller, *arguments, candidates, omega)
+        return ((np.abs(scan.gain_margins_dB - printed_margins[0]) <= half_units[0])
+                & (np.abs(scan.phase_margins_deg - printed_margins[1]) <= half_units[1]))
+
+    inside = np.flatnonzero(consistent(leads))
+    if inside.size == 0:
+        raise ValueError("no lead of the grid gives margins that round to the printed ones")
+    if inside[-1] - inside[0] + 1 != inside.size:
+        raise ValueError("the consistent leads do not form one interval")
+    if inside[0] == 0 or inside[-1] == leads.size - 1:
+        raise ValueError("the consistent leads reach the end of the grid: widen it")
+
+    def edge(good: float, bad: float) -> float:
+        for _ in range(refinements):
+            middle = 0.5 * (good + bad)
+            if consistent(np.array([middle]))[0]:
+                good = middle
+            else:
+                bad = middle
+        return good
+
+    low = edge(leads[inside[0]], leads[inside[0] - 1])
+    high = edge(leads[inside[-1]], leads[inside[-1] + 1])
+    return LeadInterval(float(stiffness_product), float(low), float(high),
+                        (float(printed_margins[0]), float(printed_margins[1])),
+                        (float(half_units[0]), float(half_units[1])))

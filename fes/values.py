@@ -8,7 +8,7 @@ computed from a result in exactly one place.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
 
@@ -17,7 +17,8 @@ from fes import model, scenarios, simulate
 if TYPE_CHECKING:
     from fes.ident import Identification
     from fes.params import ForcePlantParameters
-    from fes.pipeline import ControllerRobustness, Designs
+    from fes import synthesis
+    from fes.pipeline import ControllerRobustness, Designs, LeadIntervalDesigns
 
 ValueMap = dict[str, float]
 
@@ -73,30 +74,78 @@ def model_values(parameters: "ForcePlantParameters") -> ValueMap:
     }
 
 
+def single_design_values(name: str, design: "synthesis.Design") -> ValueMap:
+    """The key numbers of one design of section 4.6 (``printed``, ``ours`` or ``optimal``)."""
+    a = design.analysis
+    return {
+        f"design.{name}.gamma": design.gamma,
+        f"design.{name}.closed_loop_hinf_norm": a.closed_loop_hinf_norm,
+        f"design.{name}.gain_margin_dB": a.margins.gain_margin_dB,
+        f"design.{name}.phase_margin_deg": a.margins.phase_margin_deg,
+        f"design.{name}.gain_crossover_rad_s": a.margins.gain_crossover_rad_s,
+        f"design.{name}.phase_crossover_rad_s": a.margins.phase_crossover_rad_s,
+        f"design.{name}.bandwidth_Hz": a.bandwidth_Hz,
+        f"design.{name}.peak_sensitivity": a.peak_sensitivity,
+        f"design.{name}.peak_control_A_per_N": a.peak_control_A_per_N,
+        f"design.{name}.internally_stable": float(a.internally_stable),
+    }
+
+
+def map_values(printed: "synthesis.Design") -> ValueMap:
+    """The low-frequency gain range of three loop maps of the printed controller (section 4.6,
+    Figures 4.19, 4.21, 4.23)."""
+    from fes import synthesis
+
+    values: ValueMap = {}
+    for output, source in (("e", "d"), ("y", "d"), ("u", "n")):
+        low, high = synthesis.low_frequency_gain_range_dB(printed, output, source)
+        values[f"design.printed.map_{source}_to_{output}_low_min_dB"] = low
+        values[f"design.printed.map_{source}_to_{output}_low_max_dB"] = high
+    return values
+
+
+INTERVAL_SEPARATOR = "@"
+"""A value at one end of the lead interval is keyed ``<value key>@lead_min`` (or ``@lead_max``);
+:func:`fes.claims.evaluate` reads the pair as the claim's interval."""
+
+
+def interval_design_values(study: "LeadIntervalDesigns | None") -> ValueMap:
+    """The design values at each end of the lead interval (appendix A.2), keyed
+    ``<key>@<end>``, and the interval itself (``recon.*``); empty without a study."""
+    if study is None:
+        return {}
+    interval = study.interval
+    values: ValueMap = {
+        "recon.stiffness_product_N_m": interval.stiffness_product_N_m,
+        "recon.lead_min_mm": 1e3 * interval.lead_min_m,
+        "recon.lead_max_mm": 1e3 * interval.lead_max_m,
+        "recon.spring_min_N_per_mm": 1e-3 * interval.spring_min_N_per_m,
+        "recon.spring_max_N_per_mm": 1e-3 * interval.spring_max_N_per_m,
+    }
+    for end, (printed, ours) in study.ends.items():
+        at_end = {**single_design_values("printed", printed), **map_values(printed),
+                  **single_design_values("ours", ours)}
+        values.update({f"{key}{INTERVAL_SEPARATOR}{end}": value for key, value in at_end.items()})
+    return values
+
+
+def interval_robustness_values(
+        study: "Mapping[str, tuple[ControllerRobustness, ...]] | None") -> ValueMap:
+    """The values of section 4.7 at each end of the lead interval, keyed ``<key>@<end>``."""
+    values: ValueMap = {}
+    for end, results in (study or {}).items():
+        for result in results:
+            values.update({f"{key}{INTERVAL_SEPARATOR}{end}": value for key, value in
+                           robustness_values(result.controller, result).items()})
+    return values
+
+
 def design_values(designs: "Designs") -> ValueMap:
     """The key numbers of chapter 4 (sections 4.1-4.6 and 4.8)."""
     values: ValueMap = {}
     for name in ("printed", "ours", "optimal"):
-        design = getattr(designs, name)
-        a = design.analysis
-        values.update({
-            f"design.{name}.gamma": design.gamma,
-            f"design.{name}.closed_loop_hinf_norm": a.closed_loop_hinf_norm,
-            f"design.{name}.gain_margin_dB": a.margins.gain_margin_dB,
-            f"design.{name}.phase_margin_deg": a.margins.phase_margin_deg,
-            f"design.{name}.gain_crossover_rad_s": a.margins.gain_crossover_rad_s,
-            f"design.{name}.phase_crossover_rad_s": a.margins.phase_crossover_rad_s,
-            f"design.{name}.bandwidth_Hz": a.bandwidth_Hz,
-            f"design.{name}.peak_sensitivity": a.peak_sensitivity,
-            f"design.{name}.peak_control_A_per_N": a.peak_control_A_per_N,
-            f"design.{name}.internally_stable": float(a.internally_stable),
-        })
-    from fes import synthesis
-
-    for output, source in (("e", "d"), ("y", "d"), ("u", "n")):
-        low, high = synthesis.low_frequency_gain_range_dB(designs.printed, output, source)
-        values[f"design.printed.map_{source}_to_{output}_low_min_dB"] = low
-        values[f"design.printed.map_{source}_to_{output}_low_max_dB"] = high
+        values.update(single_design_values(name, getattr(designs, name)))
+    values.update(map_values(designs.printed))
     thesis_filter, ours_filter = designs.feedforward_thesis, designs.feedforward_ours
     values.update({
         "design.printed.gamma_bound": designs.printed_gamma_bound,

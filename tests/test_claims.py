@@ -69,11 +69,31 @@ def test_evaluate_outcomes():
     other_rig = claims.evaluate({"a": 5.0, "b": 2.0}, reference=False, claims=registry)
     assert [r.outcome for r in other_rig.results] == ["n/a", "n/a", "pending"]
     claims.check(other_rig)
-    assert other_rig.counts() == {"reproduced": 0, "differs": 0, "pending": 1, "n/a": 2,
-                                  "no data": 0, "invalid": 0}
+    assert other_rig.counts() == {"reproduced": 0, "consistent": 0, "differs": 0, "pending": 1,
+                                  "n/a": 2, "no data": 0, "invalid": 0}
     without_logs = claims.evaluate({"a": 5.0}, reference=False, claims=registry, no_data=("b",))
     assert [r.outcome for r in without_logs.results] == ["n/a", "no data", "pending"]
     claims.check(without_logs)
+
+
+def test_consistent_needs_the_interval_to_meet_the_printed_range():
+    """``consistent``: ours differs, but the value's range over the lead interval meets the
+    thesis value read to its printed precision (1.0 stands for 0.95-1.05)."""
+    registry = (Claim("a", "w", "q", "", "1.0", "a", status="consistent", note="why"),
+                Claim("b", "w", "q", "", "1.0", "b", status="differs", note="why"),
+                Claim("c", "w", "q", "", "1.0", "c", status="differs", note="why"))
+    values = {"a": 1.2, "a@lead_min": 1.04, "a@lead_max": 1.3,
+              "b": 1.2, "b@lead_min": 1.06, "b@lead_max": 1.3,
+              "c": 1.2}
+    ledger = claims.evaluate(values, reference=True, claims=registry)
+    assert [r.outcome for r in ledger.results] == ["consistent", "differs", "differs"]
+    assert ledger.results[0].interval == (1.04, 1.3) and ledger.results[2].interval is None
+    assert ledger.records()[0]["interval"] == [1.04, 1.3]
+    assert claims.pin_entries(ledger.results[0]) == {"a": 1.2, "a@low": 1.04, "a@high": 1.3}
+    with pytest.raises(AssertionError, match="expected consistent, got differs"):
+        claims.check(claims.evaluate({**values, "a@lead_min": 1.1}, True, registry))
+    with pytest.raises(ValueError, match="needs the reason"):
+        Claim("x", "w", "q", "", "1", "x", status="consistent")
 
 
 @pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf")])
@@ -156,7 +176,7 @@ def test_the_pins_are_current():
 
     ledger = pipeline.ledger(data.load())
     pins = claims.pinned_values()
-    assert {r.claim.id for r in ledger.results if r.ours is not None} == set(pins)
+    assert {key for r in ledger.results for key in claims.pin_entries(r)} == set(pins)
     claims.check(ledger)
 
 

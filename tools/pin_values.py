@@ -29,8 +29,8 @@ def main(argv: list[str] | None = None) -> int:
     arguments = parser.parse_args(argv)
     rig = data.load(data.DEFAULT_DATA_DIR)
     ledger = pipeline.ledger(rig)
-    values = {result.claim.id: result.ours for result in ledger.results
-              if result.ours is not None}
+    values = {key: value for result in ledger.results
+              for key, value in claims.pin_entries(result).items()}
     if arguments.check:
         pins = claims.pinned_values()
         stale = [key for key, value in values.items() if key not in pins or not math.isclose(

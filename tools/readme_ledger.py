@@ -38,11 +38,11 @@ def render(document: dict) -> str:
              "reproduced; the others agree by calibration, by construction, or as a requirement "
              "met. Claims that the position part's motion sets rest on our position controller "
              "(the thesis's is not given) and are counted apart.", "",
-             "| basis | claims | agree | differ |", "|---|---|---|---|"]
+             "| basis | claims | agree | consistent | differ |", "|---|---|---|---|---|"]
     for basis in BASES:
         row = table[basis]
         lines.append(f"| {basis} | {sum(row.values())} | {row['reproduced']} | "
-                     f"{row['differs']} |")
+                     f"{row['consistent']} | {row['differs']} |")
     lines.append("")
     if differing:
         lines.append("The claims that differ (the ledger and chapter 6 give the reason for each):")
