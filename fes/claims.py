@@ -206,7 +206,10 @@ CLAIMS: tuple[Claim, ...] = (
           "97.3", "ident.linear.vaf_pct", status="differs",
           note="the virtual rig's imperfections leave far less unexplained than the real bench "
                "did; ours is the thesis's model structure (eq. 3.23) on the first estimation "
-               "record", basis="construction",
+               "record. The one imperfection we found that lowers it to the bench's level, a "
+               "wandering load torque, also spoils the estimates, so the rig was left as it is "
+               "(section 3.3, 'Could the virtual rig be as hard to model as the bench?')",
+          basis="construction",
           basis_note="the virtual rig's imperfections are ours, not measured on the bench"),
     Claim("ident.damping", "eq. 3.26", "viscous damping B = kt / Kp", "N m s", "0.0015",
           "ident.linear.damping_N_m_s", status="differs",

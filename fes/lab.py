@@ -13,12 +13,17 @@ from __future__ import annotations
 
 import dataclasses
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from fes import data, pipeline, rig, scenarios
 from fes.params import TWO_PI
+
+if TYPE_CHECKING:
+    from fes import ident
 
 
 EXPERIMENTS = {
@@ -143,3 +148,39 @@ def write_data_folder(out: str | Path, recipe: rig.RigRecipe, overwrite: bool = 
         path.write_text(text, encoding="utf-8")
         written.append(path)
     return written
+
+
+@dataclass(frozen=True)
+class WanderingLoadFit:
+    """Both fits of section 3.3 on a virtual rig with a wandering load torque of one size."""
+
+    load_torque_rms_Nm: float
+    linear: "ident.ProcessModelFit"
+    with_friction: "ident.ProcessModelFit"
+
+
+def wandering_load_study(recipe: rig.RigRecipe, rms_values_Nm: tuple[float, ...],
+                         correlation_s: float = 0.5) -> tuple[WanderingLoadFit, ...]:
+    """How a wandering load torque (:func:`fes.rig.load_torque`) on the virtual stage changes
+    the fits of section 3.3: the recipe's estimation records made again with each rms, fitted
+    jointly with the thesis's model structure (eq. 3.23) and with ours (friction).
+
+    This is the evidence behind the ledger's VAF claim: the only imperfection we found that
+    lowers the linear model's VAF to the bench's level also scatters the estimates far beyond
+    what the thesis reports.
+    """
+    from fes import ident
+
+    step = 1.0 / recipe.sample_rate_Hz
+    fits = []
+    for rms in rms_values_Nm:
+        truth = dataclasses.replace(recipe.truth, load_torque_rms_Nm=float(rms),
+                                    load_torque_correlation_s=float(correlation_s))
+        logs = [data.Log(record.file_name, "identification", record.role,
+                         {"time_s": record.time_s, "current_cmd_A": record.current_cmd_A,
+                          "motor_angle_rad": record.motor_angle_rad})
+                for record in rig.make_records(dataclasses.replace(recipe, truth=truth))
+                if record.role == "estimation"]
+        fits.append(WanderingLoadFit(float(rms), ident.fit_process_model(logs, step, False),
+                                     ident.fit_process_model(logs, step, True)))
+    return tuple(fits)

@@ -10,6 +10,9 @@ sample with these imperfections, each of a size a real bench of this kind has:
   (its PWM ripple, at tens of kHz, averages out over a sample and is left out);
 * the **encoder**, which quantizes the angle to whole counts and adds a little noise, read from an
   arbitrary zero;
+* optionally (off by default) a **wandering load torque**, a slow random torque on the stage
+  such as cable drag or preload that varies along the stroke (:func:`load_torque`); chapter 3
+  uses it to ask what would make the virtual rig as hard to model as the thesis's bench;
 * the **travel limits** of the stage, hard end stops. A record starts where its excursion is
   centred in the travel, as an experimenter would place the carriage after a trial run, so the
   reference records do not touch the stops. A record too long for the travel does.
@@ -66,6 +69,8 @@ class StageTruth:
     angle_noise_rad: float = 5e-4
     lead_m: float = 5e-3
     travel_m: float = 0.3
+    load_torque_rms_Nm: float = 0.0
+    load_torque_correlation_s: float = 0.5
 
     @property
     def damping_N_m_s(self) -> float:
@@ -92,7 +97,9 @@ class StageTruth:
                 f"current limit {self.current_limit_A:g} A, "
                 f"encoder {self.encoder_counts_per_rev} counts/rev, "
                 f"angle noise {self.angle_noise_rad:g} rad rms, "
-                f"travel {self.travel_m * 1e3:g} mm at lead {self.lead_m * 1e3:g} mm")
+                f"travel {self.travel_m * 1e3:g} mm at lead {self.lead_m * 1e3:g} mm"
+                + (f", wandering load torque {self.load_torque_rms_Nm:g} N m rms over "
+                   f"{self.load_torque_correlation_s:g} s" if self.load_torque_rms_Nm else ""))
 
 
 @dataclass(frozen=True)
@@ -110,8 +117,25 @@ class Excitation:
                 f"{self.band[1] * nyquist:g} Hz), {self.duration_s:g} s")
 
 
-def _integrate(current_cmd_A: np.ndarray, truth: StageTruth, start_rad: float, limits_rad: tuple[float, float] | None,
-               sample_time_s: float) -> np.ndarray:
+def load_torque(samples: int, truth: StageTruth, rng: np.random.Generator,
+                sample_time_s: float) -> np.ndarray:
+    """The wandering load torque on the stage, one value held per sample: a stationary
+    first-order Gauss-Markov process of rms ``truth.load_torque_rms_Nm`` and correlation time
+    ``truth.load_torque_correlation_s`` (zeros, and no draw from ``rng``, when the rms is 0)."""
+    if truth.load_torque_rms_Nm == 0.0:
+        return np.zeros(samples)
+    pole = math.exp(-sample_time_s / truth.load_torque_correlation_s)
+    shocks = rng.standard_normal(samples)
+    torque = np.empty(samples)
+    torque[0] = shocks[0]
+    for k in range(1, samples):
+        torque[k] = pole * torque[k - 1] + math.sqrt(1.0 - pole**2) * shocks[k]
+    return truth.load_torque_rms_Nm * torque
+
+
+def _integrate(current_cmd_A: np.ndarray, truth: StageTruth, start_rad: float,
+               limits_rad: tuple[float, float] | None, sample_time_s: float,
+               load_Nm: np.ndarray | None = None) -> np.ndarray:
     """Angle at each sample instant of the stage driven by a held current command.
 
     ``SUBSTEPS`` sub-steps per sample. In each, the driver's first-order current loop advances
@@ -133,9 +157,10 @@ def _integrate(current_cmd_A: np.ndarray, truth: StageTruth, start_rad: float, l
     for k in range(current_cmd_A.size):
         angles[k] = angle
         target = min(max(float(current_cmd_A[k]), -limit), limit)
+        load = 0.0 if load_Nm is None else float(load_Nm[k])
         for _ in range(SUBSTEPS):
             current = decay * current + (1.0 - decay) * target
-            drive = kt * current
+            drive = kt * current + load
             if speed == 0.0 and abs(drive) <= friction:
                 continue
             direction = speed if speed != 0.0 else drive
@@ -159,14 +184,16 @@ def simulate_stage(current_cmd_A: np.ndarray, truth: StageTruth, rng: np.random.
     encoder's zero is arbitrary. Returns the measured angle in rad, whole encoder counts.
     """
     command = np.asarray(current_cmd_A, dtype=float)
-    free = _integrate(command, truth, 0.0, None, sample_time_s)
+    encoder_zero = rng.uniform(-math.pi, math.pi)
+    angle_noise = truth.angle_noise_rad * rng.standard_normal(command.size)
+    load = load_torque(command.size, truth, rng, sample_time_s)
+    free = _integrate(command, truth, 0.0, None, sample_time_s, load)
     travel = truth.travel_rad
     # End stops placed so that the excursion is centred; the start must lie between them.
     low = min(max(0.5 * (free.max() + free.min()) - 0.5 * travel, -travel), 0.0)
-    angle = _integrate(command, truth, 0.0, (low, low + travel), sample_time_s)
-    encoder_zero = rng.uniform(-math.pi, math.pi)
+    angle = _integrate(command, truth, 0.0, (low, low + travel), sample_time_s, load)
     quantum = TWO_PI / truth.encoder_counts_per_rev
-    noisy = angle - encoder_zero + truth.angle_noise_rad * rng.standard_normal(command.size)
+    noisy = angle - encoder_zero + angle_noise
     return np.round(noisy / quantum) * quantum
 
 

@@ -257,6 +257,21 @@ def noise_band_N(run: simulate.Run, sample: int = 0) -> float:
     return float(np.max(noise) - np.min(noise))
 
 
+def gaussian_band_N(std_N: float, samples: np.ndarray, draws: int = 400,
+                    seed: int = 0) -> np.ndarray:
+    """The mean peak-to-peak of ``samples`` white Gaussian readings of standard deviation
+    ``std_N``, for each length in ``samples`` (Monte Carlo, ``draws`` records per length, random
+    stream ``numpy.random.default_rng(seed)``). A band read off a record grows with the record's
+    length, roughly as 2 std sqrt(2 ln n)."""
+    rng = np.random.default_rng(seed)
+    lengths = np.asarray(samples, dtype=int)
+    readings = rng.standard_normal((draws, int(lengths.max())))
+    running_max = np.maximum.accumulate(readings, axis=1)
+    running_min = np.minimum.accumulate(readings, axis=1)
+    spans = running_max[:, lengths - 1] - running_min[:, lengths - 1]
+    return std_N * spans.mean(axis=0)
+
+
 def fit_sine(time_s: np.ndarray, signal: np.ndarray, frequency_Hz: float) -> tuple[float, float]:
     """Amplitude and phase (rad) of the sine of a given frequency that best fits a signal.
 
