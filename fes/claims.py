@@ -801,6 +801,6 @@ def headline(counts: Mapping[str, int]) -> str:
     """
     total = sum(counts.values())
     shown = [status for status in OUTCOMES
-             if status not in ("invalid", "no data") or counts.get(status)]
+             if status not in ("invalid", "no data", "consistent") or counts.get(status)]
     parts = ", ".join(f"{counts.get(status, 0)} {status}" for status in shown)
     return f"{total} claims: {parts}"

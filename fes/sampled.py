@@ -1,0 +1,86 @@
+"""The sampled loop: what the 1 kHz implementation does to the margins (section 4.8).
+
+The margins of chapter 4 are those of the continuous loop L(s) = P(s) K(s). On the rig the
+controller runs as a difference equation: the plant is driven by a zero-order hold and sampled,
+so the loop is L(z) = P_zoh(z) K(z), and when the computed current is written out only at the next
+sample (a computation delay), L(z) = z^-d P_zoh(z) K(z). The hold alone costs about half a sample
+of phase at every frequency, the delay a whole one more; at a crossover of tens of Hz and a
+1 ms sample these are tens of degrees. Parametric robustness analysis (section 4.7) cannot see
+them, since no parameter of the plant changes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+from numpy.typing import ArrayLike
+
+from fes import loop, synthesis
+
+
+@dataclass(frozen=True)
+class SampledLoop:
+    """Margins of one loop: gain margin (dB), phase margin (deg), the crossovers (rad/s) and the
+    peak sensitivity Ms = max |1 / (1 + L)| on the grid, with the delay in samples."""
+
+    delay_samples: int
+    gain_margin_dB: float
+    phase_margin_deg: float
+    gain_crossover_rad_s: float
+    phase_crossover_rad_s: float
+    peak_sensitivity: float
+
+    @property
+    def modulus_margin(self) -> float:
+        """1 / Ms: the smallest distance of the Nyquist curve from -1."""
+        return 1.0 / self.peak_sensitivity
+
+
+def zoh_plant(plant: control.LTI, sample_time_s: float) -> control.StateSpace:
+    """The plant as the controller sees it: driven by a zero-order hold, sampled."""
+    return control.c2d(control.ss(plant), sample_time_s, method="zoh")
+
+
+def loop_response(plant: control.LTI, controller: control.StateSpace, omega_rad_s: ArrayLike,
+                  delay_samples: int = 0) -> np.ndarray:
+    """L(e^{j w T}) = z^-d P_zoh K(z) on a grid below the Nyquist frequency (``controller`` is
+    discrete, with the sample time ``controller.dt``)."""
+    omega = np.asarray(omega_rad_s, dtype=float)
+    sample_time = float(controller.dt)
+    plant_z = zoh_plant(plant, sample_time)
+    delay = np.exp(-1j * omega * sample_time * delay_samples)
+    return (synthesis.discrete_response(plant_z, omega)
+            * synthesis.discrete_response(control.ss(controller), omega) * delay)
+
+
+def nyquist_grid(sample_time_s: float, points: int = 20000) -> np.ndarray:
+    """A logarithmic grid from 0.01 rad/s to just below the Nyquist frequency pi / T."""
+    return np.logspace(-2, np.log10(0.9999 * np.pi / sample_time_s), points)
+
+
+def sampled_margins(plant: control.LTI, controller: control.StateSpace,
+                    delay_samples: int = 0, omega_rad_s: ArrayLike | None = None) -> SampledLoop:
+    """Margins and Ms of the sampled loop z^-d P_zoh(z) K(z) (module docstring)."""
+    omega = (nyquist_grid(float(controller.dt)) if omega_rad_s is None
+             else np.asarray(omega_rad_s, dtype=float))
+    response = loop_response(plant, controller, omega, delay_samples)
+    margins = loop.stability_margins(omega, response)
+    return SampledLoop(int(delay_samples), margins.gain_margin_dB, margins.phase_margin_deg,
+                       margins.gain_crossover_rad_s, margins.phase_crossover_rad_s,
+                       float(np.max(1.0 / np.abs(1.0 + response))))
+
+
+def continuous_margins(plant: control.LTI, controller: control.LTI,
+                       omega_rad_s: ArrayLike | None = None) -> SampledLoop:
+    """The same numbers for the continuous loop P(s) K(s), for comparison (delay 0)."""
+    from fes import freq
+
+    omega = (freq.frequency_grid(1e-2, 1e7, 60000) if omega_rad_s is None
+             else np.asarray(omega_rad_s, dtype=float))
+    response = freq.siso_response(plant, omega) * freq.siso_response(controller, omega)
+    margins = loop.stability_margins(omega, response)
+    return SampledLoop(0, margins.gain_margin_dB, margins.phase_margin_deg,
+                       margins.gain_crossover_rad_s, margins.phase_crossover_rad_s,
+                       float(np.max(1.0 / np.abs(1.0 + response))))
