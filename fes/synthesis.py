@@ -292,7 +292,11 @@ def evaluate_printed(plant: control.LTI, weights: Weights) -> Design:
 # --- implementation at the sample rate -------------------------------------------------------
 
 def reduce_controller(controller: control.StateSpace, order: int) -> control.StateSpace:
-    """Balanced truncation to ``order`` states, with the DC gain kept (``balred`` matchdc).
+    """Balanced residualisation to ``order`` states (``balred`` with ``matchdc``).
+
+    In balanced coordinates the removed states' derivatives are set to zero (singular
+    perturbation) instead of the states being dropped (truncation): the DC gain is kept exactly
+    and the error moves to high frequency.
 
     The weight W3 leaves a pole at -1.5e6 rad/s in the controller, far above what a 1 kHz
     controller can realise; it carries almost no Hankel energy and is the one removed.
