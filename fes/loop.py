@@ -73,3 +73,56 @@ def stability_margins(omega_rad_s: ArrayLike, loop_response: ArrayLike) -> Margi
             phase_crossover = math.exp(log_omega[i] + t * (log_omega[i + 1] - log_omega[i]))
     return Margins(float(gain_margin), float(phase_crossover), float(phase_margin),
                    float(gain_crossover))
+
+
+def _crossing_frequency(omega: np.ndarray, magnitude: np.ndarray, index: int,
+                        level: float) -> float:
+    """The frequency between ``index`` and ``index + 1`` where ``magnitude`` meets ``level``,
+    by interpolation in log-log coordinates."""
+    x0, x1 = np.log(omega[index]), np.log(omega[index + 1])
+    y0, y1 = np.log(magnitude[index]), np.log(magnitude[index + 1])
+    return float(np.exp(x0 + (np.log(level) - y0) * (x1 - x0) / (y1 - y0)))
+
+
+@dataclass(frozen=True)
+class Bandwidths:
+    """Three readings of "bandwidth" of one loop, in Hz (Skogestad and Postlethwaite, 2.4.5).
+
+    ``sensitivity_Hz``: omega_B, where |S| first rises to 1/sqrt(2) from below, the frequency up
+    to which feedback reduces the error; ``complementary_Hz``: omega_BT, the highest frequency
+    where |T| falls through 1/sqrt(2), up to which the output follows at all (a peaking T
+    puts it beyond omega_B); ``tracking_Hz``: the first -3 dB point of the tracking response
+    |F T| with the prefilter, the thesis's figure; ``prefilter_Hz``: that of F alone."""
+
+    sensitivity_Hz: float
+    complementary_Hz: float
+    tracking_Hz: float
+    prefilter_Hz: float
+
+
+def bandwidths(omega_rad_s: ArrayLike, loop_response: ArrayLike,
+               prefilter_response: ArrayLike) -> Bandwidths:
+    """The :class:`Bandwidths` of L on an increasing grid (``inf`` or ``nan`` where a level is
+    never crossed)."""
+    omega = np.asarray(omega_rad_s, dtype=float)
+    loop = np.asarray(loop_response, dtype=complex)
+    prefilter = np.asarray(prefilter_response, dtype=complex)
+    level = 1.0 / math.sqrt(2.0)
+    s = np.abs(1.0 / (1.0 + loop))
+    t = np.abs(loop / (1.0 + loop))
+
+    def first_below(magnitude: np.ndarray) -> float:
+        relative = magnitude / magnitude[0]
+        below = np.flatnonzero(relative < level)
+        if below.size == 0:
+            return math.inf
+        return _crossing_frequency(omega, relative, int(below[0]) - 1, level) / (2 * math.pi)
+
+    above = np.flatnonzero(s >= level)
+    omega_b = (math.nan if above.size == 0 or above[0] == 0
+               else _crossing_frequency(omega, s, int(above[0]) - 1, level) / (2 * math.pi))
+    t_above = np.flatnonzero(t >= level)
+    omega_bt = (math.nan if t_above.size == 0 or t_above[-1] == omega.size - 1
+                else _crossing_frequency(omega, t, int(t_above[-1]), level) / (2 * math.pi))
+    return Bandwidths(omega_b, omega_bt, first_below(np.abs(prefilter * t)),
+                      first_below(np.abs(prefilter)))

@@ -318,3 +318,44 @@ def discrete_response(system: control.StateSpace, omega_rad_s: ArrayLike) -> np.
     resolvent = np.linalg.solve(z[:, None, None] * np.eye(a.shape[0]) - a,
                                 np.broadcast_to(b, (omega.size, *b.shape)))
     return (c @ resolvent + d)[:, 0, 0]
+
+
+@dataclass(frozen=True)
+class WeightedMaps:
+    """The three weighted maps of the stacked cost on a grid: |W1 S|, |W2 K S|, |W3 T| and
+    their root sum of squares, whose peak over frequency is ||F_l(P, K)||_inf for this SISO
+    problem with the single input r (eq. 4.24)."""
+
+    omega_rad_s: np.ndarray
+    performance: np.ndarray
+    control: np.ndarray
+    complementary: np.ndarray
+
+    @property
+    def stacked(self) -> np.ndarray:
+        """sqrt(|W1 S|^2 + |W2 K S|^2 + |W3 T|^2) at each frequency."""
+        return np.sqrt(self.performance**2 + self.control**2 + self.complementary**2)
+
+    @property
+    def peak_index(self) -> int:
+        return int(np.argmax(self.stacked))
+
+    def headroom_dB(self) -> dict[str, float]:
+        """How close each weighted map comes to the stacked peak, in dB below it: the separate
+        bound |W_i M_i| <= gamma is implied by the stacked one, never the other way round."""
+        peak = float(self.stacked[self.peak_index])
+        return {name: float(20 * np.log10(peak / np.max(values)))
+                for name, values in (("W1 S", self.performance), ("W2 KS", self.control),
+                                     ("W3 T", self.complementary))}
+
+
+def weighted_maps(plant: control.LTI, controller: control.LTI, chosen_weights: Weights,
+                  omega_rad_s: ArrayLike) -> WeightedMaps:
+    """:class:`WeightedMaps` of a controller on a plant with the weights of eq. (4.24)."""
+    omega = np.asarray(omega_rad_s, dtype=float)
+    p, k = freq.siso_response(plant, omega), freq.siso_response(controller, omega)
+    s = 1.0 / (1.0 + p * k)
+    return WeightedMaps(omega,
+                        np.abs(freq.siso_response(chosen_weights.W1, omega) * s),
+                        np.abs(freq.siso_response(chosen_weights.W2, omega) * k * s),
+                        np.abs(freq.siso_response(chosen_weights.W3, omega) * p * k * s))
