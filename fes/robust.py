@@ -544,3 +544,67 @@ def brute_force_performance_level(n: np.ndarray, levels: int = 7,
         else:
             low = middle
     return high
+
+
+# --- delay as a dynamic uncertainty (section 4.8) ----------------------------------------------
+
+def delay_weight(delay_s: float, omega_rad_s: ArrayLike) -> control.TransferFunction:
+    """A first-order weight W_I(s) = c theta s / (1 + theta s / 2) whose magnitude covers the
+    relative error of a delay theta, |exp(-j omega theta) - 1| <= |W_I(j omega)|, on the grid
+    (Skogestad and Postlethwaite, section 7.4.3): c is the smallest factor, from 1 up, that
+    makes the cover hold at every grid frequency."""
+    omega = np.asarray(omega_rad_s, dtype=float)
+    theta = float(delay_s)
+    base = control.tf([theta, 0.0], [theta / 2.0, 1.0])
+    error = np.abs(np.exp(-1j * omega * theta) - 1.0)
+    ratio = error / np.abs(freq.siso_response(base, omega))
+    return float(max(1.0, np.max(ratio))) * base
+
+
+def interconnection_with_input_uncertainty(p: ForcePlantParameters, uncertainty: Uncertainty,
+                                           controller: control.LTI,
+                                           input_weight: control.LTI,
+                                           omega_rad_s: ArrayLike) -> np.ndarray:
+    """M(j omega) for diag(delta_kt, delta_B, delta_k, delta_I), shape (frequencies, 4, 4): the
+    parametric M = N11 of :func:`interconnection` with a complex multiplicative uncertainty at
+    the plant's input, current = u (1 + W_I delta_I). Its own channel is z_I = u, w_I entering
+    through W_I, so M[3, 3] = -W_I T."""
+    omega = np.asarray(omega_rad_s, dtype=float)
+    g = freq.frequency_response(uncertain_plant(p, uncertainty), omega)
+    k = freq.siso_response(controller, omega)
+    w_i = freq.siso_response(input_weight, omega)
+    g_zw, g_zu, g_yw, g_yu = g[:, :3, :3], g[:, :3, 3], g[:, 3, :3], g[:, 3, 3]
+    s = 1.0 / (1.0 + g_yu * k)
+    u_w = -(s * k)[:, None] * g_yw
+    m = np.empty((omega.size, 4, 4), dtype=complex)
+    m[:, :3, :3] = g_zw + g_zu[:, :, None] * u_w[:, None, :]
+    m[:, :3, 3] = g_zu * (w_i * s)[:, None]
+    m[:, 3, :3] = u_w
+    m[:, 3, 3] = -(g_yu * k * s) * w_i
+    return m
+
+
+@dataclass(frozen=True)
+class DelayRobustness:
+    """Robust stability with the parameters and a delay: the mu upper bound for the parametric
+    block alone, for the delay alone (|W_I T|, exact for one complex scalar) and for both
+    (AB13MD, three real scalars and one complex), on ``omega_rad_s``."""
+
+    omega_rad_s: np.ndarray
+    mu_parametric: np.ndarray
+    mu_delay: np.ndarray
+    mu_both: np.ndarray
+
+    def margin_pct(self, which: str) -> float:
+        """100 / peak of ``parametric``, ``delay`` or ``both``."""
+        return 100.0 / float(np.max(getattr(self, f"mu_{which}")))
+
+
+def delay_robustness(p: ForcePlantParameters, uncertainty: Uncertainty, controller: control.LTI,
+                     input_weight: control.LTI, omega_rad_s: ArrayLike) -> DelayRobustness:
+    """:class:`DelayRobustness` of a controller on a grid."""
+    omega = np.asarray(omega_rad_s, dtype=float)
+    m = interconnection_with_input_uncertainty(p, uncertainty, controller, input_weight, omega)
+    parametric = mu_upper_bound(m[:, :3, :3], (1, 1, 1), (1, 1, 1), omega).mu
+    both = mu_upper_bound(m, (1, 1, 1, 1), (1, 1, 1, 2), omega).mu
+    return DelayRobustness(omega, parametric, np.abs(m[:, 3, 3]), both)
