@@ -65,3 +65,16 @@ def gain(filter_: FeedforwardFilter, frequency_Hz: ArrayLike) -> np.ndarray:
     """|Fs(j 2 pi f)|."""
     s = 2j * np.pi * np.asarray(frequency_Hz, dtype=float)
     return np.abs(np.polyval(filter_.numerator, s) / np.polyval(filter_.denominator, s))
+
+
+def lead_corrected(gain: float, force_lead_m: float, position_lead_m: float) -> float:
+    """The feedforward gain (or filter gain) corrected for the two leads.
+
+    Eq. (4.44) matches the motor *angles*: Fs = P2 / P1 makes the force motor turn as the
+    position motor does. The spring, though, is stretched by the difference of the nut
+    *positions*, c_f theta_f - c_p theta_p with c = l / (2 pi), so keeping the spring's length
+    needs theta_f = (l_p / l) theta_p, a current (l_p / l) P2 / P1 times the position part's. With
+    the thesis's 4 mm position lead and a 5 mm force lead the factor is 0.8. The thesis, and this
+    book's runs that reproduce it, use the uncorrected Fs.
+    """
+    return float(gain) * float(position_lead_m) / float(force_lead_m)
