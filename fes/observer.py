@@ -6,8 +6,9 @@ both motor currents (the position part's current is known too: the feedforward o
 already uses it) can predict the spring force from one sample to the next and correct the
 prediction with the load cell only as much as the noise warrants.
 
-The model is the coupled rig of :mod:`fes.plant` without its common rotation, which the load
-cell cannot see (both screws turning together leave the spring unchanged). Its states are the
+The model is the coupled rig of :mod:`fes.plant` without its common motion, which the load cell
+cannot see (both nuts moving by the same distance, c_f theta_f = c_p theta_p, leave the spring
+unchanged). Its states are the
 spring's stretch and the two motor speeds,
 
     delta' = c_f omega_f - c_p omega_p,           F = k delta,
@@ -17,7 +18,9 @@ spring's stretch and the two motor speeds,
 with c = l / 2 pi. The process noise w, a current on each motor, stands for everything the linear
 model leaves out (friction, parameter error); the measurement noise is the load cell's. The
 steady-state Kalman filter in its filtered (measurement-update) form gives the estimate of the
-current sample from the current reading, so the observer adds no delay to the loop.
+current sample from the current reading, so the observer adds no pure sample of delay; it is
+still a dynamic system inside the loop, which changes the loop's margins at the plant input
+(chapter 6 of the book).
 """
 
 from __future__ import annotations
