@@ -612,7 +612,7 @@ class Ledger:
             tolerance = (f" ± {claim.allowed_deviation:g}" if claim.relation == "=" else "")
             rows.append({
                 "claim": claim.id,
-                "where": claim.where,
+                "where in the thesis": claim.where,
                 "quantity": claim.quantity,
                 "thesis": f"{symbols[claim.relation]}{claim.printed}{tolerance}{unit}",
                 "ours": "" if result.ours is None else f"{result.ours:.6g}{unit}",

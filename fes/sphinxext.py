@@ -39,6 +39,7 @@ import hashlib
 import html
 import json
 import os
+import re
 import shutil
 import subprocess
 import threading
@@ -254,6 +255,63 @@ def _build_finished(app, exception) -> None:
     os.replace(temporary, target)
 
 
+CHAPTER_OF_PAGE = re.compile(r"(?:^|/)(?:ch0*(?P<number>\d+)|app(?P<letter>[A-Z]))_")
+"""A page's chapter from its file name: ``book/ch04_robustness`` is chapter 4, ``book/appA_...``
+appendix A. Pages of no chapter (the landing page, the ledger) keep Sphinx's own numbers."""
+
+
+def chapter_of(docname: str) -> str | None:
+    """The chapter label of a page, or ``None``.
+
+    >>> chapter_of("book/ch04_robustness"), chapter_of("book/appB_own_rig"), chapter_of("book/ledger")
+    ('4', 'B', None)
+    """
+    match = CHAPTER_OF_PAGE.search(docname)
+    if match is None:
+        return None
+    return match["number"] or match["letter"]
+
+
+def _toc_order(env) -> list[str]:
+    """Every document in the order the table of contents reads them, depth first."""
+    order: list[str] = []
+
+    def walk(docname: str) -> None:
+        if docname in order:
+            return
+        order.append(docname)
+        for child in env.toctree_includes.get(docname, []):
+            walk(child)
+
+    walk(env.config.root_doc)
+    return order
+
+
+def _number_per_chapter(app, env) -> list[str]:
+    """Figures, tables, equations and exercises numbered per chapter ("Figure 4.3", "Exercise
+    4.2"), counted across the pages of one chapter in the order of the table of contents.
+
+    Sphinx numbers them across the whole book when the chapters are not numbered (they are not:
+    the pages carry the thesis's section numbers in their titles). After Sphinx's own assignment
+    (``env-get-updated``), each number becomes (chapter, position in the chapter)."""
+    counters: dict[tuple[str, str], int] = {}
+    changed = []
+    for docname in _toc_order(env):
+        chapter = chapter_of(docname)
+        numbers = env.toc_fignumbers.get(docname)
+        if chapter is None or not numbers:
+            continue
+        renumbered = {}
+        for figtype, assigned in numbers.items():
+            renumbered[figtype] = {}
+            for node_id, _ in sorted(assigned.items(), key=lambda item: item[1]):
+                counters[(chapter, figtype)] = counters.get((chapter, figtype), 0) + 1
+                renumbered[figtype][node_id] = (chapter, counters[(chapter, figtype)])
+        env.toc_fignumbers[docname] = renumbered
+        changed.append(docname)
+    return changed
+
+
 def setup(app) -> dict[str, Any]:
     app.add_config_value("fes_inputs_stamp", "", "env")
     app.add_config_value("fes_execution_jobs", 0, "")
@@ -261,4 +319,5 @@ def setup(app) -> dict[str, Any]:
     app.connect("config-inited", _config_inited, priority=900)
     app.connect("env-before-read-docs", _env_before_read_docs)
     app.connect("build-finished", _build_finished)
+    app.connect("env-get-updated", _number_per_chapter, priority=900)
     return {"version": __version__, "parallel_read_safe": True, "parallel_write_safe": True}
