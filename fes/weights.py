@@ -54,3 +54,27 @@ def prefilter_step(prefilter: control.TransferFunction, step_N: float) -> Prefil
     modal_b = np.linalg.solve(vectors, b)
     rates = np.real((modal_c * np.exp(np.outer(times, eigenvalues))) @ modal_b)[:, 0] * step_N
     return PrefilterStep(step_N, jump, float(np.max(rates)))
+
+
+def performance_weight(peak_sensitivity: float, bandwidth_rad_s: float,
+                       low_frequency_sensitivity: float, order: int = 1) -> control.TransferFunction:
+    """The standard performance weight from three specifications (Skogestad and Postlethwaite,
+    eq. 2.105 and its n-th order form):
+
+        w_P(s) = ((s / M^(1/n) + omega_B) / (s + omega_B A^(1/n)))^n,
+
+    so that ||w_P S||_inf < 1 asks for |S| below the template 1 / |w_P|: at most A at low
+    frequency (the steady-state error per unit of reference; A -> 0 is integral action), at most
+    M at high frequency (the peak sensitivity, and with it the modulus margin 1 / M), and a
+    crossing of 1 near omega_B (the feedback bandwidth). ``order`` n > 1 makes the template
+    steeper between the two levels.
+    """
+    if peak_sensitivity <= 1.0 or not 0.0 <= low_frequency_sensitivity < 1.0:
+        raise ValueError("need M > 1 and 0 <= A < 1")
+    n = int(order)
+    root_m, root_a = peak_sensitivity ** (1.0 / n), low_frequency_sensitivity ** (1.0 / n)
+    single = control.tf([1.0 / root_m, bandwidth_rad_s], [1.0, bandwidth_rad_s * root_a])
+    weight = single
+    for _ in range(n - 1):
+        weight = weight * single
+    return weight
