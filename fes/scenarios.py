@@ -662,3 +662,21 @@ def observer_study(result: Simulations, observer: simulate.ForceEstimator) -> Ob
             observer=observer, record=("force",)),
         result.monte_carlo_spectral_radius,
         loop_spectral_radius(setup, result.monte_carlo_delta, observer))
+
+
+def deviation_by_move(setup: Setup, moves_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The largest force deviation after a position move of each size (the scenario of Figure
+    5.4 with another move, no feedforward), and when it occurs after the move's start (s).
+
+    The surplus force is made by the move's start and its stop; how their answers overlap
+    depends on the move's duration against the force loop's own response, so the deviation need
+    not grow with the move."""
+    moves = np.asarray(moves_m, dtype=float)
+    deviations, instants = np.empty(moves.size), np.empty(moves.size)
+    for i, move in enumerate(moves):
+        refs = references(setup, move_m=float(move))
+        force = run(setup, refs).force_N[0]
+        error = np.where(refs.time_s >= DISTURBANCE_TIME_S, np.abs(force - refs.force_ref_N), 0.0)
+        peak = int(np.argmax(error))
+        deviations[i], instants[i] = error[peak], refs.time_s[peak] - DISTURBANCE_TIME_S
+    return deviations, instants
