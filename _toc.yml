@@ -18,7 +18,8 @@ parts:
     chapters:
       - file: book/appA_reconstruction
       - file: book/appB_own_rig
-  - caption: Reproduction
+  - caption: Reproduction and teaching
     chapters:
       - file: book/ledger
+      - file: book/teaching
       - file: book/bibliography
