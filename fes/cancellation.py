@@ -43,10 +43,12 @@ class CancelledPair:
 
 
 def _upper_resonant_pole(plant: control.LTI) -> complex:
+    """The plant's least damped pole in the upper half-plane; for a plant without a complex
+    pair (an overdamped rig), its slowest pole."""
     poles = np.asarray(control.ss(plant).poles(), dtype=complex)
     upper = poles[poles.imag > 0]
     if upper.size == 0:
-        raise ValueError("the plant has no complex pole pair")
+        return complex(poles[np.argmin(np.abs(poles.real))])
     return complex(upper[np.argmin(-upper.real / np.abs(upper))])
 
 
