@@ -201,6 +201,41 @@ def closed_loop_matrix(rig: CoupledRig, force_controller: DiscreteController,
     references. Its eigenvalues decide stability: a run is stable when all lie inside the unit
     circle, whatever its length, so a slow divergence or a growing oscillation cannot pass.
     """
+    return _closed_loop(rig, force_controller, position_controller, sample_time_s,
+                        feedforward_gain, feedforward_filter, force_observer)[0]
+
+
+def plant_input_loop(rig: CoupledRig, force_controller: DiscreteController,
+                     position_controller: DiscreteController, sample_time_s: float,
+                     omega_rad_s: np.ndarray, *,
+                     force_observer: ForceEstimator | None = None) -> np.ndarray:
+    """The sampled loop of :func:`closed_loop_matrix` broken at the force motor's current input,
+    L(e^{j omega T}) for the first parameter sample, as a negative-feedback loop gain.
+
+    The plant receives an external current v in place of the force current command; the command
+    itself is the loop's output, and an observer, which predicts with the *commanded* current,
+    keeps receiving it. This is where a perturbation of the plant or a delay acts, so its margins
+    are the ones that matter for robustness, and an observer changes them (Doyle, 1978).
+    """
+    m, current_f, force_input = _closed_loop(rig, force_controller, position_controller,
+                                             sample_time_s, 0.0, None, force_observer)[:3]
+    m, current_f, force_input = m[0], current_f[0], force_input[0]
+    open_loop = m - np.outer(force_input, current_f)
+    omega = np.asarray(omega_rad_s, dtype=float)
+    z = np.exp(1j * omega * sample_time_s)
+    identity = np.eye(open_loop.shape[0])
+    resolvents = np.linalg.solve(z[:, None, None] * identity - open_loop,
+                                 np.broadcast_to(force_input[:, None],
+                                                 (omega.size, force_input.size, 1)))
+    return -(resolvents[:, :, 0] @ current_f)
+
+
+def _closed_loop(rig: CoupledRig, force_controller: DiscreteController,
+                 position_controller: DiscreteController, sample_time_s: float,
+                 feedforward_gain: float, feedforward_filter: DiscreteController | None,
+                 force_observer: ForceEstimator | None):
+    """The closed-loop matrices (S, N, N), the force current command's row (S, N) and the column
+    through which that current enters the state (S, N)."""
     a, b = rig_matrices(rig)
     ad, bd = zero_order_hold(a, b, sample_time_s)
     count = ad.shape[0]
@@ -245,7 +280,9 @@ def closed_loop_matrix(rig: CoupledRig, force_controller: DiscreteController,
         m[:, sl["o"]] = (np.einsum("ij,sjk->sik", obs["predict_state"], corrected)
                          + currents[None, :, :1] * current_f[:, None, :]
                          + currents[None, :, 1:] * current_p[:, None, :])
-    return m
+    force_input = np.zeros((count, n))
+    force_input[:, sl["x"]] = bd[:, :, 0]
+    return m, current_f, force_input
 
 
 def spectral_radius(matrices: np.ndarray) -> np.ndarray:

@@ -142,3 +142,23 @@ def test_the_plant_poles_by_hand(reference):
                         p.spring_constant_N_per_m * p.lead_m**2 / (4 * np.pi**2)])
     assert np.allclose(np.sort_complex(by_hand),
                        np.sort_complex(np.asarray(model.force_plant_tf(p).poles())))
+
+
+def test_the_observer_changes_the_loop_at_the_plant_input(reference):
+    from fes import simulate
+
+    rig, _, _ = reference
+    setup = pipeline.simulations(rig).setup
+    kalman = pipeline.observer(rig).observer
+    grid = np.logspace(-1, np.log10(0.9999 * np.pi / setup.sample_time_s), 20000)
+    margins = {}
+    for label, chosen in (("without", None), ("with", kalman)):
+        response = simulate.plant_input_loop(setup.rig(), setup.force_controller,
+                                             setup.position_controller, setup.sample_time_s, grid,
+                                             force_observer=chosen)
+        margins[label] = loop.stability_margins(grid, response)
+    without, with_observer = margins["without"], margins["with"]
+    # The loop at the plant input without the observer is the sampled loop of section 4.8.
+    assert abs(without.phase_margin_deg - 31.98) < 0.1 and abs(without.gain_margin_dB - 7.38) < 0.05
+    assert with_observer.gain_crossover_rad_s < 0.7 * without.gain_crossover_rad_s
+    assert abs(with_observer.phase_margin_deg - 44.6) < 0.2
