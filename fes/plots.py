@@ -293,8 +293,15 @@ def exploration(result, figure=None, *, live: bool = False):
                  xlabel="Frequency (rad/s)", ylabel="|L| (dB)")
         phase = gain.twinx()
         lines["phase"], = phase.plot([], [], color="#c0504d", lw=1.0, label="phase of L (deg)")
-        phase.axhline(-180.0, color="#c0504d", lw=0.6, ls="--")
-        phase.set(ylim=limits["phase_deg"], ylabel="Phase of L (deg)")
+        # The phase axis is shifted so that -180 deg sits on the 0 dB line: one horizontal line
+        # marks both crossings, and no dashed line floats at an unrelated gain.
+        low_dB, high_dB = limits["gain_dB"]
+        span_deg = limits["phase_deg"][1] - limits["phase_deg"][0]
+        bottom_deg = -180.0 - span_deg * (0.0 - low_dB) / (high_dB - low_dB)
+        phase.set(ylim=(bottom_deg, bottom_deg + span_deg),
+                  ylabel="Phase of L (deg; -180 on the 0 dB line)")
+        phase.tick_params(axis="y", colors="#c0504d")
+        phase.yaxis.label.set_color("#c0504d")
         phase.grid(False)
         gain.legend(handles=[lines["L"], lines["phase"]], loc="lower left", fontsize=7)
         lines["mu_upper"], = mu.plot([], [], color="#8064a2", label="complex upper bound")
