@@ -28,6 +28,7 @@ import json
 import os
 import sys
 import warnings
+from pathlib import Path
 from typing import TYPE_CHECKING, Sequence
 
 from fes import cache, claims, data, pipeline, rig
@@ -83,6 +84,18 @@ def _parser() -> argparse.ArgumentParser:
                       help="write only rig.toml and the identification logs (chapter 3), faster")
     make.add_argument("--overwrite", action="store_true",
                       help="replace the rig.toml and logs of an existing rig folder")
+    make.add_argument("--truth", metavar="FILE",
+                      help="a course rig: write the command and the truth to FILE (outside DIR, "
+                           "for the teacher) and only a rig id into the folder")
+
+    grading = commands.add_parser("grade", help="grade a student's identification against the "
+                                                "truth of a course rig")
+    grading.add_argument("--truth", metavar="FILE", required=True,
+                         help="the truth file written by python -m fes rig --truth")
+    grading.add_argument("--answer", metavar="FILE", required=True,
+                         help="the student's python -m fes identify --json (or report --json)")
+    grading.add_argument("--tolerance", type=float, default=None, metavar="PCT",
+                         help="relative tolerance in per cent (default 3)")
 
     stages = commands.add_parser("cache", help="show or empty the stage cache")
     stages.add_argument("action", choices=("info", "clear"),
@@ -147,6 +160,7 @@ def _identification_document(rig_data: data.RigData, result: "ident.Identificati
 
     return {
         "data": str(rig_data.directory),
+        "rig_id": rig_data.constants.rig_id,
         "model": fit_summary(result.model),
         "linear_model": fit_summary(result.linear),
         "per_record": [fit_summary(fit) for fit in result.per_record],
@@ -222,14 +236,47 @@ def _make_rig(arguments: argparse.Namespace) -> int:
                              friction=arguments.friction, spring=arguments.spring,
                              lead=arguments.lead, rate=arguments.rate,
                              level=arguments.level, duration=arguments.duration)
+    from fes import course
+
+    if arguments.truth and Path(arguments.truth).resolve().is_relative_to(
+            Path(arguments.out).resolve()):
+        print(f"fes: error: {arguments.truth}: the truth file must not lie inside the student's "
+              f"folder {arguments.out}", file=sys.stderr)
+        return EXIT_BAD_DATA
     try:
         written = lab.write_data_folder(arguments.out, recipe, overwrite=arguments.overwrite,
-                                        experiments=not arguments.no_experiments)
+                                        experiments=not arguments.no_experiments,
+                                        hide_truth=bool(arguments.truth))
     except lab.OutputExists as error:
         print(f"fes: error: {error}", file=sys.stderr)
         return EXIT_BAD_DATA
+    if arguments.truth:
+        course.write_truth(arguments.truth, recipe, arguments.out)
+        print(f"{arguments.out}: wrote {len(written)} files of course rig {recipe.rig_id}; its "
+              f"command and truth are in {arguments.truth}, for the teacher only")
+        return 0
     print(f"{arguments.out}: wrote {len(written)} files of a synthetic rig ({recipe.command()})")
     return 0
+
+
+def _grade(arguments: argparse.Namespace) -> int:
+    from fes import course
+
+    try:
+        truth = json.loads(Path(arguments.truth).read_text(encoding="utf-8"))
+        answer = json.loads(Path(arguments.answer).read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as error:
+        print(f"fes: error: {error}", file=sys.stderr)
+        return EXIT_BAD_DATA
+    tolerance = (course.DEFAULT_TOLERANCE_PCT if arguments.tolerance is None
+                 else float(arguments.tolerance))
+    try:
+        text, passed = course.grade_text(truth, answer, tolerance)
+    except ValueError as error:
+        print(f"fes: error: {error}", file=sys.stderr)
+        return EXIT_BAD_DATA
+    print(text)
+    return 0 if passed else 1
 
 
 def _warn_in_one_line(message, category, filename, lineno, file=None, line=None) -> None:
@@ -268,6 +315,8 @@ def _main(argv: Sequence[str] | None) -> int:
         except data.RigDataError as error:
             print(f"fes: error: {error}", file=sys.stderr)
             return EXIT_BAD_DATA
+    if arguments.command == "grade":
+        return _grade(arguments)
     if arguments.command == "init":
         from fes import lab, template
 

@@ -62,7 +62,7 @@ MIN_SAMPLES = 100
 SAMPLE_TIME_TOLERANCE = 0.01
 """Largest relative deviation of a time step from 1 / sample_rate_Hz."""
 
-_TEXT_KEYS = {"rig": {"name", "description", "generated_by", "synthetic"}}
+_TEXT_KEYS = {"rig": {"name", "description", "generated_by", "synthetic", "rig_id"}}
 _LOG_SECTIONS = ("identification", "experiments")
 _DESIGN_SECTION = "design"
 _IMPORT_SECTIONS = ("columns", "csv")
@@ -329,6 +329,7 @@ class RigData:
         return {
             "directory": str(self.directory),
             "name": self.constants.name,
+            "rig_id": self.constants.rig_id,
             "synthetic": self.synthetic,
             "reference": self.is_reference,
             "fingerprint": self.fingerprint,
@@ -498,7 +499,7 @@ def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants
         raise RigDataError(where, f"{synthetic!r} is not true or false", key="[rig] synthetic")
     constants = RigConstants(name=str(rig.get("name", path.parent.name)), synthetic=synthetic,
                              sources=MappingProxyType(sources), assumed=frozenset(assumed),
-                             **values)
+                             rig_id=str(rig.get("rig_id", "")), **values)
     return constants, document
 
 

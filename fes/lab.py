@@ -36,7 +36,8 @@ EXPERIMENTS = {
 """The experiments of section 5.2 (Figures 5.11-5.16) that the virtual rig logs."""
 
 
-def experiment_texts(folder: Path, recipe: rig.RigRecipe) -> dict[str, str]:
+def experiment_texts(folder: Path, recipe: rig.RigRecipe,
+                     hide_truth: bool = False) -> dict[str, str]:
     """Run the section 5.2 experiments on the rig whose identification logs are in ``folder``.
 
     As a lab would: the folder's logs are identified, our controller is designed for the result
@@ -81,9 +82,10 @@ def experiment_texts(folder: Path, recipe: rig.RigRecipe) -> dict[str, str]:
                             else f"constant {setup.feedforward_gain:.6g} (eq. 4.45)")
         header = [
             "synthetic: made by the fes virtual rig (fes.rig), not measured on a real bench",
-            f"command: {recipe.command()}",
-            f"experiment: {scenario}, random stream numpy.random.default_rng([{recipe.seed}, "
-            f"{100 + index}])",
+            f"command: {recipe.provenance(hide_truth)}",
+            f"experiment: {scenario}" + ("" if hide_truth else
+                                         f", random stream numpy.random.default_rng("
+                                         f"[{recipe.seed}, {100 + index}])"),
             f"controller: our central H-infinity controller for the identified plant, reduced and "
             f"discretized at {1.0 / setup.sample_time_s:g} Hz; position part: our PD "
             f"(fes.scenarios); feedforward: {feedforward_text}",
@@ -103,28 +105,33 @@ def experiment_texts(folder: Path, recipe: rig.RigRecipe) -> dict[str, str]:
     return texts
 
 
-def folder_files(recipe: rig.RigRecipe, experiments: bool = True) -> dict[str, str]:
+def folder_files(recipe: rig.RigRecipe, experiments: bool = True,
+                 hide_truth: bool = False) -> dict[str, str]:
     """Relative path to text of every file of the recipe's data folder.
 
     The identification logs are made first; the experiments are then run with a controller
     designed from their identification, as a lab would do it (:func:`experiment_texts`).
     ``experiments=False`` stops after the identification logs (a folder for chapter 3 only, in a
-    fraction of the time).
+    fraction of the time). ``hide_truth`` makes a course folder (:mod:`fes.course`): its files
+    carry the rig id instead of the command, the truth and the random streams.
     """
     records = rig.make_records(recipe)
     total = {role: recipe.roles.count(role) for role in set(recipe.roles)}
-    files = {record.file_name: rig.log_text(record, recipe, total) for record in records}
+    files = {record.file_name: rig.log_text(record, recipe, total, hide_truth)
+             for record in records}
     if not experiments:
-        return {"rig.toml": rig.rig_toml_text(recipe, records), **files}
+        return {"rig.toml": rig.rig_toml_text(recipe, records, hide_truth=hide_truth), **files}
     with tempfile.TemporaryDirectory() as scratch:
         root = Path(scratch)
-        (root / "rig.toml").write_text(rig.rig_toml_text(recipe, records), encoding="utf-8")
+        (root / "rig.toml").write_text(rig.rig_toml_text(recipe, records, hide_truth=hide_truth),
+                                       encoding="utf-8")
         for name, text in files.items():
             (root / name).parent.mkdir(parents=True, exist_ok=True)
             (root / name).write_text(text, encoding="utf-8")
-        experiments = experiment_texts(root, recipe)
+        experiments = experiment_texts(root, recipe, hide_truth)
     listing = {name.split("/")[-1][:-4]: name for name in experiments}
-    return {"rig.toml": rig.rig_toml_text(recipe, records, listing), **files, **experiments}
+    return {"rig.toml": rig.rig_toml_text(recipe, records, listing, hide_truth), **files,
+            **experiments}
 
 
 class OutputExists(FileExistsError):
@@ -132,7 +139,7 @@ class OutputExists(FileExistsError):
 
 
 def write_data_folder(out: str | Path, recipe: rig.RigRecipe, overwrite: bool = False,
-                      experiments: bool = True) -> list[Path]:
+                      experiments: bool = True, hide_truth: bool = False) -> list[Path]:
     """Write the recipe's data folder to ``out`` and return the files written.
 
     Refuses a folder that already has a ``rig.toml`` unless ``overwrite`` is set; files of the
@@ -142,7 +149,7 @@ def write_data_folder(out: str | Path, recipe: rig.RigRecipe, overwrite: bool = 
     if (root / "rig.toml").exists() and not overwrite:
         raise OutputExists(f"{root}: already holds a rig.toml; pass --overwrite to replace it")
     written = []
-    for name, text in folder_files(recipe, experiments).items():
+    for name, text in folder_files(recipe, experiments, hide_truth).items():
         path = root / name
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(text, encoding="utf-8")

@@ -140,6 +140,9 @@ class RigConstants:
     uncertainty_damping: float
     uncertainty_spring_constant: float
     sources: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
+    rig_id: str = ""
+    """A course rig's identifier (``[rig] rig_id``, :mod:`fes.course`): names the rig whose truth
+    a teacher keeps, without giving it away; empty for other folders."""
     assumed: frozenset[str] = frozenset()
     """The fields whose value ``rig.toml`` marks ``assumed = true``: a guess, not a measurement;
     the pages that use one say so."""

@@ -263,6 +263,22 @@ class RigRecipe:
         return " ".join(parts)
 
     @property
+    def rig_id(self) -> str:
+        """The rig's identifier: the first 12 hex digits of SHA-256 over its command. A course
+        folder (``python -m fes rig --truth FILE``) carries it instead of the command and the
+        truth, which name the answer (:mod:`fes.course`)."""
+        import hashlib
+
+        return hashlib.sha256(self.command().encode("utf-8")).hexdigest()[:12]
+
+    def provenance(self, hide_truth: bool) -> str:
+        """The "command:" line of a log: the command, or for a course rig its id."""
+        if hide_truth:
+            return (f"rig id {self.rig_id} (a course rig: the command that made it and its truth "
+                    "are kept by the teacher)")
+        return self.command()
+
+    @property
     def is_thesis_truth(self) -> bool:
         """Whether the truth is the thesis's (the defaults)."""
         default = RigRecipe(seed=self.seed)
@@ -282,16 +298,20 @@ def make_records(recipe: RigRecipe) -> tuple[Record, ...]:
     return tuple(records)
 
 
-def log_text(record: Record, recipe: RigRecipe, total: dict[str, int]) -> str:
-    """The CSV text of a record, with the synthetic header."""
+def log_text(record: Record, recipe: RigRecipe, total: dict[str, int],
+             hide_truth: bool = False) -> str:
+    """The CSV text of a record, with the synthetic header; ``hide_truth`` (a course rig) puts
+    the rig id in place of the command and leaves the truth and the random stream out."""
     header = [
         "synthetic: made by the fes virtual rig (fes.rig), not measured on a real bench",
-        f"command: {recipe.command()}",
-        f"record: {record.role} {record.number} of {total[record.role]}, random stream "
-        f"numpy.random.default_rng([{record.stream[0]}, {record.stream[1]}])",
+        f"command: {recipe.provenance(hide_truth)}",
+        f"record: {record.role} {record.number} of {total[record.role]}"
+        + ("" if hide_truth else f", random stream numpy.random.default_rng([{record.stream[0]}, "
+                                 f"{record.stream[1]}])"),
         f"excitation: {recipe.excitation.describe(recipe.sample_rate_Hz)}",
-        f"truth: {recipe.truth.describe()}",
     ]
+    if not hide_truth:
+        header.append(f"truth: {recipe.truth.describe()}")
     lines = [f"# {line}" for line in header] + ["time_s,current_cmd_A,motor_angle_rad"]
     digits = time_digits(recipe.sample_rate_Hz)
     lines += [f"{t:.{digits}f},{i:.4f},{a:.6f}" for t, i, a in
@@ -304,11 +324,14 @@ def _entry(value: float, source: str) -> str:
 
 
 def rig_toml_text(recipe: RigRecipe, records: tuple[Record, ...],
-                  experiments: dict[str, str] | None = None) -> str:
-    """The ``rig.toml`` of a virtual rig's data folder, every value with its source."""
+                  experiments: dict[str, str] | None = None, hide_truth: bool = False) -> str:
+    """The ``rig.toml`` of a virtual rig's data folder, every value with its source; with
+    ``hide_truth`` (a course rig) the rig id stands in for the command, and ``[rig] rig_id``
+    names it."""
     truth = recipe.truth
-    thesis = recipe.is_thesis_truth
-    made = f"virtual rig truth ({recipe.command()})"
+    thesis = recipe.is_thesis_truth and not hide_truth
+    made = (f"given with course rig {recipe.rig_id}" if hide_truth
+            else f"virtual rig truth ({recipe.command()})")
     kt_source = ("motor datasheet, quoted in thesis section 3.3 (eq. 3.26)"
                  if truth.torque_constant_Nm_per_A == StageTruth().torque_constant_Nm_per_A
                  else made)
@@ -317,10 +340,11 @@ def rig_toml_text(recipe: RigRecipe, records: tuple[Record, ...],
                      if recipe.spring_constant_N_per_mm == 320.0 else made)
     estimation = [r.file_name for r in records if r.role == "estimation"]
     validation = [r.file_name for r in records if r.role == "validation"]
-    name = "Thesis reference rig" if thesis else f"Virtual rig, seed {recipe.seed}"
+    name = ("Thesis reference rig" if thesis else f"Course rig {recipe.rig_id}" if hide_truth
+            else f"Virtual rig, seed {recipe.seed}")
     lines = [
         "# Rig constants of the force excitation system (FES). Written by the fes virtual rig:",
-        f"#   {recipe.command()}",
+        f"#   {recipe.provenance(hide_truth)}",
         "# Every value is { value = ..., source = \"...\" }: the number in the unit its key ends",
         "# with, and where it comes from. data/README.md documents each key; fes.data validates",
         "# this file. Nothing in fes writes into a data folder.",
@@ -331,6 +355,7 @@ def rig_toml_text(recipe: RigRecipe, records: tuple[Record, ...],
         'synthetic (virtual rig)."' if thesis else
         'description = "A virtual rig with its own truth; the logs listed below are synthetic."',
         "synthetic = true",
+        *([f'rig_id = "{recipe.rig_id}"'] if hide_truth else []),
         "sample_rate_Hz = " + _entry(recipe.sample_rate_Hz, "thesis section 5.1: simulations and "
                                      "the real-time target run at 1000 Hz"
                                      if recipe.sample_rate_Hz == SAMPLE_RATE_HZ else made),
