@@ -123,6 +123,36 @@ def build_inputs() -> BuildInputs:
 
 # --- the events --------------------------------------------------------------------------------
 
+EDITION_VARIABLE = "FES_EDITION"
+"""``FES_EDITION=student`` builds the student edition: the same book without the exercises'
+solutions (``FES_EDITION=student jupyter-book build . --path-output _build/student``)."""
+
+
+def student_edition() -> bool:
+    """Whether this build is the student edition (:data:`EDITION_VARIABLE`)."""
+    value = os.environ.get(EDITION_VARIABLE, "").strip().lower()
+    if value not in ("", "full", "student"):
+        from sphinx.errors import ConfigError
+
+        raise ConfigError(f"fes: {EDITION_VARIABLE}={value!r}: expected 'student' or 'full'")
+    return value == "student"
+
+
+def _remove_solutions(app, doctree) -> None:
+    """In the student edition, drop every solution from a page, with everything between its
+    ``solution-start`` and ``solution-end`` (the code cells and their outputs included).
+
+    sphinx-exercise's own ``hide_solutions`` handles only the plain ``solution`` directive, not
+    the gated pair the book uses; this runs after its transform has merged each pair into one
+    solution node (``doctree-read``)."""
+    if not student_edition():
+        return
+    from sphinx_exercise.nodes import solution_node
+
+    for node in list(doctree.findall(solution_node)):
+        node.parent.remove(node)
+
+
 def _config_inited(app, config) -> None:
     from sphinx.errors import ConfigError
 
@@ -144,6 +174,9 @@ def _config_inited(app, config) -> None:
         config.nb_execution_cache_path = str(folder)
     options = dict(config.html_theme_options or {})
     options["announcement"] = inputs.banner_html()
+    if student_edition():
+        options["announcement"] += (" &middot; <strong>student edition</strong>: exercises "
+                                    "without their solutions")
     config.html_theme_options = options
 
 
@@ -320,4 +353,5 @@ def setup(app) -> dict[str, Any]:
     app.connect("env-before-read-docs", _env_before_read_docs)
     app.connect("build-finished", _build_finished)
     app.connect("env-get-updated", _number_per_chapter, priority=900)
+    app.connect("doctree-read", _remove_solutions, priority=900)
     return {"version": __version__, "parallel_read_safe": True, "parallel_write_safe": True}
