@@ -37,8 +37,14 @@ html:
   home_page_in_navbar: true
 
 launch_buttons:
+  # Every chapter gets a Colab and a Binder button (links only: nothing is fetched at build time).
+  # A lab with its own hub sets FES_JUPYTERHUB_URL when it builds (fes.sphinxext), so that its
+  # private logs stay off public services; a fork's CI sets FES_REPOSITORY_URL from the repository
+  # it runs in (.github/workflows/book.yml).
   notebook_interface: jupyterlab
-  binderhub_url: ""
+  binderhub_url: "https://mybinder.org"
+  colab_url: "https://colab.research.google.com"
+  jupyterhub_url: ""
 
 sphinx:
   extra_extensions:

@@ -153,6 +153,55 @@ def _remove_solutions(app, doctree) -> None:
         node.parent.remove(node)
 
 
+def _alt_text(app, doctree) -> None:
+    """Give every image of a page a text alternative: its figure's caption, or for an image
+    without one, the title of the section it sits in. myst-nb's default alt text is the image's
+    file name, which says nothing to a reader who cannot see it."""
+    from docutils import nodes
+
+    for image in doctree.findall(nodes.image):
+        alt = str(image.get("alt", "")).strip()
+        if alt and not alt.lower().endswith((".png", ".jpg", ".svg")) and "/" not in alt:
+            continue
+        figure = image.parent if isinstance(image.parent, nodes.figure) else None
+        caption = next(iter(figure.findall(nodes.caption)), None) if figure is not None else None
+        if caption is not None:
+            image["alt"] = caption.astext()
+            continue
+        section = image.parent
+        while section is not None and not isinstance(section, nodes.section):
+            section = section.parent
+        title = (next(iter(section.findall(nodes.title)), None) if section is not None else None)
+        image["alt"] = (f"Figure of the section {title.astext()}" if title is not None
+                        else "Figure")
+
+
+REPOSITORY_VARIABLE = "FES_REPOSITORY_URL"
+"""The repository the site links to (its repository, issue and launch buttons); the CI workflow
+sets it from the repository it runs in, so a fork publishes its own site without editing a file.
+Default: ``_config.yml``'s ``repository.url``."""
+BRANCH_VARIABLE = "FES_REPOSITORY_BRANCH"
+"""The branch or tag the launch and source buttons open (a release build sets its tag)."""
+HUB_VARIABLE = "FES_JUPYTERHUB_URL"
+"""A lab's own JupyterHub for the launch buttons (empty: none)."""
+
+
+def _publishing_options(options: dict) -> None:
+    """Point the theme's repository and launch buttons at :data:`REPOSITORY_VARIABLE` and
+    :data:`HUB_VARIABLE` where they are set."""
+    repository = os.environ.get(REPOSITORY_VARIABLE, "").strip()
+    if repository:
+        options["repository_url"] = repository
+    branch = os.environ.get(BRANCH_VARIABLE, "").strip()
+    if branch:
+        options["repository_branch"] = branch
+    hub = os.environ.get(HUB_VARIABLE, "").strip()
+    if hub:
+        launch = dict(options.get("launch_buttons") or {})
+        launch["jupyterhub_url"] = hub
+        options["launch_buttons"] = launch
+
+
 def _config_inited(app, config) -> None:
     from sphinx.errors import ConfigError
 
@@ -174,6 +223,7 @@ def _config_inited(app, config) -> None:
         config.nb_execution_cache_path = str(folder)
     options = dict(config.html_theme_options or {})
     options["announcement"] = inputs.banner_html()
+    _publishing_options(options)
     if student_edition():
         options["announcement"] += (" &middot; <strong>student edition</strong>: exercises "
                                     "without their solutions")
@@ -354,4 +404,5 @@ def setup(app) -> dict[str, Any]:
     app.connect("build-finished", _build_finished)
     app.connect("env-get-updated", _number_per_chapter, priority=900)
     app.connect("doctree-read", _remove_solutions, priority=900)
+    app.connect("doctree-read", _alt_text, priority=910)
     return {"version": __version__, "parallel_read_safe": True, "parallel_write_safe": True}
