@@ -2,7 +2,7 @@
 # Build: jupyter-book build .        Strict build, as CI runs it: jupyter-book build . -W --keep-going
 title: "Ball-screw force excitation: an executable thesis companion"
 author: "FES thesis companion contributors, after the MSc thesis of Burak Denizhan"
-copyright: "2026"
+copyright: "2026, text CC BY 4.0, code MIT"
 logo: ""
 only_build_toc_files: true
 exclude_patterns: [_build, tools, "book/_static", "**.ipynb_checkpoints", "**/.*", README.md, data, tests, fes, bench, "*.egg-info", LICENSE, CITATION.cff]
