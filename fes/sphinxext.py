@@ -336,6 +336,64 @@ def _build_finished(app, exception) -> None:
     temporary = target.with_suffix(f".{os.getpid()}.tmp")
     temporary.write_text(json.dumps(document, indent=1), encoding="utf-8")
     os.replace(temporary, target)
+    _write_downloads(app, rig, ledger, document)
+
+
+DOWNLOADS_FOLDER = "downloads"
+"""The folder of the site (``_build/html/downloads``) with the files the pages offer: the ledger
+as CSV and JSON, the data folder the book was built on as a zip, and every chapter as an executed
+notebook, outputs included."""
+LEDGER_COLUMNS = ("id", "where", "quantity", "unit", "relation", "thesis", "ours", "tolerance",
+                  "status", "basis", "assumes", "interval", "note")
+
+
+def _write_downloads(app, rig, ledger, document: dict) -> None:
+    """Write :data:`DOWNLOADS_FOLDER` into the site."""
+    import csv
+    import io
+    import zipfile
+
+    folder = Path(app.outdir) / DOWNLOADS_FOLDER
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "ledger.json").write_text(json.dumps(document, indent=1), encoding="utf-8")
+    table = io.StringIO()
+    writer = csv.DictWriter(table, fieldnames=LEDGER_COLUMNS, extrasaction="ignore")
+    writer.writeheader()
+    for record in ledger.records():
+        writer.writerow({**record, "interval": "" if record["interval"] is None
+                         else f"{record['interval'][0]:.6g} to {record['interval'][1]:.6g}"})
+    (folder / "ledger.csv").write_text(table.getvalue(), encoding="utf-8")
+    archive = folder / "data-folder.zip"
+    with zipfile.ZipFile(archive, "w", zipfile.ZIP_DEFLATED) as bundle:
+        for path in sorted(rig.directory.rglob("*")):
+            if path.is_file():
+                bundle.write(path, Path(rig.directory.name) / path.relative_to(rig.directory))
+    executed = Path(app.outdir).parent / "jupyter_execute"
+    for notebook in sorted(executed.rglob("*.ipynb")):
+        shutil.copyfile(notebook, folder / notebook.name)
+
+
+def _page_downloads(app, pagename: str, templatename: str, context: dict, doctree) -> None:
+    """Offer on every chapter page the executed notebook (with its outputs) beside the theme's
+    download of the source, and on the ledger page the ledger as CSV and JSON."""
+    if app.builder.format != "html" or "body" not in context:
+        return
+    depth = pagename.count("/")
+    prefix = "../" * depth + DOWNLOADS_FOLDER + "/"
+    name = pagename.split("/")[-1]
+    links = []
+    if chapter_of(pagename) is not None or name == "ledger":
+        links.append(f'<a class="fes-download" href="{prefix}{name}.ipynb" download>'
+                     f"this page as an executed notebook, with its outputs ({name}.ipynb)</a>")
+    if name == "ledger":
+        links += [f'<a class="fes-download" href="{prefix}ledger.csv" download>the ledger as CSV</a>',
+                  f'<a class="fes-download" href="{prefix}ledger.json" download>the ledger as JSON</a>']
+    if name.startswith("appB_"):
+        links.append(f'<a class="fes-download" href="{prefix}data-folder.zip" download>the data '
+                     "folder this book was built on, as a zip</a>")
+    if links:
+        context["body"] += ('<div class="fes-downloads"><p><strong>Downloads:</strong> '
+                            + " &middot; ".join(links) + "</p></div>")
 
 
 CHAPTER_OF_PAGE = re.compile(r"(?:^|/)(?:ch0*(?P<number>\d+)|app(?P<letter>[A-Z]))_")
@@ -405,4 +463,5 @@ def setup(app) -> dict[str, Any]:
     app.connect("env-get-updated", _number_per_chapter, priority=900)
     app.connect("doctree-read", _remove_solutions, priority=900)
     app.connect("doctree-read", _alt_text, priority=910)
+    app.connect("html-page-context", _page_downloads)
     return {"version": __version__, "parallel_read_safe": True, "parallel_write_safe": True}

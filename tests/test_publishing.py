@@ -68,3 +68,76 @@ def test_text_and_code_carry_their_licences():
     assert set(citation["license"]) == {"MIT", "CC-BY-4.0"}
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     assert "LICENSE-TEXT" in readme and "CC BY 4.0" in readme
+
+
+def test_the_workflow_tests_like_ci_and_deploys_on_a_tag():
+    import re
+
+    workflow = yaml.safe_load((ROOT / ".github" / "workflows" / "book.yml").read_text())
+    triggers = workflow[True] if True in workflow else workflow["on"]
+    assert "pull_request" in triggers and "v*" in triggers["push"]["tags"]
+    test_steps = " ".join(step.get("run", "") for step in workflow["jobs"]["test"]["steps"])
+    for command in ("pip install -r requirements.txt", "pytest", "jupyter-book build . -W",
+                    "--builder latex", "tools/site_check.py", "tools/readme_ledger.py --check"):
+        assert command in test_steps, command
+    deploy = workflow["jobs"]["deploy"]
+    assert deploy["if"] == "startsWith(github.ref, 'refs/tags/v')" and deploy["needs"] == "test"
+    deploy_steps = " ".join(step.get("run", "") for step in deploy["steps"])
+    assert "FES_EDITION=student" in deploy_steps and "--builder pdflatex" in deploy_steps
+    assert "github.repository" in workflow["env"]["FES_REPOSITORY_URL"]
+    for job in workflow["jobs"].values():
+        for step in job["steps"]:
+            if "uses" in step:
+                assert re.fullmatch(r"[\w-]+/[\w-]+@v\d+\.\d+\.\d+", step["uses"]), step["uses"]
+
+
+def _site_check():
+    import importlib.util
+    import sys
+
+    spec = importlib.util.spec_from_file_location("site_check", ROOT / "tools" / "site_check.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["site_check"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+BUTTONS = ('<a href="https://colab.research.google.com/x">c</a><a href="https://mybinder.org/x">b'
+           '</a><a href="../_sources/book/ch01_x.ipynb">source</a>'
+           '<a class="fes-download" href="../downloads/ch01_x.ipynb">executed</a>')
+
+
+def _site(tmp_path, chapter_body: str, ledger_body: str = "") -> Path:
+    html = tmp_path / "html"
+    (html / "book").mkdir(parents=True)
+    (html / "downloads").mkdir()
+    (html / "_sources" / "book").mkdir(parents=True)
+    for name in ("ch01_x.ipynb", "ledger.csv", "ledger.json", "ledger.ipynb"):
+        (html / "downloads" / name).write_text("x")
+    (html / "_sources" / "book" / "ch01_x.ipynb").write_text("x")
+    (html / "book" / "ch01_x.html").write_text(f"<article>{chapter_body}</article>{BUTTONS}")
+    (html / "book" / "ledger.html").write_text(
+        f'<article id="top">{ledger_body}</article>{BUTTONS}'
+        '<a href="../downloads/ledger.csv">c</a><a href="../downloads/ledger.json">j</a>')
+    return html
+
+
+def test_the_static_site_check_passes_a_good_site_and_catches_each_fault(tmp_path):
+    check = _site_check()
+    good = '<img src="../downloads/ch01_x.ipynb" alt="A Bode plot"><div class="solution">s</div>'
+    assert check.static_failures(_site(tmp_path / "good", good)) == []
+    faults = {
+        "does not resolve": '<a href="missing.html">x</a><div class="solution">s</div>',
+        "anchor #nowhere": '<a href="ledger.html#nowhere">x</a><div class="solution">s</div>',
+        "without alt text": '<img src="../downloads/ch01_x.ipynb" alt="img.png">'
+                            '<div class="solution">s</div>',
+        "no solution at all": "<p>no exercises</p>",
+    }
+    for index, (expected, body) in enumerate(faults.items()):
+        problems = check.static_failures(_site(tmp_path / str(index), body))
+        assert any(expected in problem for problem in problems), (expected, problems)
+    student = _site(tmp_path / "student", good)
+    assert any("student edition holds" in p for p in check.static_failures(student, student=True))
+    no_buttons = _site(tmp_path / "bare", good)
+    (no_buttons / "book" / "ch01_x.html").write_text("<article><p>bare</p></article>")
+    assert any("no a Colab button" in p for p in check.static_failures(no_buttons))

@@ -28,6 +28,7 @@ import functools
 import http.server
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -238,11 +239,83 @@ def check_page(browser: Chromium, base: str, path: str, settle_s: float = 20.0,
     return result
 
 
+HREF = re.compile(r'(?:href|src)="([^"]+)"')
+IDS = re.compile(r'\bid="([^"]+)"')
+IMAGE = re.compile(r"<img\b[^>]*>")
+ALT = re.compile(r'\balt="([^"]*)"')
+CHAPTER = re.compile(r"book/(?:ch\d+|app[A-Z])_[^/]*\.html$")
+
+
+def static_failures(html: Path, student: bool = False) -> list[str]:
+    """What the HTML itself must hold, checked without a browser or the network:
+
+    * every internal link and image source resolves to a file of the site, and every anchor
+      ``#id`` of a link to exists in its target page;
+    * every image of a page's content has a text alternative (not a file name);
+    * every chapter page has its launch buttons (Colab, Binder), the theme's download of the
+      source and the download of the executed notebook; the ledger page its CSV and JSON;
+    * the student edition (``student``) has no solution in it, the full edition has them.
+    """
+    problems = []
+    texts = {path: path.read_text(encoding="utf-8") for path in html.rglob("*.html")}
+    ids = {path: set(IDS.findall(text)) for path, text in texts.items()}
+    solutions = 0
+    for path, text in texts.items():
+        where = path.relative_to(html)
+        if where.parts[0] in ("_static", "_sphinx_design_static") or where.name == "genindex.html":
+            continue
+        for link in HREF.findall(text):
+            if re.match(r"^(?:[a-z]+:|//|#$)", link) or link.startswith("javascript"):
+                continue
+            target_text, _, anchor = link.partition("#")
+            target_text = target_text.split("?")[0]
+            target = (path.parent / target_text).resolve() if target_text else path
+            if target_text and not target.exists():
+                problems.append(f"{where}: link to {link} does not resolve")
+            elif anchor and target.suffix == ".html" and target in ids \
+                    and anchor not in ids[target]:
+                problems.append(f"{where}: anchor #{anchor} not found in {target.name}")
+        if where.parts[0] == "book":
+            article = text.split('<article', 1)[-1]
+            for image in IMAGE.findall(article):
+                alt = (ALT.findall(image) or [""])[0].strip()
+                if not alt or alt.lower().endswith((".png", ".jpg", ".svg")):
+                    problems.append(f"{where}: an image without alt text ({image[:80]})")
+        solutions += text.count('class="solution') + text.count("Solution to")
+        name = str(where)
+        if CHAPTER.search(name) or name.endswith("ledger.html"):
+            for needle, what in (("colab.research.google.com", "a Colab button"),
+                                 ("mybinder.org", "a Binder button"),
+                                 ("fes-download", "the executed notebook's download"),
+                                 (".ipynb", "the notebook's download")):
+                if needle not in text:
+                    problems.append(f"{where}: no {what}")
+        if name.endswith("ledger.html"):
+            for needle in ("downloads/ledger.csv", "downloads/ledger.json"):
+                if needle not in text:
+                    problems.append(f"{where}: no link to {needle}")
+    if student and solutions:
+        problems.append(f"the student edition holds {solutions} solution marks")
+    if not student and not solutions:
+        problems.append("the full edition holds no solution at all")
+    return problems
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--html", type=Path, default=ROOT / "_build" / "html")
     parser.add_argument("--chromium", default=shutil.which("chromium") or "/usr/bin/chromium")
+    parser.add_argument("--student", action="store_true",
+                        help="the student edition: check only that it holds no solution (and the "
+                             "links, alt texts and buttons), without the browser")
     arguments = parser.parse_args(argv)
+    static = static_failures(arguments.html, arguments.student)
+    for problem in static:
+        print(f"FAIL {problem}")
+    print(f"site check: {len(static)} problems in the HTML itself (links, anchors, alt texts, "
+          "buttons, solutions)")
+    if arguments.student:
+        return 1 if static else 0
     if not (arguments.html / "book" / "index.html").exists():
         print(f"site check: no built book under {arguments.html}; build it first", file=sys.stderr)
         return 2
@@ -283,7 +356,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"site check: {len(pages(arguments.html)) - failures} of "
           f"{len(pages(arguments.html))} pages pass in {time.perf_counter() - start:.0f} s; "
           f"screenshots in {screenshots}")
-    return 1 if failures else 0
+    return 1 if failures or static else 0
 
 
 if __name__ == "__main__":
