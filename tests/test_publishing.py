@@ -141,3 +141,11 @@ def test_the_static_site_check_passes_a_good_site_and_catches_each_fault(tmp_pat
     no_buttons = _site(tmp_path / "bare", good)
     (no_buttons / "book" / "ch01_x.html").write_text("<article><p>bare</p></article>")
     assert any("no a Colab button" in p for p in check.static_failures(no_buttons))
+
+
+def test_jupyterlab_is_pinned_for_the_live_panel():
+    requirements = (ROOT / "requirements.txt").read_text(encoding="utf-8")
+    assert any(line.startswith("jupyterlab==") for line in requirements.splitlines())
+    for path in CHAPTERS:
+        kernel = json.loads(path.read_text(encoding="utf-8"))["metadata"]["kernelspec"]["name"]
+        assert kernel == "python3", path.name
