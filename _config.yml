@@ -77,5 +77,10 @@ sphinx:
       path_to_docs: ""
 
 latex:
-  # The book is published as HTML; the LaTeX extension is only needed for a PDF edition.
+  # The PDF edition: jupyter-book build . --builder pdflatex. XeLaTeX reads the text's Unicode
+  # (Greek letters, degrees, arrows) directly; Debian's texlive-xetex and fonts-freefont-otf
+  # provide it offline (README, "Editions and downloads").
+  latex_engine: xelatex
   use_jupyterbook_latex: false
+  latex_documents:
+    targetname: fes-book.tex
