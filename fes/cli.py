@@ -88,6 +88,12 @@ def _parser() -> argparse.ArgumentParser:
                       help="a course rig: write the command and the truth to FILE (outside DIR, "
                            "for the teacher) and only a rig id into the folder")
 
+    bench = commands.add_parser("export", help="write the designs for a real-time target "
+                                               "(JSON, .mat, C99)")
+    bench.add_argument("--data", metavar="DIR", help=data_help)
+    bench.add_argument("--out", metavar="OUT", required=True, help="folder to write")
+    bench.add_argument("--overwrite", action="store_true", help="replace an existing export")
+
     grading = commands.add_parser("grade", help="grade a student's identification against the "
                                                 "truth of a course rig")
     grading.add_argument("--truth", metavar="FILE", required=True,
@@ -351,6 +357,20 @@ def _main(argv: Sequence[str] | None) -> int:
             document = _identification_document(rig_data, found)
             print(json.dumps(document, indent=2) if arguments.json
                   else _identification_text(document))
+        elif arguments.command == "export":
+            from fes import export as bench_export
+
+            try:
+                exported = bench_export.bench_export(rig_data)
+                written = bench_export.write_export(exported, arguments.out, rig_data.directory,
+                                                    arguments.overwrite)
+            except (ValueError, FileExistsError) as error:
+                print(f"fes: error: {error}", file=sys.stderr)
+                return EXIT_BAD_DATA
+            for warning in exported.warnings:
+                print(f"fes: warning: {warning}", file=sys.stderr)
+            print(f"{arguments.out}: wrote {len(written)} files (controller.json, controller.mat, "
+                  "README.md, C99 in double and single precision)")
         elif arguments.command == "report":
             if arguments.json:
                 print(json.dumps(pipeline.report(rig_data), indent=2, allow_nan=False))

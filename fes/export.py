@@ -1,0 +1,399 @@
+"""From book to bench: the designs of a data folder in the forms a real-time target takes.
+
+``python -m fes export --data DIR --out OUT`` writes what the simulator of chapter 5 runs, at the
+rig's own sample rate, so that a lab runs on its bench the controller the book analysed:
+
+* the **force controller**: our central H-infinity controller, its fast pole removed by balanced
+  residualisation and discretized by Tustin (:func:`fes.scenarios.make_setup`). The realization is
+  the Tustin image of the balanced continuous controller: its states are of comparable size, which
+  keeps single precision accurate (the book shows the effect of rounding, and of the four digits
+  of eq. 4.29);
+* the **prefilter** F of eq. 4.30 (Tustin) and the **force-rate limiter** before it;
+* the **feedforward** of the folder's ``[design]`` choice: a constant of eq. 4.45, or the filter
+  Fs = P2 / P1 of eq. 4.44 (Tustin);
+* our **position controller** (PD, Tustin) and the **current limits**;
+* as JSON (every matrix in full precision), as a MATLAB ``.mat`` file (``scipy.io.savemat``),
+  and as a dependency-free C99 module in double and in single precision, with the saturation the
+  simulator uses: the current is clipped after the controller's output is computed, and the
+  controller's state is updated with the error as usual (no anti-windup, as in
+  :func:`fes.simulate.simulate`);
+* a README saying what each file is and how to wire it, with the **sampled loop's margins** of
+  the exported controller at the rig's rate, with and without one sample of computation delay.
+
+The data folder is never written to.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from fes import __version__
+
+MARGIN_FLOOR_DB = 6.0
+"""A gain margin below this, of the loop as the bench runs it, is warned about in one line."""
+MARGIN_FLOOR_DEG = 30.0
+"""A phase margin below this is warned about in one line."""
+
+
+@dataclass(frozen=True)
+class Block:
+    """One discrete single-input single-output block: x[k+1] = A x[k] + B u[k],
+    y[k] = C x[k] + D u[k], with its input and output named, with units."""
+
+    name: str
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: float
+    input: str
+    output: str
+    description: str
+
+    @property
+    def order(self) -> int:
+        return int(self.A.shape[0])
+
+    def record(self) -> dict[str, Any]:
+        return {"description": self.description, "input": self.input, "output": self.output,
+                "order": self.order, "A": self.A.tolist(), "B": self.B.tolist(),
+                "C": self.C.tolist(), "D": float(self.D)}
+
+
+@dataclass(frozen=True)
+class BenchExport:
+    """Everything :func:`bench_export` hands to a bench."""
+
+    blocks: Mapping[str, Block]
+    sample_time_s: float
+    force_current_limit_A: float | None
+    force_rate_limit_N_per_s: float
+    feedforward_gain: float | None
+    data_name: str
+    fingerprint: str
+    margins: Mapping[str, Mapping[str, float]]
+    warnings: tuple[str, ...]
+
+    def document(self) -> dict[str, Any]:
+        """The JSON document of ``controller.json``."""
+        return {
+            "format": "fes bench export 1",
+            "fes_version": __version__,
+            "data": {"name": self.data_name, "fingerprint": self.fingerprint},
+            "sample_time_s": self.sample_time_s,
+            "sample_rate_Hz": 1.0 / self.sample_time_s,
+            "limits": {"force_current_A": self.force_current_limit_A,
+                       "force_rate_N_per_s": self.force_rate_limit_N_per_s,
+                       "position_current_A": None},
+            "feedforward": ({"kind": "filter", "block": "feedforward"}
+                            if self.feedforward_gain is None else
+                            {"kind": "constant", "gain_A_per_A": self.feedforward_gain}),
+            "blocks": {name: block.record() for name, block in self.blocks.items()},
+            "sampled_loop_margins": {k: dict(v) for k, v in self.margins.items()},
+            "warnings": list(self.warnings),
+        }
+
+
+def _block(name: str, controller, input_: str, output: str, description: str) -> Block:
+    return Block(name, np.array(controller.A, float), np.array(controller.B, float),
+                 np.array(controller.C, float), float(controller.D), input_, output, description)
+
+
+def bench_export(rig) -> BenchExport:
+    """The export of a data folder's designs (:class:`BenchExport`)."""
+    from fes import pipeline, sampled, synthesis
+
+    setup = pipeline.setup(rig)
+    design = pipeline.designs(rig).ours
+    blocks = {
+        "force_controller": _block(
+            "force_controller", setup.force_controller, "force error e = r_F - F_measured (N)",
+            "force current command before the limit (A)",
+            "our central H-infinity controller, fast pole removed, Tustin at the rig's rate"),
+        "prefilter": _block("prefilter", setup.prefilter,
+                            "rate-limited force command (N)", "force reference r_F (N)",
+                            "the prefilter F of eq. 4.30, Tustin"),
+        "position_controller": _block(
+            "position_controller", setup.position_controller,
+            "position error, motor angle (rad)", "position current command (A)",
+            "our position PD with filtered derivative (the thesis's MPC is not given), Tustin"),
+    }
+    if setup.feedforward_gain is None:
+        blocks["feedforward"] = _block(
+            "feedforward", setup.feedforward_filter, "position current command (A)",
+            "feedforward current added to the force current (A)",
+            "the feedforward filter Fs = P2 / P1 of eq. 4.44, Tustin")
+    import control
+
+    discrete = control.ss(setup.force_controller.A, setup.force_controller.B[:, None],
+                          setup.force_controller.C[None, :], [[setup.force_controller.D]],
+                          setup.sample_time_s)
+    margins = {}
+    for label, delay in (("without_delay", 0), ("with_one_sample_delay", 1)):
+        loop_margins = sampled.sampled_margins(design.plant, discrete, delay)
+        margins[label] = {"gain_margin_dB": loop_margins.gain_margin_dB,
+                          "phase_margin_deg": loop_margins.phase_margin_deg,
+                          "peak_sensitivity": loop_margins.peak_sensitivity}
+    continuous = synthesis.analyse(design.plant, design.controller, design.weights).margins
+    margins["continuous_design"] = {"gain_margin_dB": continuous.gain_margin_dB,
+                                    "phase_margin_deg": continuous.phase_margin_deg}
+    warnings = tuple(
+        f"the sampled loop {label.replace('_', ' ')} has {values['gain_margin_dB']:.1f} dB and "
+        f"{values['phase_margin_deg']:.1f} deg of margin, below the floor of "
+        f"{MARGIN_FLOOR_DB:g} dB and {MARGIN_FLOOR_DEG:g} deg"
+        for label, values in margins.items() if label != "continuous_design"
+        and (values["gain_margin_dB"] < MARGIN_FLOOR_DB
+             or values["phase_margin_deg"] < MARGIN_FLOOR_DEG))
+    limit = setup.force_current_limit_A
+    return BenchExport(blocks, setup.sample_time_s, None if math.isinf(limit) else float(limit),
+                       float(setup.rate_limit_N_per_s), setup.feedforward_gain,
+                       rig.constants.name or rig.directory.name, rig.fingerprint, margins,
+                       warnings)
+
+
+# --- writers -----------------------------------------------------------------------------------
+
+def write_json(export: BenchExport, path: Path) -> None:
+    path.write_text(json.dumps(export.document(), indent=1) + "\n", encoding="utf-8")
+
+
+def write_mat(export: BenchExport, path: Path) -> None:
+    """The blocks as MATLAB structs (A, B as a column, C as a row, D, Ts), for Simulink's
+    Discrete State-Space block, with the limits."""
+    import scipy.io
+
+    content: dict[str, Any] = {}
+    for name, block in export.blocks.items():
+        content[name] = {"A": block.A, "B": block.B[:, None], "C": block.C[None, :],
+                         "D": np.array([[block.D]]), "Ts": export.sample_time_s}
+    content["limits"] = {
+        "force_current_A": np.nan if export.force_current_limit_A is None
+        else export.force_current_limit_A,
+        "force_rate_N_per_s": export.force_rate_limit_N_per_s}
+    content["feedforward_gain"] = (np.nan if export.feedforward_gain is None
+                                   else export.feedforward_gain)
+    content["sample_time_s"] = export.sample_time_s
+    scipy.io.savemat(path, content, oned_as="column")
+
+
+def _c_number(value: float, single: bool) -> str:
+    text = repr(float(value))
+    if "e" not in text and "." not in text and "inf" not in text and "nan" not in text:
+        text += ".0"
+    return text + ("f" if single else "")
+
+
+def _c_array(values: np.ndarray, single: bool) -> str:
+    flat = np.asarray(values, dtype=float).ravel()
+    if flat.size == 0:
+        return "{0}"
+    return "{" + ", ".join(_c_number(v, single) for v in flat) + "}"
+
+
+def c_sources(export: BenchExport, single: bool) -> dict[str, str]:
+    """The C99 module (``.h`` and ``.c``) of the export, in double or single precision.
+
+    Each block has a state struct and ``<prefix>_<block>_init``, ``_reset`` and ``_step``; the
+    force step adds the feedforward current and clips to the current limit, as the simulator does;
+    the rate limiter keeps its last output."""
+    prefix = "fes_f32" if single else "fes_f64"
+    real = "float" if single else "double"
+    header_guard = f"{prefix.upper()}_BENCH_H"
+    lines_h = [
+        f"/* {prefix}_bench.h: the designs of '{export.data_name}' (fingerprint "
+        f"{export.fingerprint[:12]}), exported by fes {__version__}.",
+        f" * Sample time {export.sample_time_s!r} s; {real} precision. Generated: do not edit. */",
+        f"#ifndef {header_guard}", f"#define {header_guard}", "",
+        f"#define {prefix.upper()}_SAMPLE_TIME_S {_c_number(export.sample_time_s, single)}", "",
+    ]
+    lines_c = [f'#include "{prefix}_bench.h"', ""]
+    for name, block in export.blocks.items():
+        n = max(block.order, 1)
+        struct = f"{prefix}_{name}_state"
+        lines_h += [f"/* {block.description}. Input: {block.input}; output: {block.output}. */",
+                    f"typedef struct {{ {real} x[{n}]; }} {struct};",
+                    f"void {prefix}_{name}_init({struct} *state);",
+                    f"void {prefix}_{name}_reset({struct} *state);"]
+        if name == "force_controller":
+            lines_h.append(f"{real} {prefix}_{name}_step({struct} *state, {real} error_N, "
+                           f"{real} feedforward_A);")
+        else:
+            lines_h.append(f"{real} {prefix}_{name}_step({struct} *state, {real} input);")
+        lines_h.append("")
+        order = block.order
+        lines_c += [
+            f"static const {real} {name}_A[{max(order * order, 1)}] = {_c_array(block.A, single)};",
+            f"static const {real} {name}_B[{n}] = {_c_array(block.B, single)};",
+            f"static const {real} {name}_C[{n}] = {_c_array(block.C, single)};",
+            f"static const {real} {name}_D = {_c_number(block.D, single)};",
+            f"void {prefix}_{name}_reset({struct} *state) {{",
+            f"    for (int i = 0; i < {n}; ++i) state->x[i] = 0;", "}",
+            f"void {prefix}_{name}_init({struct} *state) {{ {prefix}_{name}_reset(state); }}",
+        ]
+        argument = "error_N" if name == "force_controller" else "input"
+        signature = (f"{real} {prefix}_{name}_step({struct} *state, {real} error_N, "
+                     f"{real} feedforward_A)" if name == "force_controller" else
+                     f"{real} {prefix}_{name}_step({struct} *state, {real} input)")
+        body = [signature + " {",
+                f"    {real} output = {name}_D * {argument};",
+                f"    for (int i = 0; i < {order}; ++i) output += {name}_C[i] * state->x[i];"]
+        if name == "force_controller":
+            body.append("    output += feedforward_A;")
+            if export.force_current_limit_A is not None:
+                limit = _c_number(export.force_current_limit_A, single)
+                body += [f"    if (output > {limit}) output = {limit};",
+                         f"    if (output < -{limit}) output = -{limit};"]
+        body += [f"    {real} next[{n}];",
+                 f"    for (int i = 0; i < {order}; ++i) {{",
+                 f"        next[i] = {name}_B[i] * {argument};",
+                 f"        for (int j = 0; j < {order}; ++j) next[i] += {name}_A[i * {order} + j]"
+                 " * state->x[j];", "    }",
+                 f"    for (int i = 0; i < {order}; ++i) state->x[i] = next[i];",
+                 "    return output;", "}", ""]
+        lines_c += body
+    rate = _c_number(export.force_rate_limit_N_per_s * export.sample_time_s, single)
+    lines_h += [f"/* The force-rate limiter: {export.force_rate_limit_N_per_s!r} N/s. */",
+                f"typedef struct {{ {real} last; int started; }} {prefix}_rate_limiter_state;",
+                f"void {prefix}_rate_limiter_reset({prefix}_rate_limiter_state *state);",
+                f"{real} {prefix}_rate_limiter_step({prefix}_rate_limiter_state *state, "
+                f"{real} command_N);", "", f"#endif /* {header_guard} */", ""]
+    lines_c += [f"void {prefix}_rate_limiter_reset({prefix}_rate_limiter_state *state) "
+                "{ state->last = 0; state->started = 0; }",
+                f"{real} {prefix}_rate_limiter_step({prefix}_rate_limiter_state *state, "
+                f"{real} command_N) {{",
+                "    if (!state->started) { state->last = command_N; state->started = 1; "
+                "return command_N; }",
+                f"    {real} change = command_N - state->last;",
+                f"    if (change > {rate}) change = {rate};",
+                f"    if (change < -{rate}) change = -{rate};",
+                "    state->last += change;", "    return state->last;", "}", ""]
+    return {f"{prefix}_bench.h": "\n".join(lines_h), f"{prefix}_bench.c": "\n".join(lines_c)}
+
+
+def readme_text(export: BenchExport) -> str:
+    document = export.document()
+    margins = document["sampled_loop_margins"]
+    feedforward = ("the filter Fs = P2 / P1 (block `feedforward`, input the position current)"
+                   if export.feedforward_gain is None else
+                   f"a constant: force current += {export.feedforward_gain!r} x position current")
+    lines = [
+        f"# Bench export of '{export.data_name}'", "",
+        f"Made by `python -m fes export` (fes {__version__}) from the data folder with fingerprint "
+        f"`{export.fingerprint[:12]}`. Sample time {export.sample_time_s!r} s "
+        f"({1.0 / export.sample_time_s:g} Hz). These are the controllers the book analysed and "
+        "the simulator of chapter 5 runs, bit for bit.", "",
+        "## Files", "",
+        "* `controller.json`: every block's A, B, C, D in full precision, the sample time, the "
+        "limits, the units, the data folder and the fes version.",
+        "* `controller.mat`: the same for MATLAB and Simulink (one struct per block with A, B, C, "
+        "D, Ts: a Discrete State-Space block each).",
+        "* `c/fes_f64_bench.h`, `c/fes_f64_bench.c`: C99, double precision, no dependencies.",
+        "* `c/fes_f32_bench.h`, `c/fes_f32_bench.c`: the same in single precision.", "",
+        "## Wiring, once per sample", "",
+        "1. `r = rate_limiter_step(force command in N)`, then `r_F = prefilter_step(r)`.",
+        "2. Read the load cell, `F` in N (tension positive, as in the book). Error `e = r_F - F`.",
+        "3. Position part: `i_p = position_controller_step(angle command - measured motor angle, "
+        "rad)`.",
+        f"4. Feedforward: {feedforward}.",
+        "5. `i_F = force_controller_step(e, feedforward current)`: the output is already clipped to "
+        f"the current limit ({export.force_current_limit_A} A); write it to the force motor's "
+        "driver. The controller's state is updated as usual after the clip (no anti-windup), "
+        "exactly as the book's simulator does.", "",
+        "Signs: a positive current stretches the spring (raises F); the error is reference minus "
+        "measurement. Units: N, A, rad, s.", "",
+        "## The margins of the loop as the bench runs it", "",
+        "With the exported controller on the zero-order-hold plant at this sample rate "
+        "(fes.sampled):", "",
+        "| loop | gain margin (dB) | phase margin (deg) |", "|---|---|---|",
+        f"| continuous design | {margins['continuous_design']['gain_margin_dB']:.2f} | "
+        f"{margins['continuous_design']['phase_margin_deg']:.2f} |",
+        f"| sampled | {margins['without_delay']['gain_margin_dB']:.2f} | "
+        f"{margins['without_delay']['phase_margin_deg']:.2f} |",
+        f"| sampled, one sample of computation delay | "
+        f"{margins['with_one_sample_delay']['gain_margin_dB']:.2f} | "
+        f"{margins['with_one_sample_delay']['phase_margin_deg']:.2f} |", "",
+        "If your target writes the current in the same sample it reads the load cell, the middle "
+        "row applies; if it writes it at the next sample, the last.", "",
+    ]
+    if export.warnings:
+        lines += ["## Warnings", ""] + [f"* {warning}" for warning in export.warnings] + [""]
+    return "\n".join(lines)
+
+
+def write_export(export: BenchExport, out: str | Path, data_dir: Path,
+                 overwrite: bool = False) -> list[Path]:
+    """Write every file of the export into ``out`` (refusing the data folder, and an existing
+    export unless ``overwrite``)."""
+    root = Path(out).resolve()
+    if root.is_relative_to(Path(data_dir).resolve()):
+        raise ValueError(f"{out}: the export must not be written into the data folder")
+    if (root / "controller.json").exists() and not overwrite:
+        raise FileExistsError(f"{out}: already holds an export; pass --overwrite to replace it")
+    (root / "c").mkdir(parents=True, exist_ok=True)
+    written = [root / "controller.json", root / "controller.mat", root / "README.md"]
+    write_json(export, written[0])
+    write_mat(export, written[1])
+    written[2].write_text(readme_text(export), encoding="utf-8")
+    for single in (False, True):
+        for name, text in c_sources(export, single).items():
+            path = root / "c" / name
+            path.write_text(text, encoding="utf-8")
+            written.append(path)
+    return written
+
+
+# --- what the export does in finite precision --------------------------------------------------
+
+def _run_block(block: Block, signal: np.ndarray, dtype) -> np.ndarray:
+    a, b, c, d = (np.asarray(m, dtype=dtype) for m in (block.A, block.B, block.C, block.D))
+    x = np.zeros(block.order, dtype=dtype)
+    out = np.empty(signal.size)
+    for k, value in enumerate(signal.astype(dtype)):
+        out[k] = c @ x + d * value
+        x = a @ x + b * value
+    return out
+
+
+def step_response_N(export: BenchExport, plant, step_N: float = 1000.0, steps: int = 3000,
+                    dtype=np.float64, start: int = 100) -> np.ndarray:
+    """The force of the closed loop (the export's prefilter and force controller on the
+    zero-order-hold ``plant``) after a step of ``step_N`` at sample ``start``, with the blocks
+    computed in ``dtype`` (``numpy.float32`` for a single-precision target), the plant in double.
+    The current limit applies as on the bench."""
+    from fes import sampled
+
+    held = sampled.zoh_plant(plant, export.sample_time_s)
+    a, b, c = (np.asarray(m, dtype=float) for m in (held.A, held.B, held.C))
+    command = np.where(np.arange(steps) >= start, step_N, 0.0)
+    reference = _run_block(export.blocks["prefilter"], command, dtype)
+    block = export.blocks["force_controller"]
+    ka, kb, kc, kd = (np.asarray(m, dtype=dtype) for m in (block.A, block.B, block.C, block.D))
+    limit = math.inf if export.force_current_limit_A is None else export.force_current_limit_A
+    xk, xp = np.zeros(block.order, dtype=dtype), np.zeros(a.shape[0])
+    force = np.empty(steps)
+    for k in range(steps):
+        force[k] = float((c @ xp)[0])
+        error = dtype(reference[k] - force[k])
+        current = float(min(max(float(kc @ xk + kd * error), -limit), limit))
+        xk = ka @ xk + kb * error
+        xp = a @ xp + b[:, 0] * current
+    return force
+
+
+def rounded(block: Block, digits: int) -> Block:
+    """The block with every coefficient rounded to ``digits`` significant digits, as a printed
+    table of it would hold them (eq. 4.29 has four)."""
+    def round_significant(values: np.ndarray) -> np.ndarray:
+        values = np.asarray(values, dtype=float)
+        magnitude = np.floor(np.log10(np.where(values == 0, 1.0, np.abs(values))))
+        scale = 10.0 ** (digits - 1 - magnitude)
+        return np.round(values * scale) / scale
+
+    return Block(block.name, round_significant(block.A), round_significant(block.B),
+                 round_significant(block.C), float(round_significant(np.array(block.D))),
+                 block.input, block.output, f"{block.description}, rounded to {digits} digits")
