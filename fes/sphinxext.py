@@ -42,6 +42,7 @@ import os
 import re
 import shutil
 import subprocess
+import tempfile
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -368,6 +369,14 @@ def _write_downloads(app, rig, ledger, document: dict) -> None:
         for path in sorted(rig.directory.rglob("*")):
             if path.is_file():
                 bundle.write(path, Path(rig.directory.name) / path.relative_to(rig.directory))
+    from fes import export as bench
+
+    with tempfile.TemporaryDirectory() as scratch:
+        bench.write_export(bench.bench_export(rig), Path(scratch) / "bench-export", rig.directory)
+        with zipfile.ZipFile(folder / "bench-export.zip", "w", zipfile.ZIP_DEFLATED) as bundle:
+            for path in sorted((Path(scratch) / "bench-export").rglob("*")):
+                if path.is_file():
+                    bundle.write(path, path.relative_to(scratch))
     executed = Path(app.outdir).parent / "jupyter_execute"
     for notebook in sorted(executed.rglob("*.ipynb")):
         shutil.copyfile(notebook, folder / notebook.name)
@@ -391,6 +400,10 @@ def _page_downloads(app, pagename: str, templatename: str, context: dict, doctre
     if name.startswith("appB_"):
         links.append(f'<a class="fes-download" href="{prefix}data-folder.zip" download>the data '
                      "folder this book was built on, as a zip</a>")
+    if name.startswith(("appB_", "ch04_design")):
+        links.append(f'<a class="fes-download" href="{prefix}bench-export.zip" download>the '
+                     "export of this build's design for a real-time target (python -m fes "
+                     "export), as a zip</a>")
     if links:
         context["body"] += ('<div class="fes-downloads"><p><strong>Downloads:</strong> '
                             + " &middot; ".join(links) + "</p></div>")
