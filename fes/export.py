@@ -385,15 +385,22 @@ def step_response_N(export: BenchExport, plant, step_N: float = 1000.0, steps: i
     return force
 
 
+def round_significant(values: np.ndarray, digits: int) -> np.ndarray:
+    """Each entry rounded to ``digits`` significant digits (zeros stay zero).
+
+    >>> round_significant(np.array([123.456, -0.0012345, 0.0]), 3).tolist()
+    [123.0, -0.00123, 0.0]
+    """
+    values = np.asarray(values, dtype=float)
+    magnitude = np.floor(np.log10(np.where(values == 0, 1.0, np.abs(values))))
+    scale = 10.0 ** (digits - 1 - magnitude)
+    return np.round(values * scale) / scale
+
+
 def rounded(block: Block, digits: int) -> Block:
     """The block with every coefficient rounded to ``digits`` significant digits, as a printed
     table of it would hold them (eq. 4.29 has four)."""
-    def round_significant(values: np.ndarray) -> np.ndarray:
-        values = np.asarray(values, dtype=float)
-        magnitude = np.floor(np.log10(np.where(values == 0, 1.0, np.abs(values))))
-        scale = 10.0 ** (digits - 1 - magnitude)
-        return np.round(values * scale) / scale
-
-    return Block(block.name, round_significant(block.A), round_significant(block.B),
-                 round_significant(block.C), float(round_significant(np.array(block.D))),
-                 block.input, block.output, f"{block.description}, rounded to {digits} digits")
+    return Block(block.name, round_significant(block.A, digits),
+                 round_significant(block.B, digits), round_significant(block.C, digits),
+                 float(round_significant(np.array(block.D), digits)), block.input, block.output,
+                 f"{block.description}, rounded to {digits} digits")
