@@ -1,7 +1,7 @@
 """The resonance is cancelled, not damped: what the S/KS/T design does to the plant's poles.
 
 The mixed-sensitivity problem of section 4.5 has one exogenous input, the reference r. For a
-stable plant its optimal and central controllers put zeros on the plant's lightly damped poles,
+stable plant its optimal and central controllers put zeros on the plant's resonant poles,
 so those poles vanish from the maps that start at r (S, T, KS) but stay, undamped by the
 feedback, in every map that starts between controller and plant: the input disturbance's S P
 keeps the resonance at its open-loop damping (Sefton and Glover, 1990). This module measures

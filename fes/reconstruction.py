@@ -1,6 +1,6 @@
 """Recovering what the thesis does not print: the spring constant and the lead (appendix A).
 
-The printed controller of eq. (4.29) cancels the force plant's lightly damped poles with a zero
+The printed controller of eq. (4.29) cancels the force plant's resonant poles with a zero
 pair, so its zeros reveal the plant's natural frequency and, with the identified inertia, the
 product k l^2 (eq. 3.15). With k l^2 fixed only the plant's static gain kt 2 pi / l is left free,
 and the loop's margins with the printed controller pin down l. Both are inferences from printed
