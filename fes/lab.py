@@ -176,18 +176,24 @@ def wandering_load_study(recipe: rig.RigRecipe, rms_values_Nm: tuple[float, ...]
     lowers the linear model's VAF to the bench's level also scatters the estimates far beyond
     what the thesis reports.
     """
-    from fes import ident
-
-    step = 1.0 / recipe.sample_rate_Hz
     fits = []
     for rms in rms_values_Nm:
         truth = dataclasses.replace(recipe.truth, load_torque_rms_Nm=float(rms),
                                     load_torque_correlation_s=float(correlation_s))
-        logs = [data.Log(record.file_name, "identification", record.role,
-                         {"time_s": record.time_s, "current_cmd_A": record.current_cmd_A,
-                          "motor_angle_rad": record.motor_angle_rad})
-                for record in rig.make_records(dataclasses.replace(recipe, truth=truth))
-                if record.role == "estimation"]
-        fits.append(WanderingLoadFit(float(rms), ident.fit_process_model(logs, step, False),
-                                     ident.fit_process_model(logs, step, True)))
+        linear, with_friction = fit_recipe(dataclasses.replace(recipe, truth=truth))
+        fits.append(WanderingLoadFit(float(rms), linear, with_friction))
     return tuple(fits)
+
+
+def fit_recipe(recipe: rig.RigRecipe) -> tuple["ident.ProcessModelFit", "ident.ProcessModelFit"]:
+    """Both fits of section 3.3 (the thesis's linear model, ours with friction) on a recipe's
+    estimation records, made in memory: for experiments with the identification itself (the
+    excitation's band or length, an imperfection), without writing a data folder."""
+    from fes import ident
+
+    step = 1.0 / recipe.sample_rate_Hz
+    logs = [data.Log(record.file_name, "identification", record.role,
+                     {"time_s": record.time_s, "current_cmd_A": record.current_cmd_A,
+                      "motor_angle_rad": record.motor_angle_rad})
+            for record in rig.make_records(recipe) if record.role == "estimation"]
+    return ident.fit_process_model(logs, step, False), ident.fit_process_model(logs, step, True)
