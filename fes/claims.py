@@ -716,23 +716,14 @@ def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
         if result.outcome == "invalid":
             problems.append(f"{claim.id} ({claim.where}): our value {result.ours} is not finite")
             continue
-        if ledger.reference and result.ours is not None and claim in CLAIMS:
-            pinned = pins.get(claim.id)
-            if pinned is None:
-                problems.append(f"{claim.id}: no pinned value (run python tools/pin_values.py)")
-            elif not math.isclose(result.ours, pinned, rel_tol=PIN_RELATIVE_TOLERANCE,
-                                  abs_tol=PIN_ABSOLUTE_TOLERANCE):
-                problems.append(f"{claim.id} ({claim.where}): our value {result.ours!r} drifted "
-                                f"from its pinned {pinned!r}")
+        if ledger.reference and claim in CLAIMS:
             for key, value in pin_entries(result).items():
-                if key == claim.id:
-                    continue
                 if key not in pins:
                     problems.append(f"{key}: no pinned value (run python tools/pin_values.py)")
                 elif not math.isclose(value, pins[key], rel_tol=PIN_RELATIVE_TOLERANCE,
                                       abs_tol=PIN_ABSOLUTE_TOLERANCE):
-                    problems.append(f"{key} ({claim.where}): the interval's end {value!r} "
-                                    f"drifted from its pinned {pins[key]!r}")
+                    problems.append(f"{key} ({claim.where}): our value {value!r} drifted from "
+                                    f"its pinned {pins[key]!r}")
         if result.outcome in ("n/a", "no data") or result.outcome == claim.status:
             continue
         problems.append(f"{claim.id} ({claim.where}): expected {claim.status}, got "

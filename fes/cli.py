@@ -244,11 +244,12 @@ def _make_rig(arguments: argparse.Namespace) -> int:
                              level=arguments.level, duration=arguments.duration)
     from fes import course
 
-    if arguments.truth and Path(arguments.truth).resolve().is_relative_to(
-            Path(arguments.out).resolve()):
-        print(f"fes: error: {arguments.truth}: the truth file must not lie inside the student's "
-              f"folder {arguments.out}", file=sys.stderr)
-        return EXIT_BAD_DATA
+    if arguments.truth:
+        try:
+            course.check_truth_path(arguments.truth, arguments.out)
+        except ValueError as error:
+            print(f"fes: error: {error}", file=sys.stderr)
+            return EXIT_BAD_DATA
     try:
         written = lab.write_data_folder(arguments.out, recipe, overwrite=arguments.overwrite,
                                         experiments=not arguments.no_experiments,

@@ -8,7 +8,7 @@ identifies and designs as the book shows and hands in ``python -m fes identify -
 --json`` (or ``report --json``); ``python -m fes grade --truth FILE --answer ANSWER`` compares it
 with the truth, quantity by quantity, with the tolerance it prints.
 
-The rig id is a digest of the command that made the rig, so two students with different seeds or
+The rig id (:attr:`fes.rig.RigRecipe.rig_id`) is a digest of the command that made the rig, so two students with different seeds or
 truths get different ids, and a truth file names the one folder it belongs to.
 """
 
@@ -30,18 +30,13 @@ within about 1 % of Kp and Tp1 on a rig of the default recipe, so 3 % leaves roo
 method and fails a wrong one (a linear fit that ignores friction is typically 5 % or more off)."""
 
 
-def rig_id(recipe: virtual_rig.RigRecipe) -> str:
-    """The rig's identifier (:attr:`fes.rig.RigRecipe.rig_id`)."""
-    return recipe.rig_id
-
-
 def truth_document(recipe: virtual_rig.RigRecipe) -> dict[str, Any]:
     """What the teacher keeps: the rig id, the command, and every quantity a student estimates
     or designs from, in SI units (B and J from Kp and Tp1 by eq. 3.22)."""
     truth = recipe.truth
     return {
         "format": TRUTH_FORMAT,
-        "rig_id": rig_id(recipe),
+        "rig_id": recipe.rig_id,
         "command": recipe.command(),
         "seed": recipe.seed,
         "truth": {
@@ -153,17 +148,24 @@ def grade_text(truth: Mapping[str, Any], answer: Mapping[str, Any],
     return "\n".join(lines), passed
 
 
-def write_truth(path: str | Path, recipe: virtual_rig.RigRecipe, folder: str | Path) -> Path:
-    """Write the truth document to ``path``, which must lie outside the student's ``folder``.
+def check_truth_path(path: str | Path, folder: str | Path) -> None:
+    """Refuse a truth file inside the student's ``folder``: the student would get the answer
+    with the data (call it before writing either).
 
     Raises
     ------
     ValueError
-        If ``path`` lies inside ``folder``: the student would get the answer with the data.
+        If ``path`` lies inside ``folder``.
     """
-    target, root = Path(path).resolve(), Path(folder).resolve()
-    if target.is_relative_to(root):
+    if Path(path).resolve().is_relative_to(Path(folder).resolve()):
         raise ValueError(f"{path}: the truth file must not lie inside the student's folder {folder}")
+
+
+def write_truth(path: str | Path, recipe: virtual_rig.RigRecipe, folder: str | Path) -> Path:
+    """Write the truth document to ``path``, which must lie outside the student's ``folder``
+    (:func:`check_truth_path`)."""
+    check_truth_path(path, folder)
+    target = Path(path).resolve()
     target.parent.mkdir(parents=True, exist_ok=True)
     target.write_text(json.dumps(truth_document(recipe), indent=1) + "\n", encoding="utf-8")
     return target

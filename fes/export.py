@@ -59,6 +59,11 @@ class Block:
     def order(self) -> int:
         return int(self.A.shape[0])
 
+    @property
+    def dc_gain(self) -> float:
+        """The block's gain at z = 1: C (I - A)^-1 B + D."""
+        return float(self.C @ np.linalg.solve(np.eye(self.order) - self.A, self.B) + self.D)
+
     def record(self) -> dict[str, Any]:
         return {"description": self.description, "input": self.input, "output": self.output,
                 "order": self.order, "A": self.A.tolist(), "B": self.B.tolist(),

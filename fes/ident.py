@@ -89,6 +89,14 @@ def velocity_sign(angle_rad: np.ndarray) -> np.ndarray:
     return np.sign(padded[4:] - padded[:-4])
 
 
+def coulomb_equivalent_damping_N_m_s(friction_torque_Nm: float, amplitude_rad: float,
+                                     frequency_rad_s: float) -> float:
+    """The viscous damping that dissipates per cycle what Coulomb friction does, for a sinusoidal
+    motion of ``amplitude_rad`` at ``frequency_rad_s`` (describing function): 4 Tc / (pi A w).
+    It grows as the amplitude shrinks, so an identified viscous B need not hold at small motions."""
+    return 4.0 * friction_torque_Nm / (math.pi * amplitude_rad * frequency_rad_s)
+
+
 def vaf_pct(measured: np.ndarray, simulated: np.ndarray) -> float:
     """Variance accounted for, (1 - var(y - y_hat) / var(y)) x 100 (eq. 3.25)."""
     measured = np.asarray(measured, dtype=float)

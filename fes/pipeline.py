@@ -252,6 +252,18 @@ class ControllerRobustness:
     performance: "robust.PerformanceReport"
 
 
+def _robustness_of(label: str, parameters: "ForcePlantParameters",
+                   uncertainty: "robust.Uncertainty", design: "synthesis.Design"
+                   ) -> ControllerRobustness:
+    """Section 4.7 for one design on one plant."""
+    from fes import robust
+
+    return ControllerRobustness(
+        label,
+        robust.robust_stability(parameters, uncertainty, design.controller, design.weights),
+        robust.robust_performance(parameters, uncertainty, design.controller, design.weights))
+
+
 def robustness(rig: RigData, controller: str = "ours") -> ControllerRobustness:
     """Robust stability and performance (section 4.7) of a controller of :func:`designs`.
 
@@ -259,16 +271,10 @@ def robustness(rig: RigData, controller: str = "ours") -> ControllerRobustness:
     uncertainty of ``rig.toml``.
     """
     def compute() -> ControllerRobustness:
-        from fes import robust
-
         p = plants(rig)
         parameters = p.thesis if controller == "printed" else p.ours
-        design = designs(rig).by_name(controller)
-        stability = robust.robust_stability(parameters, p.uncertainty, design.controller,
-                                            design.weights)
-        performance = robust.robust_performance(parameters, p.uncertainty, design.controller,
-                                                design.weights)
-        return ControllerRobustness(controller, stability, performance)
+        return _robustness_of(controller, parameters, p.uncertainty,
+                              designs(rig).by_name(controller))
 
     if controller not in DESIGNS:
         raise KeyError(f"no design {controller!r}; choose from {DESIGNS}")
@@ -338,22 +344,14 @@ def lead_interval_robustness(rig: RigData) -> Mapping[str, tuple[ControllerRobus
         return None
 
     def compute():
-        from fes import robust
-
         p = plants(rig)
         results = {}
         for name, (lead, spring) in studied.interval.ends().items():
-            pair = []
-            for label, parameters, design in (
-                    ("printed", p.thesis, studied.ends[name][0]),
-                    ("ours", p.ours, studied.ends[name][1])):
-                end = _end_parameters(parameters, lead, spring)
-                pair.append(ControllerRobustness(
-                    label,
-                    robust.robust_stability(end, p.uncertainty, design.controller, design.weights),
-                    robust.robust_performance(end, p.uncertainty, design.controller,
-                                              design.weights)))
-            results[name] = tuple(pair)
+            results[name] = tuple(
+                _robustness_of(label, _end_parameters(parameters, lead, spring), p.uncertainty,
+                               design)
+                for label, parameters, design in (("printed", p.thesis, studied.ends[name][0]),
+                                                  ("ours", p.ours, studied.ends[name][1])))
         return MappingProxyType(results)
 
     return _stage("lead_interval_robustness", rig, compute)

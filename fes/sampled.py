@@ -72,15 +72,10 @@ def sampled_margins(plant: control.LTI, controller: control.StateSpace,
                        float(np.max(1.0 / np.abs(1.0 + response))))
 
 
-def continuous_margins(plant: control.LTI, controller: control.LTI,
-                       omega_rad_s: ArrayLike | None = None) -> SampledLoop:
-    """The same numbers for the continuous loop P(s) K(s), for comparison (delay 0)."""
-    from fes import freq
-
-    omega = (freq.frequency_grid(1e-2, 1e7, 60000) if omega_rad_s is None
-             else np.asarray(omega_rad_s, dtype=float))
-    response = freq.siso_response(plant, omega) * freq.siso_response(controller, omega)
-    margins = loop.stability_margins(omega, response)
+def continuous_margins(analysis: "synthesis.LoopAnalysis") -> SampledLoop:
+    """The same numbers for the continuous loop P(s) K(s), read off an existing
+    :func:`fes.synthesis.analyse` (delay 0), for the tables that set both side by side."""
+    margins = analysis.margins
     return SampledLoop(0, margins.gain_margin_dB, margins.phase_margin_deg,
                        margins.gain_crossover_rad_s, margins.phase_crossover_rad_s,
-                       float(np.max(1.0 / np.abs(1.0 + response))))
+                       float(analysis.peak_sensitivity))

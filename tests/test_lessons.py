@@ -50,7 +50,7 @@ def test_the_sampled_loop_loses_margin_to_the_hold_and_the_delay(reference):
     ours = designs.ours
     reduced = synthesis.reduce_controller(ours.controller, ours.controller.nstates - 1)
     discrete = synthesis.discretize(reduced, rig.constants.sample_time_s)
-    continuous = sampled.continuous_margins(ours.plant, reduced)
+    continuous = sampled.continuous_margins(synthesis.analyse(ours.plant, reduced, ours.weights))
     held = sampled.sampled_margins(ours.plant, discrete, 0)
     delayed = sampled.sampled_margins(ours.plant, discrete, 1)
     assert abs(continuous.gain_margin_dB - 10.34) < 0.05
