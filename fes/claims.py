@@ -30,12 +30,12 @@ Thesis values appear in this module only.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from decimal import Decimal
 from typing import Iterable, Mapping
+
+from fes import pins
 
 RELATIONS = ("=", "<=", ">=", "<", ">")
 BASES = ("independent", "calibrated", "construction", "requirement")
@@ -528,19 +528,9 @@ FINDINGS: tuple[Finding, ...] = (
 )
 """Our inferences and findings, shown beside the ledger; never counted as reproduced."""
 
-PINNED_FILE = Path(__file__).with_name("pinned_values.json")
-"""Our value of every claim on the reference data, as last computed: ``claims.check`` fails when
-a value drifts from it beyond :data:`PIN_RELATIVE_TOLERANCE`, whatever its status.
-``python tools/pin_values.py`` rewrites it after a deliberate change."""
-PIN_RELATIVE_TOLERANCE = 1e-6
-PIN_ABSOLUTE_TOLERANCE = 1e-9
-
-
 def pinned_values() -> dict[str, float]:
-    """The pinned values of :data:`PINNED_FILE` by claim id (empty if there is none)."""
-    if not PINNED_FILE.is_file():
-        return {}
-    return json.loads(PINNED_FILE.read_text(encoding="utf-8"))["values"]
+    """The pinned values of :data:`fes.pins.PINNED_FILE` by key (empty if there is none)."""
+    return pins.pinned_values()
 
 
 def pin_entries(result: "ClaimResult") -> dict[str, float]:
@@ -569,13 +559,20 @@ class ClaimResult:
     """Our value's range over the lead interval (appendix A.2), for a claim that depends on the
     reconstructed lead and spring; ``None`` for the others."""
 
+    @property
+    def ours_text(self) -> str:
+        """Our value with the digits its numerics hold on any machine (:mod:`fes.pins`)."""
+        return pins.format_pinned(self.claim.id, self.ours)
+
     def record(self) -> dict:
-        """The JSON record of ``fes report --json``."""
+        """The JSON record of ``fes report --json``: ``ours`` at full precision, ``ours_text``
+        with the digits it holds on any machine."""
         claim = self.claim
         return {
             "id": claim.id, "where": claim.where, "quantity": claim.quantity,
             "unit": claim.unit, "thesis": claim.thesis, "relation": claim.relation,
             "ours": self.ours if self.ours is None or math.isfinite(self.ours) else None,
+            "ours_text": self.ours_text,
             "tolerance": claim.allowed_deviation if claim.relation == "=" else 0.0,
             "status": self.outcome, "note": claim.note, "basis": claim.basis,
             "basis_note": claim.basis_note, "assumes": claim.assumes,
@@ -615,9 +612,10 @@ class Ledger:
                 "where in the thesis": claim.where,
                 "quantity": claim.quantity,
                 "thesis": f"{symbols[claim.relation]}{claim.printed}{tolerance}{unit}",
-                "ours": "" if result.ours is None else f"{result.ours:.6g}{unit}",
+                "ours": "" if result.ours is None else f"{result.ours_text}{unit}",
                 "interval": ("" if result.interval is None else
-                             f"{result.interval[0]:.4g} to {result.interval[1]:.4g}{unit}"),
+                             f"{pins.format_pinned(claim.id, result.interval[0])} to "
+                             f"{pins.format_pinned(claim.id, result.interval[1])}{unit}"),
                 "status": result.outcome,
                 "basis": claim.basis + (" (assumes our position loop)" if claim.assumes else ""),
                 # A note explains a comparison with the thesis: shown only where one is made.
@@ -684,16 +682,71 @@ def evaluate(values: Mapping[str, float], reference: bool,
     return Ledger(tuple(results), reference)
 
 
-def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
-    """Fail if a comparison no longer gives the status the registry expects.
+def problems(ledger: Ledger, ids: Iterable[str] | None = None) -> list[str]:
+    """Every way the ledger is out of line with the registry, one line each (empty: none).
 
     A claim expected ``reproduced`` that now differs is a regression; a claim expected
     ``differs`` that now reproduces has a stale reason; a ``pending`` claim that now has a value,
     or a non-pending one that has none, means the registry needs updating. Outcomes ``n/a`` (a
     data folder that is not the thesis reference) and ``no data`` (the folder lacks the logs)
     are not checked; ``invalid`` (a value that is not finite) always fails, on every folder. On
-    the thesis reference every value must also match its pinned value (:data:`PINNED_FILE`),
-    ``differs`` included, so that no value drifts unseen.
+    the thesis reference every value must also match its pinned value within the tolerance its
+    numerics justify (:mod:`fes.pins`), ``differs`` included, so that no value drifts unseen.
+
+    Parameters
+    ----------
+    ledger
+        The compared claims.
+    ids
+        The claims to check (default: all).
+
+    Returns
+    -------
+    list of str
+        One line per mismatch, naming the claim, the thesis value, ours and the pinned one.
+
+    Raises
+    ------
+    KeyError
+        For an id that is not in the registry.
+    """
+    wanted = None if ids is None else set(ids)
+    pinned = pinned_values() if ledger.reference else {}
+    if wanted is not None:
+        unknown = wanted - {result.claim.id for result in ledger.results}
+        if unknown:
+            raise KeyError(f"no such claims: {sorted(unknown)}")
+    found = []
+    for result in ledger.results:
+        claim = result.claim
+        if wanted is not None and claim.id not in wanted:
+            continue
+        if result.outcome == "invalid":
+            found.append(f"{claim.id} ({claim.where}): our value {result.ours} is not finite")
+            continue
+        if ledger.reference and claim in CLAIMS:
+            for key, value in pin_entries(result).items():
+                line = pins.drift_problem(key, value, pinned, claim.where)
+                if line is not None:
+                    found.append(line)
+        if result.outcome in ("n/a", "no data") or result.outcome == claim.status:
+            continue
+        found.append(f"{claim.id} ({claim.where}): expected {claim.status}, got "
+                     f"{result.outcome}; thesis {claim.relation} {claim.printed} {claim.unit},"
+                     f" ours {result.ours}")
+    return found
+
+
+def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
+    """Fail if a comparison no longer gives the status the registry expects, or a value on the
+    thesis reference left its pin's tolerance (:func:`problems` says what is checked).
+
+    Parameters
+    ----------
+    ledger
+        The compared claims.
+    ids
+        The claims to check (default: all).
 
     Raises
     ------
@@ -702,35 +755,9 @@ def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
     KeyError
         For an id that is not in the registry.
     """
-    wanted = None if ids is None else set(ids)
-    pins = pinned_values() if ledger.reference else {}
-    if wanted is not None:
-        unknown = wanted - {result.claim.id for result in ledger.results}
-        if unknown:
-            raise KeyError(f"no such claims: {sorted(unknown)}")
-    problems = []
-    for result in ledger.results:
-        claim = result.claim
-        if wanted is not None and claim.id not in wanted:
-            continue
-        if result.outcome == "invalid":
-            problems.append(f"{claim.id} ({claim.where}): our value {result.ours} is not finite")
-            continue
-        if ledger.reference and claim in CLAIMS:
-            for key, value in pin_entries(result).items():
-                if key not in pins:
-                    problems.append(f"{key}: no pinned value (run python tools/pin_values.py)")
-                elif not math.isclose(value, pins[key], rel_tol=PIN_RELATIVE_TOLERANCE,
-                                      abs_tol=PIN_ABSOLUTE_TOLERANCE):
-                    problems.append(f"{key} ({claim.where}): our value {value!r} drifted from "
-                                    f"its pinned {pins[key]!r}")
-        if result.outcome in ("n/a", "no data") or result.outcome == claim.status:
-            continue
-        problems.append(f"{claim.id} ({claim.where}): expected {claim.status}, got "
-                        f"{result.outcome}; thesis {claim.relation} {claim.printed} {claim.unit},"
-                        f" ours {result.ours}")
-    if problems:
-        raise AssertionError("claims out of line with the registry:\n  " + "\n  ".join(problems))
+    found = problems(ledger, ids)
+    if found:
+        raise AssertionError("claims out of line with the registry:\n  " + "\n  ".join(found))
 
 
 def thesis_text(relation: str, value: str, unit: str) -> str:

@@ -78,15 +78,25 @@ def unit_response(time_constant_s: float, signal: np.ndarray, sample_time_s: flo
     return scipy.signal.lfilter(numerator, denominator, signal)
 
 
+STANDSTILL_FRACTION = 1e-9
+"""A change of the angle below this fraction of the record's range counts as none
+(:func:`velocity_sign`)."""
+
+
 def velocity_sign(angle_rad: np.ndarray) -> np.ndarray:
     """Direction of motion at each sample from the measured angle, -1, 0 or +1.
 
     A centred difference over four samples, so that one encoder count of noise does not flip it;
-    zero where the angle did not change.
+    zero where the angle did not change. "Did not change" allows a billionth of the record's
+    range: an encoder count is far larger, and the last bits of a unit conversion (counts to
+    radians, degrees to radians) must not turn a standstill into motion, which would move the
+    friction estimate with the arithmetic of whoever exported the log.
     """
     angle = np.asarray(angle_rad, dtype=float)
     padded = np.concatenate([np.full(2, angle[0]), angle, np.full(2, angle[-1])])
-    return np.sign(padded[4:] - padded[:-4])
+    change = padded[4:] - padded[:-4]
+    standstill = np.abs(change) <= STANDSTILL_FRACTION * float(np.ptp(angle))
+    return np.where(standstill, 0.0, np.sign(change))
 
 
 def coulomb_equivalent_damping_N_m_s(friction_torque_Nm: float, amplitude_rad: float,
@@ -379,7 +389,8 @@ def fit_process_model(logs: Sequence[Log], sample_time_s: float, friction: bool 
             for i, log in enumerate(logs)])
 
     result = scipy.optimize.least_squares(residuals, start, bounds=(lower, upper),
-                                          x_scale="jac", method="trf", xtol=1e-12, ftol=1e-12)
+                                          x_scale="jac", method="trf", xtol=1e-12, ftol=1e-12,
+                                          jac="3-point")
     jacobian = result.jac
     samples = sum(log.samples for log in logs)
     dof = max(samples - start.size, 1)

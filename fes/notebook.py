@@ -8,6 +8,7 @@ which fails a ``-W`` build.
 from __future__ import annotations
 
 import numbers
+import os
 
 import numpy as np
 
@@ -74,3 +75,115 @@ def assumptions_note(constants):
     from IPython.display import Markdown
 
     return Markdown(assumed_text(constants))
+
+
+# --- the hidden checks of a page ---------------------------------------------------------------
+
+CHECKS_VARIABLE = "FES_CHECKS"
+"""How a page's hidden checks fail. ``raise`` (the default: Jupyter, nbmake, a script) raises an
+``AssertionError`` that names every failed check. ``warn`` (what ``fes.sphinxext`` sets for a book
+build) shows a warning box on the page instead, one line per failed check, and the build prints
+each line as a Sphinx warning: a reader's ``jupyter-book build .`` renders every page, while
+``-W`` (CI) and the tests fail."""
+FAILURE_MARK = "fes check failed: "
+"""The start of each line of a failed check, on the page and in the build's warnings."""
+
+
+class Checks:
+    """The hidden checks of one cell: claims against the registry, and the lesson's own facts.
+
+    Each check is recorded instead of raised at once, so that a failure names every check that
+    failed, and :meth:`done` ends the cell: it raises or shows the warning box
+    (:data:`CHECKS_VARIABLE`)::
+
+        check = Checks("design claims")
+        check.claims(ledger, design_claims)
+        check.that(ours.analysis.internally_stable, "our central controller is internally stable")
+        check.done()
+
+    Parameters
+    ----------
+    topic
+        What the cell checks, for the warning's title.
+    """
+
+    def __init__(self, topic: str = "the hidden checks") -> None:
+        self.topic = topic
+        self.failures: list[str] = []
+
+    def claims(self, ledger, ids=None) -> None:
+        """Check claims against the registry and their pins (:func:`fes.claims.problems`).
+
+        Parameters
+        ----------
+        ledger : fes.claims.Ledger
+            The compared claims.
+        ids : iterable of str, optional
+            The claims to check (default: all).
+        """
+        from fes import claims
+
+        self.failures += claims.problems(ledger, ids)
+
+    def that(self, condition, message: str) -> bool:
+        """Record a failure, with ``message`` saying what should hold, unless ``condition``.
+
+        Parameters
+        ----------
+        condition
+            The fact to check (anything with a truth value; a numpy bool too).
+        message
+            What the check states, as it would hold ("our controller is internally stable").
+
+        Returns
+        -------
+        bool
+            Whether it held.
+        """
+        held = bool(condition)
+        if not held:
+            self.failures.append(message)
+        return held
+
+    def done(self):
+        """End the cell's checks: nothing if all held; else raise, or (in a book build) return
+        the warning box that the page shows.
+
+        Returns
+        -------
+        CheckFailures or None
+            The warning box, displayed as the cell's output.
+
+        Raises
+        ------
+        AssertionError
+            Naming every failed check, unless :data:`CHECKS_VARIABLE` is ``warn``.
+        """
+        if not self.failures:
+            return None
+        mode = os.environ.get(CHECKS_VARIABLE, "raise").strip().lower()
+        if mode != "warn":
+            raise AssertionError(f"{self.topic}: " + "; ".join(self.failures))
+        return CheckFailures(self.topic, tuple(self.failures))
+
+
+class CheckFailures:
+    """The warning box of failed checks: HTML on the site, plain text elsewhere."""
+
+    def __init__(self, topic: str, failures: tuple[str, ...]) -> None:
+        self.topic = topic
+        self.failures = failures
+
+    def _repr_html_(self) -> str:
+        import html
+
+        items = "".join(f"<li>{html.escape(FAILURE_MARK + line)}</li>" for line in self.failures)
+        return ('<div class="admonition warning fes-check-failure"><p class="admonition-title">'
+                f"A check of this page failed ({html.escape(self.topic)})</p><p>The page was "
+                "built, but a value on it is out of line with the claims registry or a lesson's "
+                "check: read the numbers below with care.</p>"
+                f"<ul>{items}</ul></div>")
+
+    def __repr__(self) -> str:
+        return (f"A check of this page failed ({self.topic}):\n"
+                + "\n".join(FAILURE_MARK + line for line in self.failures))

@@ -130,23 +130,59 @@ def overshoot_pct(time_s: np.ndarray, response: np.ndarray, start_s: float, fina
                  / abs(step))
 
 
+def last_exit_s(time_s: np.ndarray, excess: np.ndarray, window: np.ndarray) -> float | None:
+    """When ``excess`` last falls from above zero to zero or below within ``window``: the time
+    between the last sample above and the next one, interpolated linearly; the last sample's
+    time if it is still above; ``None`` if no sample of the window is above.
+
+    Interpolating makes a crossing time continuous in the trace: a last-bit change of a sample
+    near the threshold moves it by a fraction of a sample, not by a whole one.
+
+    Parameters
+    ----------
+    time_s
+        Sample times, increasing.
+    excess
+        The quantity minus its threshold (above zero: outside).
+    window
+        Boolean mask of the samples considered.
+
+    Returns
+    -------
+    float or None
+        The exit time in seconds.
+
+    >>> last_exit_s(np.array([0.0, 1.0, 2.0, 3.0]), np.array([1.0, 2.0, -2.0, -1.0]),
+    ...             np.ones(4, bool))
+    1.5
+    """
+    time = np.asarray(time_s, dtype=float)
+    excess = np.asarray(excess, dtype=float)
+    outside = np.flatnonzero((excess > 0) & window)
+    if not outside.size:
+        return None
+    last = int(outside[-1])
+    if last + 1 >= time.size or not window[last + 1]:
+        return float(time[last])
+    fraction = excess[last] / (excess[last] - excess[last + 1])
+    return float(time[last] + fraction * (time[last + 1] - time[last]))
+
+
 def settling_time_s(time_s: np.ndarray, response: np.ndarray, reference_done_s: float,
                     target: float | np.ndarray, band: float, until_s: float = math.inf) -> float:
     """Time after ``reference_done_s`` until the response stays within ``band`` of ``target``.
 
     ``target`` is the final value or the reference signal itself. For the thesis's 2 % criterion
     ``band`` is 2 % of the step. ``reference_done_s`` is when the (rate-limited) reference has
-    reached its final value; the response's own lag is measured from there, up to the first
-    sample back inside the band. Samples from ``until_s`` on (a later disturbance) are ignored.
+    reached its final value; the response's own lag is measured from there, up to its last entry
+    into the band, interpolated between the samples either side (:func:`last_exit_s`). Samples
+    from ``until_s`` on (a later disturbance) are ignored.
     """
     time = np.asarray(time_s)
     window = (time >= reference_done_s) & (time < until_s)
     error = np.abs(np.asarray(response) - np.asarray(target))
-    outside = np.flatnonzero((error > band) & window)
-    if not outside.size:
-        return 0.0
-    last = min(int(outside[-1]) + 1, time.size - 1)
-    return float(time[last] - reference_done_s)
+    exit_s = last_exit_s(time, error - band, window)
+    return 0.0 if exit_s is None else exit_s - reference_done_s
 
 
 def largest_deviation(time_s: np.ndarray, response: np.ndarray, reference: np.ndarray,
@@ -159,11 +195,12 @@ def largest_deviation(time_s: np.ndarray, response: np.ndarray, reference: np.nd
 
 def recovery_time_s(time_s: np.ndarray, response: np.ndarray, reference: np.ndarray,
                     start_s: float, threshold: float) -> float:
-    """Time after ``start_s`` until |response - reference| stays below ``threshold``."""
+    """Time after ``start_s`` until |response - reference| stays below ``threshold``, its last
+    crossing interpolated between samples (:func:`last_exit_s`)."""
     time = np.asarray(time_s)
     error = np.abs(np.asarray(response) - np.asarray(reference))
-    outside = np.flatnonzero((error > threshold) & (time >= start_s))
-    return float(time[outside[-1]] - start_s) if outside.size else 0.0
+    exit_s = last_exit_s(time, error - threshold, time >= start_s)
+    return 0.0 if exit_s is None else exit_s - start_s
 
 
 def _observer_matrices(observer: ForceEstimator) -> dict[str, np.ndarray]:

@@ -50,7 +50,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from fes import __version__, cache, data
+from fes import __version__, cache, data, notebook
 
 NOTEBOOKS_FOLDER = "notebooks"
 DURATIONS_FILE = "durations.json"
@@ -154,6 +154,37 @@ def _remove_solutions(app, doctree) -> None:
         node.parent.remove(node)
 
 
+FAILED_CHECK_LINE = re.compile(re.escape(notebook.FAILURE_MARK) + r"([^<\n]+)")
+
+
+def failed_checks(doctree) -> list[str]:
+    """The lines of the failed-check boxes on a page (:class:`fes.notebook.CheckFailures`), from
+    its HTML or plain-text outputs.
+
+    >>> from docutils import nodes
+    >>> page = nodes.section("", nodes.raw("", "<li>fes check failed: x &lt; 1</li>", format="html"))
+    >>> failed_checks(page)
+    ['x < 1']
+    """
+    from docutils import nodes
+
+    found = []
+    for node in doctree.findall(lambda n: isinstance(n, (nodes.raw, nodes.literal_block))):
+        found += [html.unescape(line).strip() for line in FAILED_CHECK_LINE.findall(node.astext())]
+    return list(dict.fromkeys(found))
+
+
+def _report_failed_checks(app, doctree) -> None:
+    """One Sphinx warning per failed check of a page: the reader's build goes on and shows the
+    page with its warning box; ``-W`` and the tests turn the warnings into failures."""
+    from sphinx.util import logging
+
+    logger = logging.getLogger(__name__)
+    for line in failed_checks(doctree):
+        logger.warning(f"fes: a check failed: {line}", location=app.env.docname,
+                       type="fes", subtype="check")
+
+
 def _alt_text(app, doctree) -> None:
     """Give every image of a page a text alternative: its figure's caption, or for an image
     without one, the title of the section it sits in. myst-nb's default alt text is the image's
@@ -212,6 +243,9 @@ def _config_inited(app, config) -> None:
         raise ConfigError(f"fes: the data folder cannot be used: {error}") from None
     app.fes_inputs = inputs
     config.fes_inputs_stamp = inputs.stamp
+    # A failed hidden check shows on its page and becomes a warning here (_report_failed_checks),
+    # instead of stopping the reader's build; -W makes the warnings errors.
+    os.environ.setdefault(notebook.CHECKS_VARIABLE, "warn")
     if not cache.enabled():
         # FES_CACHE=off: nothing is kept, so every notebook that is read executes, one by one.
         config.nb_execution_mode = "force"
@@ -476,5 +510,6 @@ def setup(app) -> dict[str, Any]:
     app.connect("env-get-updated", _number_per_chapter, priority=900)
     app.connect("doctree-read", _remove_solutions, priority=900)
     app.connect("doctree-read", _alt_text, priority=910)
+    app.connect("doctree-read", _report_failed_checks, priority=920)
     app.connect("html-page-context", _page_downloads)
     return {"version": __version__, "parallel_read_safe": True, "parallel_write_safe": True}

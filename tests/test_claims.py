@@ -144,13 +144,15 @@ def test_records_have_the_report_fields():
 
 
 def test_a_value_that_drifts_from_its_pin_fails_whatever_its_status(monkeypatch):
-    registry = (Claim("a", "w", "q", "", "1.0", "a", status="differs", note="why",
+    registry = (Claim("ident.a", "w", "q", "", "1.0", "a", status="differs", note="why",
                       basis="independent"),)
-    monkeypatch.setattr(claims, "pinned_values", lambda: {"a": 2.0})
+    monkeypatch.setattr(claims, "pinned_values", lambda: {"ident.a": 2.0})
     monkeypatch.setattr(claims, "CLAIMS", registry)
     claims.check(claims.evaluate({"a": 2.0}, True, registry))
-    with pytest.raises(AssertionError, match="drifted from its pinned"):
-        claims.check(claims.evaluate({"a": 5.0}, True, registry))
+    # Within the tolerance of its numerics (fitted: 3e-5 relative) it holds, beyond it fails.
+    claims.check(claims.evaluate({"a": 2.0 * (1 + 2e-5)}, True, registry))
+    with pytest.raises(AssertionError, match="against the pinned 2.0 .fitted: tolerance 3e-05"):
+        claims.check(claims.evaluate({"a": 2.0 * (1 + 4e-5)}, True, registry))
     # Another rig's values are not pinned.
     claims.check(claims.evaluate({"a": 5.0}, False, registry))
 
