@@ -5,7 +5,10 @@ author: "FES thesis companion contributors, after the MSc thesis of Burak Denizh
 copyright: "2026, text CC BY 4.0, code MIT"
 logo: ""
 only_build_toc_files: true
-exclude_patterns: [_build, tools, "book/_static", "**.ipynb_checkpoints", "**/.*", README.md, data, tests, fes, bench, "*.egg-info", LICENSE, CITATION.cff]
+# Virtual environments inside the checkout (python3 -m venv .venv) are excluded by name as well:
+# only_build_toc_files alone does not keep Sphinx from reading their files (PITFALLS of Jupyter
+# Book 1, upstream issues 1488 and 1918), and "**/.*" does not reach into a hidden folder.
+exclude_patterns: [.venv, venv, env, .env, .tox, .nox, "**/site-packages", _build, tools, "book/_static", "**.ipynb_checkpoints", "**/.*", README.md, data, tests, fes, bench, "*.egg-info", LICENSE, CITATION.cff]
 
 execute:
   # Executed notebooks are cached per build inputs: the extension fes.sphinxext points the cache at

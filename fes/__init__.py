@@ -19,7 +19,8 @@ BLAS libraries already loaded to one thread (threadpoolctl). Two reasons, both m
 multi-threaded BLAS sums in another order, so the last bits of a result (and, through the
 virtual bench's friction and quantization, the 5th decimal of a synthetic log) would depend on the
 machine's core count and the stage cache would share results that another machine cannot
-reproduce; and the book runs one kernel per core, where BLAS threads spinning on small matrices
+reproduce (another processor still gives other last bits: the pinned values hold to tolerances,
+:mod:`fes.pins`); and the book runs one kernel per core, where BLAS threads spinning on small matrices
 only take cores from the other kernels. Set the variables yourself to choose otherwise.
 """
 

@@ -231,7 +231,9 @@ def format_pinned(key: str, value: float | None) -> str:
         E.g. ``"955"`` for a mu margin computed as 954.8025 (three digits: ``mu``).
 
     >>> format_pinned("robust.ours.rs_margin_upper_pct", 954.8025), format_pinned("ff.numerator_s2", 20.25)
-    ('955', '20.25')
+    ('955', '20.2500')
+    >>> format_pinned("robust.ours.rs_critical_frequency_rad_s", 48.98)
+    '49.0'
     """
     if value is None:
         return ""
@@ -241,7 +243,8 @@ def format_pinned(key: str, value: float | None) -> str:
         digits = significant_digits(numerics_of(key))
     except KeyError:  # a value no rule covers (a test's own claim): as many digits as direct
         digits = significant_digits(NUMERICS["direct"])
-    return f"{value:.{digits}g}"
+    text = f"{value:#.{digits}g}"  # '#' keeps the zeros that are significant: 49.0, not 49
+    return text[:-1] if text.endswith(".") else text
 
 
 def numerics_document() -> dict:

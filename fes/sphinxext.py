@@ -394,9 +394,14 @@ def _write_downloads(app, rig, ledger, document: dict) -> None:
     table = io.StringIO()
     writer = csv.DictWriter(table, fieldnames=LEDGER_COLUMNS, extrasaction="ignore")
     writer.writeheader()
+    from fes import pins
+
     for record in ledger.records():
-        writer.writerow({**record, "interval": "" if record["interval"] is None
-                         else f"{record['interval'][0]:.6g} to {record['interval'][1]:.6g}"})
+        # Our values with the digits they hold on any machine (fes.pins); the JSON has both.
+        interval = record["interval"]
+        writer.writerow({**record, "ours": record["ours_text"], "interval": "" if interval is None
+                         else f"{pins.format_pinned(record['id'], interval[0])} to "
+                              f"{pins.format_pinned(record['id'], interval[1])}"})
     (folder / "ledger.csv").write_text(table.getvalue(), encoding="utf-8")
     archive = folder / "data-folder.zip"
     with zipfile.ZipFile(archive, "w", zipfile.ZIP_DEFLATED) as bundle:
@@ -412,8 +417,10 @@ def _write_downloads(app, rig, ledger, document: dict) -> None:
                 if path.is_file():
                     bundle.write(path, path.relative_to(scratch))
     executed = Path(app.outdir).parent / "jupyter_execute"
-    for notebook in sorted(executed.rglob("*.ipynb")):
-        shutil.copyfile(notebook, folder / notebook.name)
+    for docname in sorted(app.env.found_docs):  # the book's own pages, nothing else in the tree
+        notebook = executed / f"{docname}.ipynb"
+        if notebook.is_file():
+            shutil.copyfile(notebook, folder / notebook.name)
 
 
 def _page_downloads(app, pagename: str, templatename: str, context: dict, doctree) -> None:

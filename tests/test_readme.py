@@ -21,5 +21,5 @@ def test_readme_ledger_block_is_current():
                 "claims": ledger.records(), "reference": rig.is_reference}
     block = module.BLOCK.search((ROOT / "README.md").read_text(encoding="utf-8"))
     assert block is not None, "README.md has no ledger block"
-    assert block.group(2) == module.render(document), (
+    assert module.same_block(block.group(2), module.render(document)), (
         "README.md's ledger block is stale: build the book and run python tools/readme_ledger.py")

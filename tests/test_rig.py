@@ -12,11 +12,63 @@ from fes import cli, data, lab, rig
 from fes.data import DEFAULT_DATA_DIR
 
 
-def test_regenerating_gives_the_committed_reference_files():
-    """data/rig.toml and data/identification/*.csv are `python -m fes rig --out data --seed 1`."""
-    for name, text in lab.folder_files(rig.RigRecipe(seed=1)).items():
+def assert_same_log(name: str, committed: str, made: str, columns: tuple[str, ...] | None = None
+                    ) -> None:
+    """The committed log and the regenerated one are the same log: the same comments, header and
+    row count, and every value of ``columns`` (default: all) equal within one unit of its last
+    written digit plus the tolerance of a simulation (fes.pins, ``simulation``: 1e-4 of the
+    column's largest magnitude). The logs come from simulations whose last bits differ between
+    processors; a value written with five decimals then flips in its last digit now and then."""
+    from decimal import Decimal
+
+    from fes import pins
+
+    old, new = committed.splitlines(), made.splitlines()
+    assert len(old) == len(new), f"{name}: {len(new)} lines, committed {len(old)}"
+    rows = [i for i, line in enumerate(old) if line and not line.startswith("#")]
+    header, body = rows[0], rows[1:]
+    for i, (a, b) in enumerate(zip(old, new)):
+        if i not in body:
+            assert a == b, f"{name}, line {i + 1}: {b!r}, committed {a!r}"
+    names = old[header].split(",")
+    wanted = [names.index(column) for column in (columns or names)]
+    rows_old = np.array([[float(x) for x in old[i].split(",")] for i in body])[:, wanted]
+    rows_new = np.array([[float(x) for x in new[i].split(",")] for i in body])[:, wanted]
+    units = np.array([10.0 ** min(Decimal(old[body[0]].split(",")[j]).as_tuple().exponent, 0)
+                      for j in wanted])
+    allowed = units * (1 + 1e-9) + pins.NUMERICS["simulation"].relative * np.abs(rows_old).max(0)
+    worst = np.abs(rows_new - rows_old) / allowed
+    assert worst.max() <= 1.0, (f"{name}: line {body[int(worst.max(1).argmax())] + 1} differs "
+                                "beyond one unit of its last digit and a simulation's tolerance")
+
+
+def test_regenerating_gives_the_committed_reference_files(tmp_path):
+    """data/ is `python -m fes rig --out data --seed 1`: rig.toml to the byte; the identification
+    logs (open-loop simulations) row by row as numbers (:func:`assert_same_log`); the experiment
+    logs by their comments, header, time and references, and by what the book reads off them.
+
+    An experiment runs in closed loop through the encoder's quantisation: a last-bit change of
+    the design (another processor's identification) can flip one count, after which the measured
+    columns differ by amounts of the order of the noise. The log is then the same experiment when
+    the values the book reads from it agree to 1e-3 relative (``fes.pins.REGRESSION``)."""
+    from fes import pins, pipeline
+
+    files = lab.folder_files(rig.RigRecipe(seed=1))
+    for name, text in files.items():
         committed = (DEFAULT_DATA_DIR / name).read_text(encoding="utf-8")
-        assert committed == text, f"{name} differs from what the virtual rig makes"
+        if name.startswith("identification/"):
+            assert_same_log(name, committed, text)
+        elif name.startswith("experiments/"):
+            assert_same_log(name, committed, text, ("time_s", "force_ref_N", "position_ref_mm"))
+        else:
+            assert committed == text, f"{name} differs from what the virtual rig makes"
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text(text, encoding="utf-8")
+    made = pipeline.compute_values(data.load(tmp_path), ("exp",))
+    read = pipeline.compute_values(data.load(DEFAULT_DATA_DIR), ("exp",))
+    assert set(made) == set(read)
+    for key, value in read.items():
+        assert abs(made[key] - value) <= pins.REGRESSION * abs(value), (key, made[key], value)
 
 
 def test_reference_logs_are_marked_synthetic_with_command_and_seed():

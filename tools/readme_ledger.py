@@ -49,9 +49,34 @@ def render(document: dict) -> str:
         lines.append("")
         for claim in differing:
             thesis = thesis_text(claim["relation"], f"{claim['thesis']:g}", claim["unit"])
-            ours = thesis_text("=", f"{claim['ours']:.6g}", claim["unit"])
+            ours = thesis_text("=", claim["ours_text"], claim["unit"])
             lines.append(f"- `{claim['id']}` ({claim['where']}): thesis {thesis}, ours {ours}")
     return "\n".join(lines) + "\n"
+
+
+OURS = re.compile(r"ours (-?\d[\d.]*(?:e[-+]?\d+)?)")
+"""Our values in the block, which print with the digits their numerics hold (fes.pins)."""
+
+
+def same_block(readme: str, wanted: str) -> bool:
+    """Whether the README's block says what the build says: the same text, and each of our values
+    within one unit of its last printed digit. A value printed with the digits it holds can still
+    sit at a rounding boundary, where another processor's last bits flip its last digit.
+
+    >>> same_block("ours 955 %", "ours 954 %"), same_block("ours 955 %", "ours 957 %")
+    (True, False)
+    >>> same_block("2 claims; ours 0.998", "3 claims; ours 0.998")
+    False
+    """
+    from decimal import Decimal
+
+    if OURS.sub("ours #", readme) != OURS.sub("ours #", wanted):
+        return False
+    for printed, computed in zip(OURS.findall(readme), OURS.findall(wanted)):
+        unit = 10.0 ** Decimal(printed).as_tuple().exponent
+        if abs(float(printed) - float(computed)) > unit * (1 + 1e-9):
+            return False
+    return True
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -73,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     wanted = render(document)
     if arguments.check:
-        if match.group(2) != wanted:
+        if not same_block(match.group(2), wanted):
             print("readme ledger: README.md does not match the build; run "
                   "python tools/readme_ledger.py", file=sys.stderr)
             return 1
