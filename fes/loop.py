@@ -126,3 +126,43 @@ def bandwidths(omega_rad_s: ArrayLike, loop_response: ArrayLike,
                 else _crossing_frequency(omega, t, int(t_above[-1]), level) / (2 * math.pi))
     return Bandwidths(omega_b, omega_bt, first_below(np.abs(prefilter * t)),
                       first_below(np.abs(prefilter)))
+
+
+def gain_margin_text(margins: Margins, nyquist_rad_s: float) -> str:
+    """The gain margin in words, with only the digits the model holds.
+
+    A phase crossover far above the Nyquist frequency of the sampled loop lies where the
+    continuous model says nothing about the bench, and where the loop's phase hovers near -180
+    deg: there the crossover and the margin move by tens of per cent with the last bits of the
+    identified plant (seen across BLAS kernels). They are then stated as bounds, not numbers.
+
+    Parameters
+    ----------
+    margins
+        The continuous loop's margins.
+    nyquist_rad_s
+        The Nyquist frequency of the sampled loop, pi times the sample rate.
+
+    Returns
+    -------
+    str
+        E.g. ``"above 100 dB, read at a phase crossover more than 100 times the Nyquist
+        frequency"`` or ``"10.3 dB, read at a phase crossover of 544 rad/s, below the Nyquist
+        frequency"``.
+
+    >>> gain_margin_text(Margins(10 ** (124 / 20), 5.4e5, 47.8, 301.0), 3141.6)
+    'above 100 dB, read at a phase crossover more than 100 times the Nyquist frequency'
+    >>> gain_margin_text(Margins(10 ** (10.34 / 20), 543.9, 38.6, 226.6), 3141.6)
+    '10.3 dB, read at a phase crossover of 544 rad/s, below the Nyquist frequency'
+    """
+    ratio = margins.phase_crossover_rad_s / nyquist_rad_s
+    if not np.isfinite(margins.gain_margin_dB):
+        return "infinite: the phase never crosses -180 deg"
+    if ratio > 10:
+        decade = 10 ** int(np.floor(np.log10(ratio)))
+        floor_dB = 10 * int(margins.gain_margin_dB // 10) if margins.gain_margin_dB < 100 else 100
+        return (f"above {floor_dB} dB, read at a phase crossover more than {decade} times the "
+                "Nyquist frequency")
+    return (f"{margins.gain_margin_dB:.1f} dB, read at a phase crossover of "
+            f"{margins.phase_crossover_rad_s:.0f} rad/s, "
+            + ("below" if ratio < 1 else "above") + " the Nyquist frequency")

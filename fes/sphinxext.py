@@ -234,8 +234,32 @@ def _publishing_options(options: dict) -> None:
         options["launch_buttons"] = launch
 
 
+def virtual_environments(source: Path) -> list[str]:
+    """The folders of the book's source tree that hold a Python virtual environment (a
+    ``pyvenv.cfg``), to the depth of two: Sphinx must not read their files as pages, whatever
+    they are called (``.venv``, ``venv`` and ``env`` are excluded in ``_config.yml`` too).
+
+    Parameters
+    ----------
+    source
+        The book's source folder.
+
+    Returns
+    -------
+    list of str
+        Their paths relative to ``source``, with ``/`` separators.
+    """
+    found = []
+    for marker in sorted([*source.glob("*/pyvenv.cfg"), *source.glob("*/*/pyvenv.cfg")]):
+        found.append(marker.parent.relative_to(source).as_posix())
+    return found
+
+
 def _config_inited(app, config) -> None:
     from sphinx.errors import ConfigError
+
+    for folder in virtual_environments(Path(app.srcdir)):
+        config.exclude_patterns = [*config.exclude_patterns, folder, f"{folder}/**"]
 
     try:
         inputs = build_inputs()

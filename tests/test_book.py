@@ -162,6 +162,14 @@ def test_the_reference_build_executes_every_notebook_and_writes_its_ledger(build
     assert sum(counts.values()) == len(claims.CLAIMS)
 
 
+def test_no_page_shows_a_traceback_or_a_failed_check(builds):
+    for name, result in builds.items():
+        for page, text in result.pages.items():
+            assert "Traceback (most recent call last)" not in text, (name, page)
+            assert "fes-check-failure" not in text, (name, page)
+        assert "fes: a check failed" not in result.log, name
+
+
 def test_every_page_names_its_data_folder_and_fingerprint(builds):
     reference, own = builds["reference"], builds["own"]
     short = data.reference_fingerprint()[:12]

@@ -91,3 +91,11 @@ def test_the_failed_lines_are_read_from_html_and_text_outputs():
     page = nodes.section("", nodes.raw("", "<li>fes check failed: a &amp; b</li>", format="html"),
                          nodes.literal_block("", "fes check failed: c\nother"))
     assert sphinxext.failed_checks(page) == ["a & b", "c"]
+
+
+def test_a_virtual_environment_in_the_tree_is_never_read_as_pages(tmp_path):
+    for name in (".venv", "my-env", "tools/venv311"):
+        (tmp_path / name).mkdir(parents=True)
+        (tmp_path / name / "pyvenv.cfg").write_text("home = /usr/bin\n")
+    (tmp_path / "book").mkdir()
+    assert sphinxext.virtual_environments(tmp_path) == [".venv", "my-env", "tools/venv311"]
