@@ -93,7 +93,7 @@ def test_the_perturbed_rig_changes_every_input_but_the_settings(reference):
 
 def test_values_print_with_the_digits_they_hold():
     assert pins.format_pinned("robust.ours.rs_margin_upper_pct", 954.8025) == "955"
-    assert pins.format_pinned("ident.process_gain", 708.958466) == "709"
+    assert pins.format_pinned("ident.process_gain", 708.958466) == "709.0"
     assert pins.format_pinned("ident.time_constant", 0.05220685) == "0.05221"
     assert pins.format_pinned("ff.numerator_s2", 20.25) == "20.2500"
     assert pins.format_pinned("robust.printed.rs_critical_frequency_rad_s", 48.98) == "49.0"

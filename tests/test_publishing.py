@@ -85,10 +85,24 @@ def test_the_workflow_tests_like_ci_and_deploys_on_a_tag():
     deploy_steps = " ".join(step.get("run", "") for step in deploy["steps"])
     assert "FES_EDITION=student" in deploy_steps and "--builder pdflatex" in deploy_steps
     assert "github.repository" in workflow["env"]["FES_REPOSITORY_URL"]
+    # Every action is pinned by a full commit SHA, its version in a comment beside it; checkout
+    # keeps no credentials; the job that publishes restores no dependency cache.
+    text = (ROOT / ".github" / "workflows" / "book.yml").read_text()
+    uses = re.findall(r"uses: ([\w./-]+@\S+)(.*)", text)
+    assert uses
+    for action, comment in uses:
+        assert re.fullmatch(r"[\w-]+/[\w-]+@[0-9a-f]{40}", action), action
+        assert re.fullmatch(r"\s+# v\d+\.\d+\.\d+", comment), (action, comment)
     for job in workflow["jobs"].values():
         for step in job["steps"]:
-            if "uses" in step:
-                assert re.fullmatch(r"[\w-]+/[\w-]+@v\d+\.\d+\.\d+", step["uses"]), step["uses"]
+            if step.get("uses", "").startswith("actions/checkout@"):
+                assert step["with"]["persist-credentials"] is False
+    assert all("cache" not in step.get("with", {}) for step in deploy["steps"])
+    # Three processors, two Pythons; the book built on two of them.
+    matrix = workflow["jobs"]["test"]["strategy"]["matrix"]
+    assert set(matrix["os"]) == {"ubuntu-24.04", "ubuntu-24.04-arm", "macos-14"}
+    assert set(matrix["python"]) == {"3.11", "3.13"}
+    assert sum(1 for row in matrix["include"] if row.get("book")) >= 2
 
 
 def _site_check():
