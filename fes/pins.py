@@ -68,8 +68,8 @@ NUMERICS: Mapping[str, Numerics] = {n.name: n for n in (
     Numerics("direct", 1e-9, 1e-12,
              "closed-form arithmetic and direct linear algebra (state-space products, "
              "eigenvalues, frequency responses on a fixed grid, Riccati solutions, the lead "
-             "interval's bisection to 1e-13 m) on declared inputs only: the rig file and the "
-             "thesis's printed plant, weights and controller",
+             "interval's bisection to 1e-12 of the lead) on declared inputs only: the rig file "
+             "and the thesis's printed plant, weights and controller",
              "backward-stable kernels agree to a few units in the last place of each operation; "
              "through the conditioning of these problems that is below 1e-11 relative, so 1e-9 "
              "leaves a hundredfold margin and still sees a change in the eighth digit"),
@@ -102,7 +102,8 @@ NUMERICS: Mapping[str, Numerics] = {n.name: n for n in (
     Numerics("log", 1e-8, 1e-12,
              "metrics read off the committed experiment logs (inputs of the book, not computed by "
              "it) with direct arithmetic: largest deviations, interpolated threshold crossings, "
-             "ratios, a sine fitted by linear least squares at a frequency found to 1e-10 Hz",
+             "ratios, a sine fitted by linear least squares at the frequency a golden-section "
+             "search finds",
              "the logs are the same bytes on every machine, and only the order of floating-point "
              "sums can differ between SIMD kernels; but a deviation of 40 N is read off forces of "
              "1000 N, which multiplies a relative change of the samples by about 25"),
@@ -336,8 +337,8 @@ class Drift:
     @property
     def inside(self) -> bool:
         """Whether the change is well inside the tolerance (a :data:`MARGIN`-th of it)."""
-        return (math.isfinite(self.perturbed)
-                and abs(self.perturbed - self.value) <= self.numerics.tolerance(self.value) / MARGIN)
+        allowed = self.numerics.tolerance(self.value) / MARGIN
+        return math.isfinite(self.perturbed) and abs(self.perturbed - self.value) <= allowed
 
     def line(self) -> str:
         """One line for a report."""

@@ -142,12 +142,15 @@ def consistent_lead_interval(controller: control.LTI, torque_constant_Nm_per_A: 
                              inertia_kg_m2: float, damping_N_m_s: float,
                              stiffness_product: float, printed_margins: tuple[float, float],
                              half_units: tuple[float, float], leads_m: ArrayLike,
-                             omega_rad_s: ArrayLike, refinements: int = 12) -> LeadInterval:
+                             omega_rad_s: ArrayLike, relative_resolution: float = 1e-12
+                             ) -> LeadInterval:
     """The interval of leads on ``leads_m`` whose margins round to ``printed_margins``.
 
     Both margins must lie within their half unit of the printed values. The scan finds the
     consistent grid points, then each end is refined by bisection between the last consistent
-    and the first inconsistent lead (``refinements`` halvings).
+    and the first inconsistent lead until the bracket is ``relative_resolution`` of the lead:
+    a comparison that another processor's last bits flip then moves an end by no more than that,
+    not by a grid step's fraction (``fes.pins``, ``direct``).
 
     Raises
     ------
@@ -172,7 +175,7 @@ def consistent_lead_interval(controller: control.LTI, torque_constant_Nm_per_A: 
         raise ValueError("the consistent leads reach the end of the grid: widen it")
 
     def edge(good: float, bad: float) -> float:
-        for _ in range(refinements):
+        while abs(bad - good) > relative_resolution * abs(good):
             middle = 0.5 * (good + bad)
             if consistent(np.array([middle]))[0]:
                 good = middle
