@@ -437,38 +437,45 @@ CLAIMS: tuple[Claim, ...] = (
           "exp.disturbance_5mm_max_deviation_N", tolerance=50.0, status="differs",
           note="'around 100 N': one significant figure. Synthetic experiment on the virtual rig "
                "with our position controller, which moves the screw more gently than the "
-               "thesis's MPC", basis="independent",
+               "thesis's MPC; read off the force error smoothed over 15 ms (a centred moving "
+               "average), so that no single sample of the load cell's noise sets it",
+          basis="independent",
           assumes=POSITION_LOOP),
     Claim("exp.disturbance_10mm_deviation", "section 5.2.2, Figure 5.13",
           "largest force deviation after the 10 mm move, experiment", "N", "100",
           "exp.disturbance_10mm_max_deviation_N", tolerance=50.0, status="differs",
           note="'around 100 N': one significant figure; synthetic experiment, our position "
-               "controller", basis="independent",
+               "controller; read off the force error smoothed over 15 ms", basis="independent",
           assumes=POSITION_LOOP),
     Claim("exp.disturbance_recovery", "section 5.2.2, Figures 5.12-5.13",
           "time for the disturbance to die out, experiment", "s", "0.45",
           "exp.disturbance_5mm_recovery_time_s", status="differs",
-          note="ours: until the logged force stays within 20 N; slower than in simulation, as in "
-               "the thesis, from friction, delay and the driver", basis="independent",
+          note="ours: until the logged force error, smoothed over 15 ms, stays within 20 N. On "
+               "the virtual rig the recovery is as fast as in our simulation: its friction, delay "
+               "and driver do not slow it the way the thesis's bench was slowed (0.45 s against "
+               "0.35 s in the thesis's simulation)", basis="independent",
           assumes=POSITION_LOOP),
     Claim("exp.disturbance_10mm_recovery", "section 5.2.2, Figures 5.12-5.13",
           "time for the 10 mm disturbance to die out, experiment", "s", "0.45",
           "exp.disturbance_10mm_recovery_time_s", status="differs",
-          note="the thesis gives one time for both moves; ours: until the logged force stays "
-               "within 20 N", basis="independent",
+          note="the thesis gives one time for both moves; ours: until the logged force error, "
+               "smoothed over 15 ms, stays within 20 N", basis="independent",
           assumes=POSITION_LOOP),
     Claim("exp.feedforward_5mm_recovery", "section 5.2.2, Figure 5.14",
           "time to die out with feedforward over that without, 5 mm move, experiment", "", "1",
-          "exp.feedforward_5mm_recovery_ratio", relation="<", status="reproduced",
-          note="the thesis: the settling time of the transition decreases with the feedforward",
+          "exp.feedforward_5mm_recovery_ratio", relation="<", status="differs",
+          note="the thesis: the settling time of the transition decreases with the feedforward. "
+               "On the virtual rig the smoothed error of the 5 mm move takes longer to stay "
+               "within 20 N with the constant feedforward than without it (the error is smaller, "
+               "but its tail crosses the band later)",
           basis="independent",
           assumes=POSITION_LOOP),
     Claim("exp.feedforward_10mm_recovery", "section 5.2.2, Figure 5.15",
           "time to die out with feedforward over that without, 10 mm move, experiment", "", "1",
-          "exp.feedforward_10mm_recovery_ratio", relation="<", status="differs",
+          "exp.feedforward_10mm_recovery_ratio", relation="<", status="reproduced",
           note="the thesis: the settling time of the transition decreases with the feedforward. "
-               "On the virtual rig it grows for the 10 mm move: the error takes longer to stay "
-               "within 20 N with the constant feedforward than without it",
+               "On the virtual rig the smoothed error of the 10 mm move with feedforward never "
+               "leaves the 20 N band (a recovery time of 0), so the ratio is 0",
           basis="independent",
           assumes=POSITION_LOOP),
     Claim("exp.feedforward_5mm", "section 5.2.2, Figure 5.14",

@@ -460,14 +460,58 @@ class ExperimentMetrics:
     disturbance_recovery_s: float
 
 
+LOG_SMOOTHING_S = 0.015
+"""The window of the centred moving average through which section 5.2 reads a logged force
+error. A log carries the load cell's noise (the thesis's Gaussian of 10 N^2, a band of about 20 N)
+and now and then a sample far out; read raw, one such sample sets the largest deviation or, if it
+comes late, the recovery time (a single -20.4 N sample set a recovery of 0.415 s where the error
+had died out at 0.29 s). The thesis reads its numbers off plots of the logged force, where the
+eye does this averaging. 15 ms keeps the disturbance's own shape (it lasts a few hundred ms) and
+takes the noise's band to a few newtons."""
+
+
+def smoothed(signal: np.ndarray, samples: int) -> np.ndarray:
+    """A centred moving average over ``samples`` samples (odd), shorter at the ends.
+
+    Parameters
+    ----------
+    signal
+        The samples.
+    samples
+        The window's length in samples; an even length is made odd.
+
+    Returns
+    -------
+    numpy.ndarray
+        The average, the same length as ``signal``; it does not shift the signal in time.
+
+    >>> smoothed(np.array([0.0, 0.0, 3.0, 0.0, 0.0]), 3)
+    array([0., 1., 1., 1., 0.])
+    """
+    values = np.asarray(signal, dtype=float)
+    half = max(int(samples) // 2, 0)
+    if half == 0 or values.size == 0:
+        return values.copy()
+    total = np.concatenate([[0.0], np.cumsum(values)])
+    index = np.arange(values.size)
+    low, high = np.maximum(index - half, 0), np.minimum(index + half + 1, values.size)
+    return (total[high] - total[low]) / (high - low)
+
+
 def experiment_metrics(time_s: np.ndarray, force_ref_N: np.ndarray, force_N: np.ndarray,
                        move_time_s: float) -> ExperimentMetrics:
     """Largest |F - reference| after the position move at ``move_time_s`` and the time until it
-    stays within :data:`RECOVERY_THRESHOLD_N`, from a log's columns (noise included)."""
+    stays within :data:`RECOVERY_THRESHOLD_N`, from a log's columns, both read off the error
+    smoothed over :data:`LOG_SMOOTHING_S` (:func:`smoothed`) so that no single sample sets them.
+    """
+    time = np.asarray(time_s, dtype=float)
+    step = float(np.median(np.diff(time)))
+    window = int(round(LOG_SMOOTHING_S / step)) | 1
+    error = smoothed(np.asarray(force_N) - np.asarray(force_ref_N), window)
+    zero = np.zeros_like(error)
     return ExperimentMetrics(
-        simulate.largest_deviation(time_s, force_N, force_ref_N, move_time_s),
-        simulate.recovery_time_s(time_s, force_N, force_ref_N, move_time_s,
-                                 RECOVERY_THRESHOLD_N))
+        simulate.largest_deviation(time, error, zero, move_time_s),
+        simulate.recovery_time_s(time, error, zero, move_time_s, RECOVERY_THRESHOLD_N))
 
 
 def sine_amplitude_ratio(time_s: np.ndarray, force_N: np.ndarray, frequency_Hz: float,

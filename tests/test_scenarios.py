@@ -125,3 +125,28 @@ def test_experiments_with_other_timings_give_the_same_metrics(tmp_path):
     twins = pipeline.experiment_twins(shifted_rig)
     assert twins["step_disturbance_5mm"].force_N.shape[1] == shifted_rig.experiments[
         "step_disturbance_5mm"].samples
+
+
+def test_no_single_sample_sets_a_logged_deviation_or_recovery_time():
+    """Section 5.2 reads the logs' force error smoothed over 15 ms: removing the single largest
+    sample after the move (replaced by its neighbours' mean) moves neither number by more than
+    20 % (issue 25: one -20.4 N sample set a recovery of 0.415 s where the error had died out)."""
+    rig = data.load()
+    checked = 0
+    for name, log in rig.experiments.items():
+        time, force, reference = (np.asarray(log[c]) for c in ("time_s", "force_N",
+                                                                "force_ref_N"))
+        timing = scenarios.experiment_timing(time, reference, log["position_ref_mm"])
+        if timing.move_time_s is None:
+            continue
+        metrics = scenarios.experiment_metrics(time, reference, force, timing.move_time_s)
+        error = np.where(time >= timing.move_time_s, np.abs(force - reference), 0.0)
+        worst = int(np.argmax(error))
+        edited = force.copy()
+        edited[worst] = 0.5 * (force[worst - 1] + force[worst + 1])
+        again = scenarios.experiment_metrics(time, reference, edited, timing.move_time_s)
+        for before, after in ((metrics.disturbance_recovery_s, again.disturbance_recovery_s),
+                              (metrics.disturbance_deviation_N, again.disturbance_deviation_N)):
+            assert abs(after - before) <= 0.2 * max(before, 1e-3), (name, before, after)
+        checked += 1
+    assert checked == 4
