@@ -23,6 +23,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from fes.params import finite_float, shown
+
 if TYPE_CHECKING:
     from fes.weights import Weights
 
@@ -255,9 +257,10 @@ def _finite_list(raw: Any, key: str, part: str, fault: Fault) -> tuple[float, ..
             or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in raw)):
         raise fault(f"'{part}' is not a list of numbers", key=key,
                     expected=f"{part} = [c_n, ..., c_0], coefficients of s, highest power first")
-    values = tuple(float(x) for x in raw)
-    if not all(math.isfinite(x) for x in values):
-        raise fault(f"'{part}' has a coefficient that is not finite", key=key)
+    values = tuple(finite_float(x) for x in raw)
+    if any(x is None for x in values):
+        raise fault(f"'{part}' has a coefficient that is not finite (or too large for a float)",
+                    key=key, expected="finite coefficients")
     return values
 
 
@@ -308,11 +311,12 @@ def _number(raw: Any, key: str, fault: Fault, low: float, high: float,
         source = str(raw.get("source", ""))
         raw = raw["value"]
     if isinstance(raw, bool) or not isinstance(raw, (int, float)):
-        raise fault(f"{raw!r} is not a number", key=key, expected=f"a number: {description}")
-    value = float(raw)
-    above = value >= low if zero_allowed else value > low
-    if not math.isfinite(value) or not (above and value <= high):
-        raise fault(f"{raw!r} is out of range", key=key,
+        raise fault(f"{shown(raw)} is not a number", key=key,
+                    expected=f"a number: {description}")
+    value = finite_float(raw)
+    above = value is not None and (value >= low if zero_allowed else value > low)
+    if value is None or not (above and value <= high):
+        raise fault(f"{shown(raw)} is out of range", key=key,
                     expected=f"a value in {'[' if zero_allowed else '('}{low:g}, {high:g}]: "
                              f"{description}")
     return value, source

@@ -31,7 +31,7 @@ import numpy as np
 from fes import choices, requirements
 from fes.choices import DesignChoices
 from fes.requirements import Requirements
-from fes.params import MOVED_KEYS, RIG_KEYS, KeySpec, RigConstants
+from fes.params import MOVED_KEYS, RIG_KEYS, KeySpec, RigConstants, finite_float, shown
 
 RIG_FILE = "rig.toml"
 ENVIRONMENT_VARIABLE = "FES_DATA"
@@ -81,20 +81,56 @@ may use instead and the factor to the contract's; ``counts`` needs ``counts_per_
 
 
 @dataclass(frozen=True)
+class ColumnSource:
+    """Where a contract column comes from in a lab's export: one entry of ``[columns.*]``.
+
+    ``factor`` converts the export's unit to the contract's and carries ``sign`` (-1 for a
+    quantity the export counts the other way round, such as a reversed encoder).
+    """
+
+    header: str
+    factor: float
+    unit: str
+    sign: int = 1
+    counts_per_rev: float | None = None
+
+    def toml(self, sign: int | None = None) -> str:
+        """The mapping as ``rig.toml`` writes it, with ``sign`` in place of its own if given.
+
+        >>> ColumnSource("Encoder", 1.0, "counts", counts_per_rev=4096).toml(sign=-1)
+        '{ column = "Encoder", unit = "counts", counts_per_rev = 4096, sign = -1 }'
+        """
+        sign = self.sign if sign is None else sign
+        parts = [f'column = "{self.header}"', f'unit = "{self.unit}"']
+        if self.counts_per_rev is not None:
+            parts.append(f"counts_per_rev = {self.counts_per_rev:g}")
+        if sign != 1:
+            parts.append(f"sign = {sign}")
+        return "{ " + ", ".join(parts) + " }"
+
+
+@dataclass(frozen=True)
 class ImportSettings:
     """How to read a lab's own CSV export: ``rig.toml``'s ``[csv]`` and ``[columns.*]`` tables.
 
     ``columns`` maps a log kind (``identification`` or ``experiment``) to a mapping from the
-    contract's column to the export's header and the factor that converts its unit.
+    contract's column to its :class:`ColumnSource`: the export's header, and the factor (and
+    sign) that convert it.
     """
 
     delimiter: str = ","
     decimal: str = "."
-    columns: Mapping[str, Mapping[str, tuple[str, float]]] = field(
+    columns: Mapping[str, Mapping[str, ColumnSource]] = field(
         default_factory=lambda: MappingProxyType({}))
 
-    def column_map(self, kind: str) -> Mapping[str, tuple[str, float]]:
+    def column_map(self, kind: str) -> Mapping[str, ColumnSource]:
         return self.columns.get(kind, MappingProxyType({}))
+
+    def source(self, kind: str, column: str) -> ColumnSource:
+        """Where ``column`` of a ``kind`` log comes from: its mapping, or the contract's own
+        header in the contract's unit."""
+        return self.column_map(kind).get(column) or ColumnSource(column, 1.0,
+                                                                 contract_unit(column))
 
 
 def contract_unit(column: str) -> str:
@@ -126,10 +162,10 @@ def read_import_settings(document: dict, where: str) -> ImportSettings:
     delimiter = csv_table.get("delimiter", ",")
     decimal = csv_table.get("decimal", ".")
     if delimiter not in (",", ";", "\t", "|"):
-        raise RigDataError(where, f"{delimiter!r} is not a delimiter fes reads",
+        raise RigDataError(where, f"{shown(delimiter)} is not a delimiter fes reads",
                            key="[csv] delimiter", expected='",", ";", "\\t" or "|"')
     if decimal not in (".", ","):
-        raise RigDataError(where, f"{decimal!r} is not a decimal mark", key="[csv] decimal",
+        raise RigDataError(where, f"{shown(decimal)} is not a decimal mark", key="[csv] decimal",
                            expected='"." or ","')
     if decimal == delimiter:
         raise RigDataError(where, "the decimal mark is also the delimiter", key="[csv] decimal",
@@ -143,6 +179,9 @@ def read_import_settings(document: dict, where: str) -> ImportSettings:
         if kind not in kinds:
             raise RigDataError(where, "unknown table", key=f"[columns.{kind}]",
                                expected="[columns.identification] or [columns.experiments]")
+        if not isinstance(table, dict):
+            raise RigDataError(where, f"[columns.{kind}] is not a table", key=f"[columns.{kind}]",
+                               expected='a table of column = { column = "...", unit = "..." }')
         mapping = {}
         for column, spec in table.items():
             key = f"[columns.{kind}] {column}"
@@ -156,27 +195,33 @@ def read_import_settings(document: dict, where: str) -> ImportSettings:
             if not isinstance(spec, dict) or not isinstance(spec.get("column"), str):
                 raise RigDataError(where, "not a column mapping", key=key,
                                    expected='{ column = "header in your file", unit = "..." }')
-            unknown = sorted(set(spec) - {"column", "unit", "counts_per_rev"})
+            unknown = sorted(set(spec) - {"column", "unit", "counts_per_rev", "sign"})
             if unknown:
                 raise RigDataError(where, f"unknown field '{unknown[0]}'", key=key,
-                                   expected="column, unit and (for counts) counts_per_rev")
+                                   expected="column, unit, sign and (for counts) counts_per_rev")
             target = contract_unit(column)
             unit = spec.get("unit", target)
             allowed = UNITS[target]
-            if unit not in allowed:
-                raise RigDataError(where, f"unit {unit!r} is not one fes converts to {target}",
+            if not isinstance(unit, str) or unit not in allowed:
+                raise RigDataError(where, f"unit {shown(unit)} is not one fes converts to {target}",
                                    key=key, expected="one of " + ", ".join(allowed))
             factor = allowed[unit]
+            per_rev = None
             if unit == "counts":
-                per_rev = spec.get("counts_per_rev")
-                if isinstance(per_rev, bool) or not isinstance(per_rev, (int, float)) or (
-                        not per_rev > 0):
+                per_rev = finite_float(spec.get("counts_per_rev"))
+                if per_rev is None or not per_rev > 0:
                     raise RigDataError(where, "an angle in counts needs counts_per_rev", key=key,
                                        expected="counts_per_rev = <encoder counts per turn>")
-                factor = 2.0 * math.pi / float(per_rev)
+                factor = 2.0 * math.pi / per_rev
             elif "counts_per_rev" in spec:
                 raise RigDataError(where, "counts_per_rev belongs to unit = \"counts\"", key=key)
-            mapping[column] = (spec["column"].strip(), factor)
+            sign = spec.get("sign", 1)
+            if isinstance(sign, bool) or sign not in (1, -1):
+                raise RigDataError(where, f"sign = {shown(sign)} is not 1 or -1", key=key,
+                                   expected="sign = -1 for a quantity your export counts the "
+                                            "other way round (a reversed encoder), else none")
+            mapping[column] = ColumnSource(spec["column"].strip(), sign * factor, unit,
+                                           int(sign), per_rev)
         columns["identification" if kind == "identification" else "experiment"] = (
             MappingProxyType(mapping))
     return ImportSettings(delimiter.replace("\\t", "\t"), decimal, MappingProxyType(columns))
@@ -241,6 +286,10 @@ class Log:
         Column name to a read-only float array; only the contract's columns are kept.
     comments
         The ``#`` comment lines at the top of the file, without the ``#``.
+    sources
+        Column name to where it came from in the file (:class:`ColumnSource`: header, unit,
+        sign), for messages that say what to change in ``[columns.*]``; empty for a log made in
+        memory.
     """
 
     name: str
@@ -248,6 +297,11 @@ class Log:
     role: str
     columns: Mapping[str, np.ndarray]
     comments: tuple[str, ...] = ()
+    sources: Mapping[str, ColumnSource] = field(default_factory=lambda: MappingProxyType({}))
+
+    def source(self, column: str) -> ColumnSource:
+        """Where ``column`` came from (the contract's own header in its unit, if unknown)."""
+        return self.sources.get(column) or ColumnSource(column, 1.0, contract_unit(column))
 
     def __getitem__(self, column: str) -> np.ndarray:
         return self.columns[column]
@@ -288,7 +342,11 @@ class RigData:
     experiments
         Scenario name to experiment log.
     fingerprint
-        SHA-256 over the folder's ``.toml`` and ``.csv`` files (see :func:`fingerprint`).
+        SHA-256 over ``rig.toml`` and the logs it lists, with their names (see
+        :func:`fingerprint`).
+    file_digests
+        The files the fingerprint covers, by name relative to the folder, each with the SHA-256
+        of its content (line endings normalised): ``rig.toml`` first, then the listed logs.
     content_digest
         SHA-256 over every file of the folder (see :func:`content_digest`): the data part of the
         stage cache's keys.
@@ -306,6 +364,7 @@ class RigData:
     fingerprint: str = ""
     is_reference: bool = False
     content_digest: str = ""
+    file_digests: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
 
     def __eq__(self, other: object) -> bool:
         """Two loads are equal when they read the same folder with the same content."""
@@ -314,6 +373,17 @@ class RigData:
 
     def __hash__(self) -> int:
         return hash((self.directory, self.fingerprint))
+
+    def published_files(self) -> tuple[str, ...]:
+        """The files a copy of the folder for others holds (the book's ``data-folder.zip``):
+        exactly those the fingerprint covers, and the folder's ``README.md`` if it has one of
+        its own (a regular file inside the folder, not a link out of it). Never a hidden file,
+        never a file the folder does not list."""
+        names = list(self.file_digests)
+        readme = self.directory / "README.md"
+        if readme.is_file() and not readme.is_symlink():
+            names.append("README.md")
+        return tuple(names)
 
     def records(self, role: str) -> tuple[Log, ...]:
         """The identification logs with the given role (``estimation`` or ``validation``)."""
@@ -335,7 +405,8 @@ class RigData:
             "fingerprint": self.fingerprint,
             "content_digest": self.content_digest,
             "sample_rate_Hz": self.constants.sample_rate_Hz,
-            "identification": [{"file": log.name, "role": log.role, "samples": log.samples}
+            "identification": [{"file": log.name, "role": log.role, "samples": log.samples,
+                                "sha256": self.file_digests.get(log.name, "")}
                                for log in self.identification],
             "experiments": [{"file": log.name, "scenario": log.role, "samples": log.samples}
                             for log in self.experiments.values()],
@@ -393,7 +464,7 @@ def _number(raw: Any, where: str, spec: KeySpec) -> tuple[float, str, bool]:
         source = str(raw.get("source", ""))
         assumed = raw.get("assumed", False)
         if not isinstance(assumed, bool):
-            raise RigDataError(where, f"assumed = {assumed!r} is not true or false",
+            raise RigDataError(where, f"assumed = {shown(assumed)} is not true or false",
                                key=spec.where)
         raw = raw["value"]
     if isinstance(raw, str) and raw.strip().upper() == PLACEHOLDER:
@@ -403,16 +474,37 @@ def _number(raw: Any, where: str, spec: KeySpec) -> tuple[float, str, bool]:
                                     "it wherever it is used (data/README.md says how to "
                                     "measure it)")
     if isinstance(raw, bool) or not isinstance(raw, (int, float)):
-        raise RigDataError(where, f"{raw!r} is not a number", key=spec.where,
+        raise RigDataError(where, f"{shown(raw)} is not a number", key=spec.where,
                            expected=f"a number: {spec.description}")
-    value = float(raw)
-    if not math.isfinite(value):
-        raise RigDataError(where, f"{raw!r} is not finite", key=spec.where,
+    value = finite_float(raw)
+    if value is None:
+        raise RigDataError(where, f"{shown(raw)} is " + ("out of range" if isinstance(raw, int)
+                                                          else "not finite"), key=spec.where,
                            expected=f"a finite number in {spec.range_text}")
     if not spec.admits(value):
         raise RigDataError(where, f"{value:g} is out of range", key=spec.where,
                            expected=f"a value in {spec.range_text}: {spec.description}")
     return value, source, assumed
+
+
+def parse_toml(text: str, where: str) -> dict:
+    """Parse ``rig.toml``'s text, every fault one :class:`RigDataError`: invalid TOML, arrays or
+    tables nested too deeply for the parser, an integer of more digits than Python converts.
+
+    Raises
+    ------
+    RigDataError
+        If the text is not TOML that can be read.
+    """
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise RigDataError(where, f"not valid TOML: {exc}") from None
+    except RecursionError:
+        raise RigDataError(where, "not valid TOML: arrays or tables nested too deeply to read",
+                           expected="a rig.toml as data/README.md describes it") from None
+    except ValueError as exc:  # an integer beyond the digits int() converts
+        raise RigDataError(where, f"not valid TOML: {str(exc).splitlines()[0]}") from None
 
 
 def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants, dict]:
@@ -430,10 +522,7 @@ def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants
     if not path.is_file():
         raise RigDataError(where, "file not found",
                            expected="a rig.toml with the rig constants (see data/README.md)")
-    try:
-        document = tomllib.loads(read_text(path, where))
-    except tomllib.TOMLDecodeError as exc:
-        raise RigDataError(where, f"not valid TOML: {exc}") from None
+    document = parse_toml(read_text(path, where), where)
 
     for old, new in MOVED_KEYS.items():
         section, key = old[1:].split("] ")
@@ -496,7 +585,7 @@ def read_constants(path: Path, display: str | None = None) -> tuple[RigConstants
     rig = document.get("rig", {})
     synthetic = rig.get("synthetic", False)
     if not isinstance(synthetic, bool):
-        raise RigDataError(where, f"{synthetic!r} is not true or false", key="[rig] synthetic")
+        raise RigDataError(where, f"{shown(synthetic)} is not true or false", key="[rig] synthetic")
     constants = RigConstants(name=str(rig.get("name", path.parent.name)), synthetic=synthetic,
                              sources=MappingProxyType(sources), assumed=frozenset(assumed),
                              rig_id=str(rig.get("rig_id", "")), **values)
@@ -566,7 +655,8 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
     """
     settings = settings or ImportSettings()
     mapping = settings.column_map(kind)
-    source = {column: mapping.get(column, (column, 1.0))[0] for column in columns}
+    sources = {column: settings.source(kind, column) for column in columns}
+    source = {column: sources[column].header for column in columns}
     where = display or str(path)
     if not path.exists():
         raise RigDataError(where, "file not found", expected=f"a {kind} log listed in rig.toml")
@@ -579,7 +669,7 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
     rows: list[list[str]] = []
     line_numbers: list[int] = []
     reader = csv.reader(io.StringIO(text, newline=""), delimiter=settings.delimiter)
-    for number, fields in enumerate(reader, start=1):
+    for number, fields in _csv_records(reader, text, where):
         if not fields or all(not f.strip() for f in fields):
             continue
         if fields[0].lstrip().startswith("#"):
@@ -641,6 +731,10 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
 
     width = len(header)
     for fields, number in zip(rows, line_numbers):
+        if any("\n" in f or "\r" in f for f in fields):
+            raise RigDataError(where, "a field opens with a quote (\") that is not closed on "
+                                      "its line, so it swallows the lines after it", line=number,
+                               expected="numbers without quotes")
         if len(fields) != width:
             raise RigDataError(where, f"{len(fields)} fields, the header has {width}",
                                line=number)
@@ -655,13 +749,13 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
         if settings.decimal == ",":
             cells = [cell.replace(",", ".") for cell in cells]
         values = _parse_column(cells, line_numbers, where, source[column])
-        factor = mapping.get(column, (column, 1.0))[1]
+        factor = sources[column].factor
         data[column] = values * factor if factor != 1.0 else values
         data[column].flags.writeable = False
 
     _check_time(data["time_s"], line_numbers, sample_rate_Hz, where)
     return Log(name=name, kind=kind, role=role, columns=MappingProxyType(data),
-               comments=tuple(comments))
+               comments=tuple(comments), sources=MappingProxyType(sources))
 
 
 def read_text(path: Path, where: str) -> str:
@@ -696,12 +790,53 @@ def _listed_path(root: Path, name: str, where: str, key: str) -> Path:
     if ".." in relative.parts:
         raise RigDataError(where, f"'{name}' leaves the data folder", key=key,
                            expected="a path inside the data folder (no '..')")
+    if any(part.startswith(".") for part in relative.parts):
+        raise RigDataError(where, f"'{name}' is a hidden file", key=key,
+                           expected="a file whose path has no part starting with '.': the "
+                                    "fingerprint, the cache and the published zip leave hidden "
+                                    "files out")
     path = root / relative
-    if path.exists() and not path.resolve().is_relative_to(root.resolve()):
+    try:
+        target = path.resolve(strict=False)
+    except (RuntimeError, OSError):  # a loop of symbolic links
+        raise RigDataError(where, f"'{name}' is a loop of symbolic links", key=key,
+                           expected="a file inside the data folder") from None
+    if path.is_symlink() and not path.exists():
+        raise RigDataError(where, f"'{name}' is a symbolic link to nothing ({target})", key=key,
+                           expected="a file inside the data folder")
+    if path.exists() and not target.is_relative_to(root.resolve()):
         raise RigDataError(where, f"'{name}' is a link to a file outside the data folder",
                            key=key, expected="a file inside the data folder, so that its "
                                              "fingerprint covers what is analysed")
     return path
+
+
+def _csv_records(reader, text: str, where: str):
+    """(line, fields) of each record of a CSV reader, a fault of the CSV itself (a field that
+    opens with a quote and runs past the reader's field limit) as one :class:`RigDataError`
+    naming the line where the record starts."""
+    number = 0
+    start = 1
+    while True:
+        try:
+            fields = next(reader)
+        except StopIteration:
+            return
+        except csv.Error as exc:
+            lines = text.splitlines()
+            quoted = start <= len(lines) and '"' in lines[start - 1]
+            raise RigDataError(where, ("a field opens with a quote (\") that is never closed, "
+                                       "so it swallows the rest of the file" if quoted
+                                       else f"not readable as CSV: {exc}"), line=start,
+                               expected="numbers without quotes") from None
+        number += 1
+        start = reader.line_num + 1
+        yield number, fields
+
+
+MAX_MAGNITUDE = 1e15
+"""Largest magnitude of a logged number: anything larger (a 1e308 from a corrupted sample) is
+no measurement, and would overflow the fit's sums of squares."""
 
 
 def _parse_column(cells: list[str], line_numbers: list[int], where: str,
@@ -724,6 +859,12 @@ def _parse_column(cells: list[str], line_numbers: list[int], where: str,
             if not math.isfinite(value):
                 raise RigDataError(where, f"'{text}' is not finite", column=column, line=number,
                                    expected="a finite number")
+    large = np.flatnonzero(np.abs(values) > MAX_MAGNITUDE)
+    if large.size:
+        i = int(large[0])
+        raise RigDataError(where, f"'{cells[i].strip()}' is too large to be a measurement",
+                           column=column, line=line_numbers[i],
+                           expected=f"a number of magnitude at most {MAX_MAGNITUDE:g}")
     return values
 
 
@@ -761,8 +902,12 @@ def _file_digests(root: Path) -> list[tuple[str, str]]:
         relative = path.relative_to(root)
         if not path.is_file() or any(part.startswith(".") for part in relative.parts):
             continue
-        content = path.read_bytes().replace(b"\r\n", b"\n")
-        digests.append((relative.as_posix(), hashlib.sha256(content).hexdigest()))
+        try:
+            digests.append((relative.as_posix(), file_digest(path)))
+        except OSError as exc:
+            raise RigDataError(_display(path), f"cannot be read: {exc.strerror}",
+                               expected="a data folder whose every file can be read (its "
+                                        "content is part of the cache's key)") from None
     return digests
 
 
@@ -774,14 +919,26 @@ def _combine(digests: list[tuple[str, str]]) -> str:
     return combined.hexdigest()
 
 
-def fingerprint(directory: str | os.PathLike) -> str:
-    """SHA-256 over the ``.toml`` and ``.csv`` files below ``directory``, with their paths.
+def file_digest(path: Path) -> str:
+    """SHA-256 of a file's content with line endings normalised (a checkout with CRLF endings
+    gives the same digest)."""
+    return hashlib.sha256(path.read_bytes().replace(b"\r\n", b"\n")).hexdigest()
 
-    It decides whether a folder is the thesis reference data. Line endings are normalised so that
+
+def fingerprint(directory: str | os.PathLike) -> str:
+    """SHA-256 over ``rig.toml`` and the logs it lists, with their names: the folder's
+    :attr:`RigData.fingerprint`.
+
+    It decides whether a folder is the thesis reference data. Files the folder does not list
+    (notes, other CSVs) and hidden files are not part of it. Line endings are normalised so that
     a checkout with CRLF endings gives the same value.
+
+    Raises
+    ------
+    RigDataError
+        If the folder is not a valid data folder.
     """
-    return _combine([(name, digest) for name, digest in _file_digests(Path(directory))
-                     if name.endswith((".toml", ".csv"))])
+    return load(directory).fingerprint
 
 
 def content_digest(directory: str | os.PathLike) -> str:
@@ -812,6 +969,7 @@ def load(directory: str | os.PathLike | None = None) -> RigData:
                            expected="a folder with rig.toml (set --data DIR or FES_DATA)")
     rig_path = root / RIG_FILE
     rig_display = _display(rig_path)
+    _listed_path(root, RIG_FILE, rig_display, RIG_FILE)  # no link out of the folder, no loop
     constants, document = read_constants(rig_path, rig_display)
     design = read_design_choices(document, rig_display, constants.sample_rate_Hz)
     settings = read_import_settings(document, rig_display)
@@ -856,11 +1014,14 @@ def load(directory: str | os.PathLike | None = None) -> RigData:
         raise RigDataError(rig_display, "missing", key=f"[force_part] {absent}",
                            expected="both the nominal process gain and time constant, or neither")
 
+    covered = [RIG_FILE] + [log.name for log in identification] + [
+        log.name for log in experiments.values()]
+    file_digests = {Path(name).as_posix(): file_digest(root / name) for name in covered}
+    folder_fingerprint = _combine(sorted(file_digests.items(), key=lambda item: Path(item[0])))
     digests = _file_digests(root)
-    folder_fingerprint = _combine([(name, digest) for name, digest in digests
-                                   if name.endswith((".toml", ".csv"))])
     return RigData(directory=root, constants=constants, design=design, requirements=wanted,
                    identification=tuple(identification),
                    experiments=MappingProxyType(experiments), fingerprint=folder_fingerprint,
                    is_reference=folder_fingerprint == reference_fingerprint(),
-                   content_digest=_combine(digests))
+                   content_digest=_combine(digests),
+                   file_digests=MappingProxyType(file_digests))

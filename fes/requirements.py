@@ -16,6 +16,8 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any, Callable, Mapping
 
+from fes.params import finite_float, shown
+
 
 @dataclass(frozen=True)
 class Requirement:
@@ -83,11 +85,11 @@ def _number(raw: Any, key: str, fault: Callable[..., Exception]) -> tuple[float,
         if unknown or "value" not in raw:
             raise fault("not { value = <number>, source = \"...\" }", key=key)
         source, raw = str(raw.get("source", "")), raw["value"]
-    if isinstance(raw, bool) or not isinstance(raw, (int, float)) or not (
-            math.isfinite(raw) and raw > 0):
-        raise fault(f"{raw!r} is not a positive number", key=key,
+    value = finite_float(raw)
+    if value is None or not value > 0:
+        raise fault(f"{shown(raw)} is not a positive number", key=key,
                     expected="a positive number in the unit the key ends with")
-    return float(raw), source
+    return value, source
 
 
 def read_requirements(table: Any, fault: Callable[..., Exception]) -> Requirements:
