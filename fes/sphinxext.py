@@ -365,10 +365,15 @@ def _write_downloads(app, rig, ledger, document: dict) -> None:
                          else f"{record['interval'][0]:.6g} to {record['interval'][1]:.6g}"})
     (folder / "ledger.csv").write_text(table.getvalue(), encoding="utf-8")
     archive = folder / "data-folder.zip"
+    # Exactly the files the fingerprint covers (rig.toml and the listed logs) and the folder's
+    # README.md: never a hidden file (a token, a .git/), never an unlisted one, and never the
+    # target of a link out of the folder (the loader refuses those for the listed files).
+    root = rig.directory.resolve()
     with zipfile.ZipFile(archive, "w", zipfile.ZIP_DEFLATED) as bundle:
-        for path in sorted(rig.directory.rglob("*")):
-            if path.is_file():
-                bundle.write(path, Path(rig.directory.name) / path.relative_to(rig.directory))
+        for name in rig.published_files():
+            source = (rig.directory / name).resolve()
+            if source.is_relative_to(root) and source.is_file():
+                bundle.write(source, Path(rig.directory.name) / name)
     from fes import export as bench
 
     with tempfile.TemporaryDirectory() as scratch:
