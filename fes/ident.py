@@ -51,6 +51,23 @@ CLIPPED_SAMPLES = 20
 LOW_VAF_PCT = 90.0
 """A fit below this VAF on any record is reported as suspect."""
 TIME_CONSTANT_BOUNDS_S = (1e-4, 10.0)
+"""The range the fit searches Tp1 in; an estimate at either end is not identified."""
+GAIN_FLOOR = 1e-6
+"""A fitted Kp at or below this (rad/(A s); the fit's own lower bound is 1e-9) is no gain: the
+angle does not follow the current."""
+BOUND_MARGIN = 0.01
+"""A Tp1 within this relative distance of an end of :data:`TIME_CONSTANT_BOUNDS_S` is on it."""
+GAIN_SIGNIFICANCE = 3.0
+"""The angle's gain must be this many standard errors from zero (:func:`angle_gain`), or the
+angle does not follow the current."""
+HELD_FRACTION = 0.25
+"""The largest share of a record over which the current command may hold one value: a random
+binary sequence switches throughout; a command held longer was clipped or saturated, or the
+record was cut and padded."""
+RECORD_DISAGREEMENT = 0.2
+"""Estimation records whose own Kp or Tp1 lies further than this (relative) from the joint
+estimate disagree beyond the spread of sound records (they agree within about 1 % on the
+virtual rig): a warning."""
 
 
 class IdentificationError(RigDataError):
@@ -237,13 +254,82 @@ PLAUSIBLE_SPEED_RAD_S = 2.0 * np.pi * 20000.0 / 60.0
 change says more is most likely not in radians."""
 
 
+def longest_hold(signal: np.ndarray) -> tuple[int, int]:
+    """The longest run of one value in a signal: (index of its first sample, its length).
+
+    >>> longest_hold(np.array([1.0, 1.0, -1.0, -1.0, -1.0, 1.0]))
+    (2, 3)
+    """
+    values = np.asarray(signal, dtype=float)
+    if values.size == 0:
+        return 0, 0
+    starts = np.concatenate([[0], np.flatnonzero(np.diff(values) != 0.0) + 1])
+    lengths = np.diff(np.concatenate([starts, [values.size]]))
+    longest = int(np.argmax(lengths))
+    return int(starts[longest]), int(lengths[longest])
+
+
+def angle_gain(log: Log, sample_time_s: float) -> tuple[float, float]:
+    """The gain of the angle's response to the current, of either sign, and its standard error.
+
+    The thesis's linear model (eq. 3.23) with its own initial angle and input offset, solved by
+    least squares without the fit's bound Kp > 0, at the best Tp1 of a logarithmic grid over
+    :data:`TIME_CONSTANT_BOUNDS_S`. A negative gain means the angle moves against the current
+    (a reversed encoder, or reversed motor wiring); a gain within a few standard errors of zero,
+    an angle that does not follow the current. The standard error assumes white residuals, so
+    it is optimistic: the test it serves errs towards accepting a record.
+
+    Parameters
+    ----------
+    log
+        An identification record.
+    sample_time_s
+        Its sample time.
+
+    Returns
+    -------
+    gain, standard_error
+        In rad/(A s).
+    """
+    grid = np.exp(np.linspace(*(math.log(b) for b in TIME_CONSTANT_BOUNDS_S), 41))
+    costs = [_linear_solve(float(tau), [log], sample_time_s, False)[1] for tau in grid]
+    columns = _regressors(float(grid[int(np.argmin(costs))]), log, sample_time_s, False)
+    matrix = np.column_stack([columns["input"], columns["offset"], columns["initial"]])
+    target = log["motor_angle_rad"]
+    solution, *_ = np.linalg.lstsq(matrix, target, rcond=None)
+    residual = target - matrix @ solution
+    variance = float(residual @ residual) / max(target.size - matrix.shape[1], 1)
+    covariance = variance * np.linalg.pinv(matrix.T @ matrix)
+    return float(solution[0]), float(math.sqrt(max(covariance[0, 0], 0.0)))
+
+
 def check_record(log: Log, current_limit_A: float | None = None) -> list[str]:
     """Raise :class:`IdentificationError` for a record that cannot identify; return warnings.
 
     Errors: shorter than :data:`MIN_DURATION_S`; fewer than :data:`MIN_SWITCHES` changes of the
     current command (no excitation); the angle held at its extreme for :data:`CLIPPED_SAMPLES`
-    samples or more (the stage hit a travel limit). Warning: a command beyond the driver's
-    current limit, which the driver clipped.
+    samples or more (the stage hit a travel limit); the command held at one value over more than
+    :data:`HELD_FRACTION` of the record (clipped or saturated); an angle that moves against the
+    current (a reversed encoder: the message says which ``sign = -1`` to set) or does not follow
+    it at all (:func:`angle_gain`). Warnings: a command beyond the driver's current limit, which
+    the driver clipped; an angle too fast for radians.
+
+    Parameters
+    ----------
+    log
+        An identification record.
+    current_limit_A
+        The driver's current limit of ``rig.toml``, if it gives one.
+
+    Returns
+    -------
+    list of str
+        One line per reason to distrust the record.
+
+    Raises
+    ------
+    IdentificationError
+        For a record that cannot identify the model, in one line naming it.
     """
     current = log["current_cmd_A"]
     angle = log["motor_angle_rad"]
@@ -265,8 +351,32 @@ def check_record(log: Log, current_limit_A: float | None = None) -> list[str]:
                           f"{held} samples (a travel limit?)", column="motor_angle_rad",
                 line=None, expected=f"a record that stays clear of the stage's end stops, from "
                                     f"t = {log['time_s'][first]:g} s")
+    sample_time = float(np.median(np.diff(log["time_s"])))
+    start, held = longest_hold(current)
+    if held > HELD_FRACTION * log.samples:
+        raise IdentificationError(
+            log.name, f"the command holds {current[start]:g} A for {held * sample_time:g} s from "
+                      f"t = {log['time_s'][start]:g} s, {held / log.samples:.0%} of the record: a "
+                      "clipped or saturated command?", column="current_cmd_A",
+            expected=f"a command that switches throughout the record (a random binary sequence), "
+                     f"holding no value over more than {HELD_FRACTION:.0%} of it")
+    gain, error = angle_gain(log, sample_time)
+    if not abs(gain) > GAIN_SIGNIFICANCE * error:
+        raise IdentificationError(
+            log.name, f"the angle does not follow the current (gain {gain:.3g} +- {error:.2g} "
+                      "rad/(A s), no different from zero): is the encoder connected, and is this "
+                      "the motor's angle?", column="motor_angle_rad",
+            expected="an angle that moves with the current command")
+    if gain < 0:
+        source = log.source("motor_angle_rad")
+        raise IdentificationError(
+            log.name, f"the angle decreases for a positive current (gain {gain:.4g} rad/(A s)): "
+                      "is the encoder reversed?", column="motor_angle_rad",
+            expected=f"an angle that increases with the current: set [columns.identification] "
+                     f"motor_angle_rad = {source.toml(sign=-source.sign)} in rig.toml "
+                     "(data/README.md)")
     warnings = []
-    speed = np.max(np.abs(np.diff(angle))) / float(np.median(np.diff(log["time_s"])))
+    speed = np.max(np.abs(np.diff(angle))) / sample_time
     if speed > PLAUSIBLE_SPEED_RAD_S:
         warnings.append(f"{log.name}: the motor angle moves at up to {speed * 60 / (2 * np.pi):.0f}"
                         " rpm, more than a motor of this kind turns: is the angle in degrees or "
@@ -427,13 +537,85 @@ def validate(fit: ProcessModelFit, log: Log, sample_time_s: float) -> RecordFit:
                      simulated_angle_rad=simulated)
 
 
+def check_estimate(fit: ProcessModelFit, where: str) -> None:
+    """Refuse a fit that identified nothing: a parameter that is not finite, Kp at or below
+    :data:`GAIN_FLOOR`, or Tp1 at an end of :data:`TIME_CONSTANT_BOUNDS_S` (within
+    :data:`BOUND_MARGIN`).
+
+    Parameters
+    ----------
+    fit
+        A fit of :func:`fit_process_model`.
+    where
+        The record (or records) it was fitted to, for the message.
+
+    Raises
+    ------
+    IdentificationError
+        In one line naming the records and the parameter.
+    """
+    gain, time_constant = fit.process_gain_rad_per_A_s, fit.process_time_constant_s
+    low, high = TIME_CONSTANT_BOUNDS_S
+    if not all(math.isfinite(value) for value in fit.parameters.values()):
+        raise IdentificationError(where, "the fit gives a parameter that is not finite",
+                                  expected="records that the checks of data/README.md accept")
+    if gain <= GAIN_FLOOR:
+        raise IdentificationError(where, f"Kp = {gain:.3g} rad/(A s): the fit found no gain, the "
+                                         "angle does not follow the current",
+                                  column="motor_angle_rad",
+                                  expected="an angle that moves with the current command")
+    if time_constant <= low * (1 + BOUND_MARGIN) or time_constant >= high * (1 - BOUND_MARGIN):
+        end = "lower" if time_constant <= low * (1 + BOUND_MARGIN) else "upper"
+        raise IdentificationError(
+            where, f"Tp1 = {time_constant:.4g} s is on the {end} end of the range the fit "
+                   f"searches ({low:g} to {high:g} s): the record does not determine it (a "
+                   "clipped or edited command, or an angle that does not follow the current?)",
+            column="motor_angle_rad", expected="a record of the stage's response to the command")
+
+
+def disagreement_warnings(model: ProcessModelFit,
+                          per_record: Sequence[ProcessModelFit]) -> list[str]:
+    """One warning per estimation record whose own Kp or Tp1 lies further than
+    :data:`RECORD_DISAGREEMENT` from the joint estimate (none with a single record).
+
+    Parameters
+    ----------
+    model
+        The joint fit.
+    per_record
+        The fit of each estimation record alone, in the joint fit's order.
+
+    Returns
+    -------
+    list of str
+        The warnings, one line each.
+    """
+    if len(per_record) < 2:
+        return []
+    warnings = []
+    for single in per_record:
+        offs = {symbol: getattr(single, name) / getattr(model, name) - 1.0
+                for symbol, name in (("Kp", "process_gain_rad_per_A_s"),
+                                     ("Tp1", "process_time_constant_s"))}
+        if max(abs(off) for off in offs.values()) > RECORD_DISAGREEMENT:
+            warnings.append(
+                f"{single.records[0].name}: on its own it gives Kp = "
+                f"{single.process_gain_rad_per_A_s:.4g} rad/(A s) ({offs['Kp']:+.0%}) and Tp1 = "
+                f"{single.process_time_constant_s:.4g} s ({offs['Tp1']:+.0%}) against the joint "
+                f"fit's {model.process_gain_rad_per_A_s:.4g} and "
+                f"{model.process_time_constant_s:.4g} s: the records disagree beyond "
+                f"{RECORD_DISAGREEMENT:.0%} (another setup, a load, or a fault in one record?)")
+    return warnings
+
+
 def identify(rig: RigData) -> Identification:
     """Section 3.3 for a data folder: check the records, fit, validate, and derive J and B.
 
     Raises
     ------
     IdentificationError
-        If the folder has no estimation record, or a record cannot identify.
+        If the folder has no estimation record, a record cannot identify (:func:`check_record`),
+        or a fit identified nothing (:func:`check_estimate`).
     """
     estimation = rig.records("estimation")
     if not estimation:
@@ -446,9 +628,20 @@ def identify(rig: RigData) -> Identification:
     for log in rig.identification:
         warnings += check_record(log, constants.force_current_limit_A)
 
-    model = fit_process_model(estimation, sample_time, friction=True)
-    linear = fit_process_model(estimation, sample_time, friction=False)
-    per_record = tuple(fit_process_model([log], sample_time, friction=True) for log in estimation)
+    try:
+        model = fit_process_model(estimation, sample_time, friction=True)
+        linear = fit_process_model(estimation, sample_time, friction=False)
+        per_record = tuple(fit_process_model([log], sample_time, friction=True)
+                           for log in estimation)
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as failure:
+        raise IdentificationError(", ".join(log.name for log in estimation),
+                                  f"the fit failed ({str(failure).strip().splitlines()[0]})",
+                                  expected="records that the checks of data/README.md "
+                                           "accept") from None
+    for log, single in zip(estimation, per_record):
+        check_estimate(single, log.name)
+    check_estimate(model, ", ".join(log.name for log in estimation))
+    warnings += disagreement_warnings(model, per_record)
     validation = tuple(validate(model, log, sample_time) for log in rig.records("validation"))
     for record in model.records + validation:
         if record.vaf_pct < LOW_VAF_PCT:
