@@ -93,6 +93,9 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--data", metavar="DIR", help=data_help)
     bench.add_argument("--out", metavar="OUT", required=True, help="folder to write")
     bench.add_argument("--overwrite", action="store_true", help="replace an existing export")
+    bench.add_argument("--force", action="store_true",
+                       help="export although the identification the design rests on has "
+                            "warnings (they are written into the export)")
 
     grading = commands.add_parser("grade", help="grade a student's identification against the "
                                                 "truth of a course rig")
@@ -363,15 +366,26 @@ def _main(argv: Sequence[str] | None) -> int:
 
             try:
                 exported = bench_export.bench_export(rig_data)
+                count = len(exported.identification_warnings)
+                if count and not arguments.force:
+                    raise bench_export.ExportRefused(
+                        f"{arguments.out}: not written: the identification this design rests on "
+                        f"has {count} warning{'s' if count != 1 else ''} (first: "
+                        f"{exported.identification_warnings[0]}); fix the data, or pass --force "
+                        "to export anyway (the warnings go into the export)")
                 written = bench_export.write_export(exported, arguments.out, rig_data.directory,
                                                     arguments.overwrite)
             except (ValueError, FileExistsError) as error:
                 print(f"fes: error: {error}", file=sys.stderr)
                 return EXIT_BAD_DATA
+            except OSError as error:
+                print(f"fes: error: {arguments.out}: not written: {error.strerror or error}",
+                      file=sys.stderr)
+                return EXIT_BAD_DATA
             for warning in exported.warnings:
                 print(f"fes: warning: {warning}", file=sys.stderr)
             print(f"{arguments.out}: wrote {len(written)} files (controller.json, controller.mat, "
-                  "README.md, C99 in double and single precision)")
+                  f"README.md, C99 in double and single precision, {bench_export.MANIFEST})")
         elif arguments.command == "report":
             if arguments.json:
                 print(json.dumps(pipeline.report(rig_data), indent=2, allow_nan=False))

@@ -20,13 +20,26 @@ rig's own sample rate, so that a lab runs on its bench the controller the book a
 * a README saying what each file is and how to wire it, with the **sampled loop's margins** of
   the exported controller at the rig's rate, with and without one sample of computation delay.
 
-The data folder is never written to.
+Guards. A controller whose sampled loop is unstable, or whose margins are not finite, is not
+exported (:class:`ExportRefused`). The warnings of the identification the design rests on are
+carried into the files; the command line refuses to write them without ``--force``.
+
+What it writes. Only into a new or empty folder, or one that holds nothing but a previous
+export's files, as its manifest (:data:`MANIFEST`) lists them with their digests; never through
+a symbolic link, never into the data folder. The files are written first to a staging folder
+and then moved into place, each replacement atomic: a failed export leaves the previous one as
+it was.
 """
 
 from __future__ import annotations
 
+import hashlib
+import io
 import json
 import math
+import os
+import shutil
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
@@ -39,6 +52,15 @@ MARGIN_FLOOR_DB = 6.0
 """A gain margin below this, of the loop as the bench runs it, is warned about in one line."""
 MARGIN_FLOOR_DEG = 30.0
 """A phase margin below this is warned about in one line."""
+MANIFEST = "fes-export.json"
+"""The file of an export that lists the files it wrote, with their SHA-256: what a later export
+may replace."""
+MANIFEST_FORMAT = "fes bench export manifest 1"
+
+
+class ExportRefused(ValueError):
+    """The export is not written: an unsafe design, or an output folder it does not own. One
+    line, like every fault of the command line."""
 
 
 @dataclass(frozen=True)
@@ -72,7 +94,12 @@ class Block:
 
 @dataclass(frozen=True)
 class BenchExport:
-    """Everything :func:`bench_export` hands to a bench."""
+    """Everything :func:`bench_export` hands to a bench.
+
+    ``warnings`` are every reason to look twice (the margins below the floor, then the
+    identification's warnings, prefixed ``identification:``); ``identification_warnings``
+    are the latter alone, which the command line refuses to export without ``--force``.
+    """
 
     blocks: Mapping[str, Block]
     sample_time_s: float
@@ -83,6 +110,7 @@ class BenchExport:
     fingerprint: str
     margins: Mapping[str, Mapping[str, float]]
     warnings: tuple[str, ...]
+    identification_warnings: tuple[str, ...] = ()
 
     def document(self) -> dict[str, Any]:
         """The JSON document of ``controller.json``."""
@@ -101,6 +129,7 @@ class BenchExport:
             "blocks": {name: block.record() for name, block in self.blocks.items()},
             "sampled_loop_margins": {k: dict(v) for k, v in self.margins.items()},
             "warnings": list(self.warnings),
+            "identification_warnings": list(self.identification_warnings),
         }
 
 
@@ -147,6 +176,7 @@ def bench_export(rig) -> BenchExport:
     continuous = synthesis.analyse(design.plant, design.controller, design.weights).margins
     margins["continuous_design"] = {"gain_margin_dB": continuous.gain_margin_dB,
                                     "phase_margin_deg": continuous.phase_margin_deg}
+    check_sampled_loop(design.plant, discrete, margins, str(rig.directory / "rig.toml"))
     warnings = tuple(
         f"the sampled loop {label.replace('_', ' ')} has {values['gain_margin_dB']:.1f} dB and "
         f"{values['phase_margin_deg']:.1f} deg of margin, below the floor of "
@@ -154,11 +184,55 @@ def bench_export(rig) -> BenchExport:
         for label, values in margins.items() if label != "continuous_design"
         and (values["gain_margin_dB"] < MARGIN_FLOOR_DB
              or values["phase_margin_deg"] < MARGIN_FLOOR_DEG))
+    found = pipeline.identification(rig)
+    identification_warnings = () if found is None else tuple(found.warnings)
     limit = setup.force_current_limit_A
     return BenchExport(blocks, setup.sample_time_s, None if math.isinf(limit) else float(limit),
                        float(setup.rate_limit_N_per_s), setup.feedforward_gain,
                        rig.constants.name or rig.directory.name, rig.fingerprint, margins,
-                       warnings)
+                       warnings + tuple(f"identification: {w}" for w in identification_warnings),
+                       identification_warnings)
+
+
+def check_sampled_loop(plant, controller, margins: Mapping[str, Mapping[str, float]],
+                       where: str) -> None:
+    """Refuse to export a controller that the bench would run unstable, or whose sampled
+    margins are not finite (a loop that never crosses 0 dB, or a response that blew up).
+
+    Parameters
+    ----------
+    plant
+        The continuous plant the design is for.
+    controller
+        The exported force controller, discrete.
+    margins
+        The sampled loop's margins by label, as :func:`bench_export` computes them.
+    where
+        The data folder's ``rig.toml``, for the message.
+
+    Raises
+    ------
+    ExportRefused
+        In one line naming the loop and what is wrong with it.
+    """
+    from fes import sampled
+
+    for label, delay in (("without_delay", 0), ("with_one_sample_delay", 1)):
+        poles = sampled.closed_loop_poles(plant, controller, delay)
+        radius = float(np.max(np.abs(poles))) if poles.size else 0.0
+        loop_name = f"the sampled loop {label.replace('_', ' ')}"
+        if not radius < 1.0:
+            raise ExportRefused(f"{where}: not exported: {loop_name} is unstable (a closed-loop "
+                                f"pole at |z| = {radius:.4g}); the bench would run away (expected "
+                                "a design whose sampled loop is stable: see section 4.8)")
+        values = margins[label]
+        if not (math.isfinite(values["gain_margin_dB"])
+                and math.isfinite(values["phase_margin_deg"])):
+            raise ExportRefused(f"{where}: not exported: {loop_name} has margins of "
+                                f"{values['gain_margin_dB']:.3g} dB and "
+                                f"{values['phase_margin_deg']:.3g} deg, not finite (expected a "
+                                "loop that crosses 0 dB and -180 deg once: is the plant "
+                                "identified?)")
 
 
 # --- writers -----------------------------------------------------------------------------------
@@ -167,11 +241,9 @@ def write_json(export: BenchExport, path: Path) -> None:
     path.write_text(json.dumps(export.document(), indent=1) + "\n", encoding="utf-8")
 
 
-def write_mat(export: BenchExport, path: Path) -> None:
+def _mat_content(export: BenchExport) -> dict[str, Any]:
     """The blocks as MATLAB structs (A, B as a column, C as a row, D, Ts), for Simulink's
     Discrete State-Space block, with the limits."""
-    import scipy.io
-
     content: dict[str, Any] = {}
     for name, block in export.blocks.items():
         content[name] = {"A": block.A, "B": block.B[:, None], "C": block.C[None, :],
@@ -183,7 +255,14 @@ def write_mat(export: BenchExport, path: Path) -> None:
     content["feedforward_gain"] = (np.nan if export.feedforward_gain is None
                                    else export.feedforward_gain)
     content["sample_time_s"] = export.sample_time_s
-    scipy.io.savemat(path, content, oned_as="column")
+    return content
+
+
+def write_mat(export: BenchExport, path: Path) -> None:
+    """The blocks as MATLAB structs (:func:`_mat_content`) in a ``.mat`` file."""
+    import scipy.io
+
+    scipy.io.savemat(path, _mat_content(export), oned_as="column")
 
 
 def _c_number(value: float, single: bool) -> str:
@@ -298,7 +377,10 @@ def readme_text(export: BenchExport) -> str:
         "* `controller.mat`: the same for MATLAB and Simulink (one struct per block with A, B, C, "
         "D, Ts: a Discrete State-Space block each).",
         "* `c/fes_f64_bench.h`, `c/fes_f64_bench.c`: C99, double precision, no dependencies.",
-        "* `c/fes_f32_bench.h`, `c/fes_f32_bench.c`: the same in single precision.", "",
+        "* `c/fes_f32_bench.h`, `c/fes_f32_bench.c`: the same in single precision.",
+        f"* `{MANIFEST}`: the files of this export with their SHA-256; a later "
+        "`python -m fes export --overwrite` replaces these files and nothing else (and refuses "
+        "a folder that holds others, or one of these changed).", "",
         "## Wiring, once per sample", "",
         "1. `r = rate_limiter_step(force command in N)`, then `r_F = prefilter_step(r)`.",
         "2. Read the load cell, `F` in N (tension positive, as in the book). Error `e = r_F - F`.",
@@ -330,26 +412,150 @@ def readme_text(export: BenchExport) -> str:
     return "\n".join(lines)
 
 
-def write_export(export: BenchExport, out: str | Path, data_dir: Path,
-                 overwrite: bool = False) -> list[Path]:
-    """Write every file of the export into ``out`` (refusing the data folder, and an existing
-    export unless ``overwrite``)."""
-    root = Path(out).resolve()
-    if root.is_relative_to(Path(data_dir).resolve()):
-        raise ValueError(f"{out}: the export must not be written into the data folder")
-    if (root / "controller.json").exists() and not overwrite:
-        raise FileExistsError(f"{out}: already holds an export; pass --overwrite to replace it")
-    (root / "c").mkdir(parents=True, exist_ok=True)
-    written = [root / "controller.json", root / "controller.mat", root / "README.md"]
-    write_json(export, written[0])
-    write_mat(export, written[1])
-    written[2].write_text(readme_text(export), encoding="utf-8")
+def export_files(export: BenchExport) -> dict[str, bytes]:
+    """Every file of the export, by path relative to the output folder, as bytes."""
+    import scipy.io
+
+    mat = io.BytesIO()
+    scipy.io.savemat(mat, _mat_content(export), oned_as="column")
+    files = {"controller.json": (json.dumps(export.document(), indent=1) + "\n").encode(),
+             "controller.mat": mat.getvalue(),
+             "README.md": readme_text(export).encode()}
     for single in (False, True):
         for name, text in c_sources(export, single).items():
-            path = root / "c" / name
-            path.write_text(text, encoding="utf-8")
-            written.append(path)
-    return written
+            files[f"c/{name}"] = text.encode()
+    return files
+
+
+def _digest(content: bytes) -> str:
+    return hashlib.sha256(content).hexdigest()
+
+
+def _entries(root: Path) -> list[Path]:
+    """Every file, folder and link below ``root`` (links not followed), sorted."""
+    found = []
+    for folder, folders, files in os.walk(root, followlinks=False):
+        for name in sorted(folders) + sorted(files):
+            found.append(Path(folder) / name)
+    return sorted(found)
+
+
+def owned_files(root: Path, out: str | Path) -> dict[str, str]:
+    """The files of ``root`` that a previous export wrote, by relative path with the SHA-256 its
+    manifest records (empty for an empty folder).
+
+    Raises
+    ------
+    ExportRefused
+        If ``root`` holds a symbolic link, a file the manifest does not list, a listed file that
+        was changed since, or a manifest that cannot be read: ``fes export`` writes only what it
+        owns.
+    """
+    entries = _entries(root)
+    for path in entries:
+        if path.is_symlink():
+            raise ExportRefused(f"{out}: not written: {path.relative_to(root).as_posix()} is a "
+                                "symbolic link, and fes export never writes through one "
+                                "(expected an empty or new folder, or a previous export)")
+    if not entries:
+        return {}
+    manifest = root / MANIFEST
+    if not manifest.is_file():
+        names = ", ".join(p.relative_to(root).as_posix() for p in entries[:3])
+        raise ExportRefused(f"{out}: not written: the folder holds files fes export did not "
+                            f"write ({names}{', ...' if len(entries) > 3 else ''}); choose an "
+                            "empty or new folder")
+    try:
+        document = json.loads(manifest.read_text(encoding="utf-8"))
+        listed = dict(document["files"])
+        if document.get("format") != MANIFEST_FORMAT or not all(
+                isinstance(k, str) and isinstance(v, str) for k, v in listed.items()):
+            raise ValueError("not a manifest")
+    except (OSError, ValueError, KeyError, TypeError, RecursionError):
+        raise ExportRefused(f"{out}: not written: {MANIFEST} is not a manifest fes export "
+                            "wrote; choose an empty or new folder") from None
+    folders = {Path(name).parent.as_posix() for name in listed} - {"."}
+    for path in entries:
+        name = path.relative_to(root).as_posix()
+        if name == MANIFEST or (path.is_dir() and name in folders):
+            continue
+        if name not in listed or not path.is_file():
+            raise ExportRefused(f"{out}: not written: {name} is not a file of the previous "
+                                "export its manifest lists; choose an empty or new folder")
+        if _digest(path.read_bytes()) != listed[name]:
+            raise ExportRefused(f"{out}: not written: {name} was changed since fes export wrote "
+                                "it; keep your version elsewhere, or choose a new folder")
+    return listed
+
+
+def _write_new(path: Path, content: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "xb") as handle:
+        handle.write(content)
+        handle.flush()
+        os.fsync(handle.fileno())
+
+
+def write_export(export: BenchExport, out: str | Path, data_dir: Path,
+                 overwrite: bool = False) -> list[Path]:
+    """Write every file of the export into ``out`` and return their paths.
+
+    ``out`` must be a new or empty folder, or hold only a previous export (:func:`owned_files`),
+    which ``overwrite`` allows to replace; never the data folder or a folder inside it. A new
+    folder is built beside it and renamed into place; an existing one gets each file staged in
+    it and moved over the old one with :func:`os.replace` (atomic, and it never follows a link).
+    The manifest (:data:`MANIFEST`) is written last.
+
+    Raises
+    ------
+    ExportRefused
+        For an output folder fes does not own (one line).
+    OSError
+        If the files cannot be written.
+    """
+    root = Path(out).resolve()
+    if root.is_relative_to(Path(data_dir).resolve()):
+        raise ExportRefused(f"{out}: the export must not be written into the data folder")
+    if root.exists() and not root.is_dir():
+        raise ExportRefused(f"{out}: not written: it is a file, not a folder")
+    files = export_files(export)
+    manifest = {"format": MANIFEST_FORMAT, "fes_version": __version__,
+                "files": {name: _digest(content) for name, content in sorted(files.items())}}
+    files[MANIFEST] = (json.dumps(manifest, indent=1) + "\n").encode()
+    if not root.exists():
+        root.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{root.name}.fes-export-", dir=root.parent))
+        try:
+            for name, content in files.items():
+                _write_new(staging / name, content)
+            umask = os.umask(0)
+            os.umask(umask)
+            staging.chmod(0o777 & ~umask)  # mkdtemp's 0700 would hide the export from a lab
+            os.rename(staging, root)
+        except BaseException:
+            shutil.rmtree(staging, ignore_errors=True)
+            raise
+        return [root / name for name in files]
+    previous = owned_files(root, out)
+    if previous and not overwrite:
+        raise ExportRefused(f"{out}: already holds an export; pass --overwrite to replace it")
+    staging = Path(tempfile.mkdtemp(prefix=".fes-export-", dir=root))
+    try:
+        for name, content in files.items():
+            _write_new(staging / name, content)
+        for name in files:  # the manifest last: until it is replaced, the old one lists all
+            target = root / name
+            if target.parent != root:
+                target.parent.mkdir(exist_ok=True)
+                if target.parent.is_symlink():
+                    raise ExportRefused(f"{out}: not written: {target.parent.name} became a "
+                                        "symbolic link")
+            os.replace(staging / name, target)
+        for name in sorted(set(previous) - set(files)):
+            (root / name).unlink(missing_ok=True)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return [root / name for name in files]
 
 
 # --- what the export does in finite precision --------------------------------------------------

@@ -125,7 +125,9 @@ class Designs:
     of eq. (4.44) with the thesis's P1 and with ours; the constant of eq. (4.45) by our rule
     (mean gain of Fs over the band where the feedforward acts) for each; the gain the runs of
     chapter 5 use (``None`` where the folder chooses the filter); the prefilter's answer to the
-    1000 N step (section 4.6).
+    1000 N step (section 4.6). ``identification_warnings``: the warnings of the identification
+    the design rests on (:attr:`fes.ident.Identification.warnings`), which the statement, the
+    report and the export carry.
     """
 
     printed: "synthesis.Design"
@@ -142,6 +144,7 @@ class Designs:
     feedforward_ours_constant: float
     feedforward_gain: float | None
     feedforward_band_Hz: tuple[float, float]
+    identification_warnings: tuple[str, ...] = ()
 
     def by_name(self, name: str) -> "synthesis.Design":
         """``printed``, ``ours`` or ``optimal``."""
@@ -159,9 +162,15 @@ class Designs:
         ``python -m fes report`` (:func:`fes.synthesis.weights_statement`)."""
         from fes import synthesis
 
-        return synthesis.weights_statement(self.optimal.gamma, self.ours.gamma,
+        text = synthesis.weights_statement(self.optimal.gamma, self.ours.gamma,
                                            self.ours.analysis.closed_loop_hinf_norm,
                                            self.gamma_rule_applied)
+        count = len(self.identification_warnings)
+        if count:
+            text += (f" Caution: the identification this design rests on has {count} "
+                     f"warning{'s' if count != 1 else ''}: "
+                     + "; ".join(self.identification_warnings) + ".")
+        return text
 
 
 DESIGNS = ("printed", "ours", "optimal")
@@ -236,9 +245,11 @@ def designs(rig: RigData) -> Designs:
         used = {"constant": chosen.feedforward.value, "mean_gain": ours_constant,
                 "filter": None}[chosen.feedforward.rule]
         step = weights.prefilter_step(chosen.prefilter.transfer_function(), scenarios.STEP_N)
+        found = identification(rig)
         return Designs(printed, ours, optimal, gamma, mismatch, filters[0], filters[1],
                        thesis_constant, step, chosen, rule, ours_constant, used,
-                       (float(band[0]), float(band[1])))
+                       (float(band[0]), float(band[1])),
+                       () if found is None else tuple(found.warnings))
 
     return _stage("designs", rig, compute)
 
@@ -524,6 +535,7 @@ def report(rig: RigData) -> dict[str, Any]:
     computed = dict(compute_values(rig))
     return {"data": summary,
             "design": {"statement": chosen.statement(), "weights_met": chosen.weights_met,
+                       "warnings": list(chosen.identification_warnings),
                        "gamma_rule_applied": chosen.gamma_rule_applied,
                        "choices": rig.design.rows()},
             "requirements": [

@@ -79,3 +79,30 @@ def continuous_margins(analysis: "synthesis.LoopAnalysis") -> SampledLoop:
     return SampledLoop(0, margins.gain_margin_dB, margins.phase_margin_deg,
                        margins.gain_crossover_rad_s, margins.phase_crossover_rad_s,
                        float(analysis.peak_sensitivity))
+
+
+def closed_loop_poles(plant: control.LTI, controller: control.StateSpace,
+                      delay_samples: int = 0) -> np.ndarray:
+    """The poles of the sampled loop closed by negative feedback, ``z^-d P_zoh(z) K(z)``.
+
+    Parameters
+    ----------
+    plant
+        The continuous plant, driven by a zero-order hold and sampled at ``controller.dt``.
+    controller
+        The discrete controller.
+    delay_samples
+        Samples of computation delay between the controller and the plant.
+
+    Returns
+    -------
+    numpy.ndarray
+        The closed loop's poles in the z-plane: it is stable when every one lies inside the unit
+        circle.
+    """
+    sample_time = float(controller.dt)
+    forward = control.series(control.ss(controller), zoh_plant(plant, sample_time))
+    if delay_samples:
+        delay = control.ss(control.tf([1.0], [1.0] + [0.0] * int(delay_samples), sample_time))
+        forward = control.series(delay, forward)
+    return np.asarray(control.feedback(forward, 1).poles())

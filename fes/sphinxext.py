@@ -376,12 +376,21 @@ def _write_downloads(app, rig, ledger, document: dict) -> None:
                 bundle.write(source, Path(rig.directory.name) / name)
     from fes import export as bench
 
-    with tempfile.TemporaryDirectory() as scratch:
-        bench.write_export(bench.bench_export(rig), Path(scratch) / "bench-export", rig.directory)
-        with zipfile.ZipFile(folder / "bench-export.zip", "w", zipfile.ZIP_DEFLATED) as bundle:
-            for path in sorted((Path(scratch) / "bench-export").rglob("*")):
-                if path.is_file():
-                    bundle.write(path, path.relative_to(scratch))
+    try:
+        exported = bench.bench_export(rig)
+    except bench.ExportRefused as refused:  # an unstable sampled loop: nothing for a bench
+        from sphinx.util import logging
+
+        logging.getLogger(__name__).warning(f"fes: no bench-export.zip: {refused}")
+        exported = None
+    if exported is not None:
+        with tempfile.TemporaryDirectory() as scratch:
+            bench.write_export(exported, Path(scratch) / "bench-export", rig.directory)
+            with zipfile.ZipFile(folder / "bench-export.zip", "w",
+                                 zipfile.ZIP_DEFLATED) as bundle:
+                for path in sorted((Path(scratch) / "bench-export").rglob("*")):
+                    if path.is_file():
+                        bundle.write(path, path.relative_to(scratch))
     executed = Path(app.outdir).parent / "jupyter_execute"
     for notebook in sorted(executed.rglob("*.ipynb")):
         shutil.copyfile(notebook, folder / notebook.name)
