@@ -27,8 +27,12 @@ Writes
     A lock file per key (``fcntl.flock``) makes a second process that wants the same entry wait for
     the first one's result instead of computing it again; two writers still leave one valid entry.
 Faults
-    An entry that cannot be read or whose checksum does not match is recomputed and rewritten,
-    with one :class:`CacheWarning` line; never a crash and never a wrong number.
+    An entry that cannot be read, whose checksum does not match, or that was written for another
+    key (the key's document is stored in the entry and compared with the key asked for: an entry
+    copied over another's file) is a miss: recomputed and rewritten, with one
+    :class:`CacheWarning` line; never a crash and never a wrong number. A cache folder that
+    cannot be written (read-only, a file, a full disk) gives one warning, and the process then
+    computes in memory; what the folder already holds is still read.
 
 Whether a result was computed or read, the caller gets the same thing: the decoded result, with
 read-only arrays and read-only mappings, shared by every caller in the process.
@@ -160,8 +164,12 @@ def key_document(stage: str, parameters: Mapping[str, Any], data_digest: str) ->
 
 def entry_key(stage: str, parameters: Mapping[str, Any], data_digest: str) -> str:
     """The key of a stage's result: SHA-256 of :func:`key_document`."""
-    text = json.dumps(key_document(stage, parameters, data_digest), sort_keys=True,
-                      separators=(",", ":"))
+    return key_of(key_document(stage, parameters, data_digest))
+
+
+def key_of(document: Any) -> str:
+    """The key a key document (:func:`key_document`, as an entry stores it) stands for."""
+    text = json.dumps(document, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -405,9 +413,13 @@ def read_entry(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
             arrays = {name: archive[name] for name in archive.files if name != ENTRY_MEMBER}
     except FileNotFoundError:
         raise
+    except NotADirectoryError:  # a file where a folder of the cache should be: no entry
+        raise FileNotFoundError(path) from None
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, UnicodeDecodeError,
-            json.JSONDecodeError) as error:
+            RecursionError, json.JSONDecodeError) as error:
         raise ValueError(f"unreadable ({type(error).__name__}: {error})") from None
+    if not isinstance(document, dict):
+        raise ValueError("unreadable (not an entry document)")
     if checksum(document.get("result"), arrays) != document.get("checksum"):
         raise ValueError("checksum mismatch")
     return document, arrays
@@ -495,15 +507,22 @@ def cached(stage: str, compute: Callable[[], Any], *, data_digest: str,
             statistics.count("memory", stage)
             return _memory[key]
     if not enabled():
-        statistics.count("computed", stage)
-        result, _seconds[key] = _timed(compute, stage)
-        return _remember(key, freeze(result))
+        return _in_memory(stage, key, compute)
     root = cache_dir()
+    if root.exists() and not root.is_dir():
+        _unwritable(root, "it is a file, not a folder")
     path = entry_path(stage, key, root)
     found = _load(path, stage, key)
     if found is not None:
         return _remember(key, found)
-    with _locked(path.with_suffix(".lock")):
+    if root in _read_only:
+        return _in_memory(stage, key, compute)
+    with contextlib.ExitStack() as held:
+        try:
+            held.enter_context(_locked(path.with_suffix(".lock")))
+        except OSError as error:
+            _unwritable(root, error)
+            return _in_memory(stage, key, compute)
         found = _load(path, stage, key, warn=False)
         if found is not None:
             return _remember(key, found)
@@ -511,12 +530,42 @@ def cached(stage: str, compute: Callable[[], Any], *, data_digest: str,
         structure, arrays = encode(result)
         meta = {"key": key_document(stage, parameters, data_digest), "data_name": data_name,
                 "compute_seconds": seconds, "created": time.time()}
-        write_entry(path, structure, arrays, meta)
-        _journal(root, stage, key, data_name, seconds)
+        try:
+            write_entry(path, structure, arrays, meta)
+        except OSError as error:
+            _unwritable(root, error)
+        else:
+            _journal(root, stage, key, data_name, seconds)
         _seconds[key] = seconds
         statistics.count("computed", stage)
         value = _decode_copy(structure, arrays)
     return _remember(key, value)
+
+
+_read_only: dict[Path, str] = {}
+"""Cache folders this process found it cannot write, with the reason: it computes in memory."""
+
+
+def _unwritable(root: Path, reason: OSError | str) -> None:
+    """Note that ``root`` cannot be written, with one :class:`CacheWarning` per folder and
+    process; the stages then compute in memory (what the folder holds is still read)."""
+    text = reason if isinstance(reason, str) else (
+        f"{reason.strerror or type(reason).__name__}"
+        + (f": {reason.filename}" if getattr(reason, "filename", None) else ""))
+    with _memory_lock:
+        if root in _read_only:
+            return
+        _read_only[root] = text
+    warnings.warn(f"fes cache: {root} cannot be written ({text}); computing in memory for this "
+                  "process (set FES_CACHE_DIR to a writable folder to keep results)",
+                  CacheWarning, stacklevel=4)
+
+
+def _in_memory(stage: str, key: str, compute: Callable[[], Any]) -> Any:
+    """Compute a stage without the disk, keeping the result in this process's memory."""
+    statistics.count("computed", stage)
+    result, _seconds[key] = _timed(compute, stage)
+    return _remember(key, freeze(result))
 
 
 _nesting = threading.local()
@@ -551,12 +600,14 @@ def _load(path: Path, stage: str, key: str, warn: bool = True) -> Any:
     """The decoded entry at ``path``, or None if absent or unusable (with one warning)."""
     try:
         document, arrays = read_entry(path)
+        if key_of(document.get("key")) != key:
+            raise ValueError("written for another key (an entry copied over this one's file?)")
         value = decode(document["result"], arrays)
         _seconds[key] = float(document.get("compute_seconds", math.nan))
     except FileNotFoundError:
         return None
     except (ValueError, CacheFormatError, KeyError, TypeError, AttributeError,
-            ImportError) as error:
+            ImportError, RecursionError) as error:
         if warn:
             statistics.count("recovered", stage)
             warnings.warn(f"fes cache: {path}: {error}; recomputing the {stage} stage",
