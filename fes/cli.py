@@ -24,7 +24,9 @@ never shows a traceback for bad input and never writes into the data folder.
 from __future__ import annotations
 
 import argparse
+import codecs
 import json
+import math
 import os
 import sys
 import warnings
@@ -170,6 +172,7 @@ def _identification_document(rig_data: data.RigData, result: "ident.Identificati
     return {
         "data": str(rig_data.directory),
         "rig_id": rig_data.constants.rig_id,
+        "logs": rig_data.summary()["identification"],
         "model": fit_summary(result.model),
         "linear_model": fit_summary(result.linear),
         "per_record": [fit_summary(fit) for fit in result.per_record],
@@ -238,8 +241,21 @@ def _identification_text(document: dict) -> str:
     return "\n".join(lines)
 
 
+RIG_OPTIONS = ("kp", "tp", "kt", "friction", "spring", "lead", "rate", "level", "duration")
+"""The options of ``python -m fes rig`` that change the recipe: each a finite positive number
+(friction may be 0)."""
+
+
 def _make_rig(arguments: argparse.Namespace) -> int:
     from fes import lab
+
+    for name in RIG_OPTIONS:
+        value = getattr(arguments, name)
+        if value is not None and not (math.isfinite(value) and (
+                value > 0 or (name == "friction" and value == 0))):
+            print(f"fes: error: rig --{name} {value:g}: not a finite positive number",
+                  file=sys.stderr)
+            return EXIT_BAD_DATA
 
     recipe = rig.recipe_with(arguments.seed, kp=arguments.kp, tp=arguments.tp, kt=arguments.kt,
                              friction=arguments.friction, spring=arguments.spring,
@@ -253,6 +269,7 @@ def _make_rig(arguments: argparse.Namespace) -> int:
         except ValueError as error:
             print(f"fes: error: {error}", file=sys.stderr)
             return EXIT_BAD_DATA
+        recipe = course.sealed(recipe)  # a random seed and id, kept only in the truth file
     try:
         written = lab.write_data_folder(arguments.out, recipe, overwrite=arguments.overwrite,
                                         experiments=not arguments.no_experiments,
@@ -261,7 +278,7 @@ def _make_rig(arguments: argparse.Namespace) -> int:
         print(f"fes: error: {error}", file=sys.stderr)
         return EXIT_BAD_DATA
     if arguments.truth:
-        course.write_truth(arguments.truth, recipe, arguments.out)
+        course.write_truth(arguments.truth, recipe, arguments.out, label=arguments.seed)
         print(f"{arguments.out}: wrote {len(written)} files of course rig {recipe.rig_id}; its "
               f"command and truth are in {arguments.truth}, for the teacher only")
         return 0
@@ -272,18 +289,29 @@ def _make_rig(arguments: argparse.Namespace) -> int:
 def _grade(arguments: argparse.Namespace) -> int:
     from fes import course
 
-    try:
-        truth = json.loads(Path(arguments.truth).read_text(encoding="utf-8"))
-        answer = json.loads(Path(arguments.answer).read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as error:
-        print(f"fes: error: {error}", file=sys.stderr)
-        return EXIT_BAD_DATA
     tolerance = (course.DEFAULT_TOLERANCE_PCT if arguments.tolerance is None
                  else float(arguments.tolerance))
+    if not (math.isfinite(tolerance) and tolerance >= 0):
+        print(f"fes: error: --tolerance {arguments.tolerance}: not a percentage (expected a "
+              "number of per cent, 0 or more)", file=sys.stderr)
+        return EXIT_BAD_DATA
+    documents = []
+    for path in (arguments.truth, arguments.answer):
+        try:
+            documents.append(course.read_json(path))
+        except course.AnswerError as error:
+            print(f"fes: error: {path}: {error}", file=sys.stderr)
+            return EXIT_BAD_DATA
+    truth, answer = documents
+    try:
+        course.check_truth(truth)
+    except course.AnswerError as error:
+        print(f"fes: error: {arguments.truth}: {error}", file=sys.stderr)
+        return EXIT_BAD_DATA
     try:
         text, passed = course.grade_text(truth, answer, tolerance)
-    except ValueError as error:
-        print(f"fes: error: {error}", file=sys.stderr)
+    except course.AnswerError as error:
+        print(f"fes: error: {arguments.answer}: {error}", file=sys.stderr)
         return EXIT_BAD_DATA
     print(text)
     return 0 if passed else 1
@@ -301,18 +329,68 @@ def _progress(stage: str, seconds: float | None) -> None:
         print(f"fes: {stage} took {seconds:.1f} s", file=sys.stderr, flush=True)
 
 
+ASCII_FALLBACKS = {"\u00b1": "+-", "\u00b0": " deg", "\u03b3": "gamma", "\u221e": "inf",
+                   "\u2013": "-", "\u2014": "-", "\u2212": "-", "\u00b2": "^2", "\u00b5": "u",
+                   "\u00d7": "x", "\u2264": "<=", "\u2265": ">=", "\u2026": "...",
+                   "\u2192": "->", "\u2248": "~", "\u2019": "'", "\u201c": '"', "\u201d": '"'}
+"""What the command line writes for a character its terminal's encoding lacks (``LC_ALL=C``
+with ``PYTHONUTF8=0`` gives ASCII); any other such character becomes ``?``."""
+
+
+def _ascii_fallback(error: UnicodeError) -> tuple[str, int]:
+    """The codec error handler ``fes-ascii``: :data:`ASCII_FALLBACKS` for what cannot be
+    encoded."""
+    if not isinstance(error, UnicodeEncodeError):
+        raise error
+    text = error.object[error.start:error.end]
+    return "".join(ASCII_FALLBACKS.get(c, "?") for c in text), error.end
+
+
+codecs.register_error("fes-ascii", _ascii_fallback)
+
+
+def _encodable(stream) -> None:
+    """Make ``stream`` write what its encoding cannot hold as :data:`ASCII_FALLBACKS` instead of
+    failing with UnicodeEncodeError (a C locale without UTF-8 mode)."""
+    encoding = getattr(stream, "encoding", None) or "ascii"
+    try:
+        "".join(ASCII_FALLBACKS).encode(encoding)
+    except (UnicodeEncodeError, LookupError):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None:
+            try:
+                reconfigure(errors="fes-ascii")
+            except (ValueError, OSError):
+                pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status. On a terminal (or with ``FES_PROGRESS=1``)
     each stage that has to be computed prints a line on standard error, so that a first report
-    (some seconds) shows it is working."""
+    (some seconds) shows it is working. A terminal without UTF-8 gets ASCII in place of the
+    signs it lacks (:data:`ASCII_FALLBACKS`); a reader that closes the pipe early (``| head``)
+    ends the output quietly, with status 0."""
     previous = cache.progress
     if sys.stderr.isatty() or os.environ.get("FES_PROGRESS", "") not in ("", "0"):
         cache.progress = _progress
+    for stream in (sys.stdout, sys.stderr):
+        _encodable(stream)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("always", cache.CacheWarning)
             warnings.showwarning = _warn_in_one_line
-            return _main(argv)
+            status = _main(argv)
+            sys.stdout.flush()
+            return status
+    except BrokenPipeError:
+        # The reader has gone (python -m fes cache info | head): nothing more to say, and
+        # nothing for the interpreter to flush into the closed pipe at exit.
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError, AttributeError):
+            pass
+        return 0
     finally:
         cache.progress = previous
 
@@ -341,9 +419,14 @@ def _main(argv: Sequence[str] | None) -> int:
     if arguments.command == "cache":
         if arguments.action == "info":
             print(cache.describe())
-        else:
+            return 0
+        try:
             removed = cache.clear()
-            print(f"{cache.cache_dir()}: removed {removed} files")
+        except OSError as error:
+            print(f"fes: error: {cache.cache_dir()}: cannot be cleared: "
+                  f"{error.strerror or error}", file=sys.stderr)
+            return EXIT_BAD_DATA
+        print(f"{cache.cache_dir()}: removed {removed} files")
         return 0
     try:
         rig_data = data.load(arguments.data)

@@ -240,6 +240,8 @@ class RigRecipe:
     spring_constant_N_per_mm: float = 320.0
     roles: tuple[str, ...] = ("estimation", "estimation", "validation")
     sample_rate_Hz: float = SAMPLE_RATE_HZ
+    course_id: str = ""
+    """A sealed course rig's random id (:func:`fes.course.sealed`); empty for any other rig."""
 
     def command(self) -> str:
         """The command line that makes this folder (without the output folder)."""
@@ -264,12 +266,14 @@ class RigRecipe:
 
     @property
     def rig_id(self) -> str:
-        """The rig's identifier: the first 12 hex digits of SHA-256 over its command. A course
-        folder (``python -m fes rig --truth FILE``) carries it instead of the command and the
-        truth, which name the answer (:mod:`fes.course`)."""
+        """The rig's identifier. A sealed course rig's (``python -m fes rig --truth FILE``,
+        :func:`fes.course.sealed`) is random, drawn from :mod:`secrets`: its folder carries it
+        instead of the command and the truth, and nothing in the folder leads from the id back
+        to them. Any other rig's is the first 12 hex digits of SHA-256 over its command, so the
+        same command names the same rig."""
         import hashlib
 
-        return hashlib.sha256(self.command().encode("utf-8")).hexdigest()[:12]
+        return self.course_id or hashlib.sha256(self.command().encode("utf-8")).hexdigest()[:12]
 
     def provenance(self, hide_truth: bool) -> str:
         """The "command:" line of a log: the command, or for a course rig its id."""
