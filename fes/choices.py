@@ -23,8 +23,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fes.params import finite_float, shown
-
 if TYPE_CHECKING:
     from fes.weights import Weights
 
@@ -246,6 +244,39 @@ def thesis_weights() -> "Weights":
     (250.0, 0.3333)
     """
     return thesis_choices().weights()
+
+
+def finite_float(raw: object) -> float | None:
+    """``raw`` as a finite float, or ``None`` when it is not a number (a bool is not) or has no
+    finite float value: an integer too large for a float (TOML integers have any number of
+    digits), ``inf`` or ``nan``.
+
+    >>> finite_float(3), finite_float(True), finite_float(10**400), finite_float(float("nan"))
+    (3.0, None, None, None)
+    """
+    if isinstance(raw, bool) or not isinstance(raw, (int, float)):
+        return None
+    try:
+        value = float(raw)
+    except OverflowError:
+        return None
+    return value if math.isfinite(value) else None
+
+
+def shown(raw: object, limit: int = 40) -> str:
+    """A value of ``rig.toml`` (or of any input) as a message shows it: its ``repr``, or, when that is longer than
+    ``limit`` characters (an integer of 400 digits, a long list), what it is and how long.
+
+    >>> shown(1.5), shown(10**400), shown("x" * 50)
+    ('1.5', 'an integer of 401 digits', 'a str of 52 characters')
+    """
+    if isinstance(raw, int) and not isinstance(raw, bool) and abs(raw) >= 10**limit:
+        try:
+            return f"an integer of {len(str(abs(raw)))} digits"
+        except ValueError:  # beyond the digits str() converts
+            return f"an integer of about {int(abs(raw).bit_length() * math.log10(2)) + 1} digits"
+    text = repr(raw)
+    return text if len(text) <= limit else f"a {type(raw).__name__} of {len(text)} characters"
 
 
 Fault = Callable[..., Exception]

@@ -30,7 +30,6 @@ import math
 import os
 import sys
 import warnings
-from pathlib import Path
 from typing import TYPE_CHECKING, Sequence
 
 from fes import cache, claims, data, pipeline, rig

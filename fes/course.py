@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from fes import rig as virtual_rig
-from fes.params import finite_float, shown
+from fes.choices import finite_float, shown
 
 TRUTH_FORMAT = "fes course truth 2"
 """The format :func:`write_truth` writes; :func:`grade` also reads version 1 (rig ids from the

@@ -29,9 +29,9 @@ from typing import Any, Mapping
 import numpy as np
 
 from fes import choices, requirements
-from fes.choices import DesignChoices
 from fes.requirements import Requirements
-from fes.params import MOVED_KEYS, RIG_KEYS, KeySpec, RigConstants, finite_float, shown
+from fes.choices import DesignChoices, finite_float, shown
+from fes.params import MOVED_KEYS, RIG_KEYS, KeySpec, RigConstants
 
 RIG_FILE = "rig.toml"
 ENVIRONMENT_VARIABLE = "FES_DATA"

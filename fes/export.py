@@ -184,8 +184,7 @@ def bench_export(rig) -> BenchExport:
         for label, values in margins.items() if label != "continuous_design"
         and (values["gain_margin_dB"] < MARGIN_FLOOR_DB
              or values["phase_margin_deg"] < MARGIN_FLOOR_DEG))
-    found = pipeline.identification(rig)
-    identification_warnings = () if found is None else tuple(found.warnings)
+    identification_warnings = tuple(pipeline.designs(rig).identification_warnings)
     limit = setup.force_current_limit_A
     return BenchExport(blocks, setup.sample_time_s, None if math.isinf(limit) else float(limit),
                        float(setup.rate_limit_N_per_s), setup.feedforward_gain,

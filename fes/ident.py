@@ -356,10 +356,10 @@ def check_record(log: Log, current_limit_A: float | None = None) -> list[str]:
     if held > HELD_FRACTION * log.samples:
         raise IdentificationError(
             log.name, f"the command holds {current[start]:g} A for {held * sample_time:g} s from "
-                      f"t = {log['time_s'][start]:g} s, {held / log.samples:.0%} of the record: a "
+                      f"t = {log['time_s'][start]:g} s, {100 * held / log.samples:.0f} % of the record: a "
                       "clipped or saturated command?", column="current_cmd_A",
             expected=f"a command that switches throughout the record (a random binary sequence), "
-                     f"holding no value over more than {HELD_FRACTION:.0%} of it")
+                     f"holding no value over more than {100 * HELD_FRACTION:.0f} % of it")
     gain, error = angle_gain(log, sample_time)
     if not abs(gain) > GAIN_SIGNIFICANCE * error:
         raise IdentificationError(
@@ -600,11 +600,11 @@ def disagreement_warnings(model: ProcessModelFit,
         if max(abs(off) for off in offs.values()) > RECORD_DISAGREEMENT:
             warnings.append(
                 f"{single.records[0].name}: on its own it gives Kp = "
-                f"{single.process_gain_rad_per_A_s:.4g} rad/(A s) ({offs['Kp']:+.0%}) and Tp1 = "
-                f"{single.process_time_constant_s:.4g} s ({offs['Tp1']:+.0%}) against the joint "
+                f"{single.process_gain_rad_per_A_s:.4g} rad/(A s) ({100 * offs['Kp']:+.0f} %) and Tp1 = "
+                f"{single.process_time_constant_s:.4g} s ({100 * offs['Tp1']:+.0f} %) against the joint "
                 f"fit's {model.process_gain_rad_per_A_s:.4g} and "
                 f"{model.process_time_constant_s:.4g} s: the records disagree beyond "
-                f"{RECORD_DISAGREEMENT:.0%} (another setup, a load, or a fault in one record?)")
+                f"{100 * RECORD_DISAGREEMENT:.0f} % (another setup, a load, or a fault in one record?)")
     return warnings
 
 

@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any, Callable, Mapping
 
-from fes.params import finite_float, shown
+from fes.choices import finite_float, shown
 
 
 @dataclass(frozen=True)

@@ -300,3 +300,59 @@ def test_a_run_records_only_what_it_was_asked_for():
     with pytest.raises(ValueError):
         run.force_N[0, 0] = 1.0
     assert run.time_s.size == 200
+
+
+def test_an_entry_copied_from_another_key_is_a_miss_with_one_warning(store):
+    """The issue's case: a course rig's entry copied over the reference's made identify print
+    the course rig's Kp. The key's document is stored in the entry and compared on read."""
+    def stage(value: float):
+        return lambda: {"value": np.full(3, value)}
+
+    first = cache.cached("copied", stage(1.0), data_digest="a" * 64)
+    cache.cached("copied", stage(2.0), data_digest="b" * 64)
+    here = cache.entry_path("copied", cache.entry_key("copied", {}, "a" * 64))
+    there = cache.entry_path("copied", cache.entry_key("copied", {}, "b" * 64))
+    shutil.copyfile(there, here)
+    cache.clear_memory()
+    with pytest.warns(cache.CacheWarning) as caught:
+        again = cache.cached("copied", stage(1.0), data_digest="a" * 64)
+    assert len(caught) == 1 and "written for another key" in str(caught[0].message)
+    np.testing.assert_array_equal(again["value"], first["value"])
+    assert computed("copied") == 3
+    cache.clear_memory()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", cache.CacheWarning)
+        assert cache.cached("copied", stage(9.0), data_digest="a" * 64)["value"][0] == 1.0
+
+
+def test_a_full_disk_degrades_to_memory_with_one_warning(store, monkeypatch):
+    import errno
+
+    def full(*arguments, **keywords):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(cache, "write_entry", full)
+    with pytest.warns(cache.CacheWarning) as caught:
+        first = cache.cached("full", lambda: {"value": np.ones(2)}, data_digest="c" * 64)
+        second = cache.cached("full", lambda: {"value": np.zeros(2)}, data_digest="d" * 64)
+    assert len(caught) == 1 and "cannot be written (No space left on device)" in str(
+        caught[0].message)
+    assert first["value"][0] == 1.0 and second["value"][0] == 0.0
+    assert computed("full") == 2 and cache.entries() == []
+    assert cache.cached("full", lambda: None, data_digest="c" * 64) is first  # kept in memory
+
+
+def test_a_read_only_cache_is_still_read(store, monkeypatch):
+    """What a read-only cache holds is a hit; only what it lacks is computed in memory."""
+    kept = cache.cached("kept", lambda: {"value": np.arange(3.0)}, data_digest="e" * 64)
+    cache.clear_memory()
+
+    def refused(path):
+        raise PermissionError(13, "Permission denied", str(path))
+
+    monkeypatch.setattr(cache, "_locked", refused)
+    again = cache.cached("kept", lambda: None, data_digest="e" * 64)
+    np.testing.assert_array_equal(again["value"], kept["value"])
+    with pytest.warns(cache.CacheWarning, match="Permission denied"):
+        cache.cached("kept", lambda: {"value": np.zeros(1)}, data_digest="f" * 64)
+    assert cache.statistics.disk["kept"] == 1

@@ -42,6 +42,7 @@ def test_report_json_prints_the_registry(capsys):
     assert met == {"force_at_max_speed_N": False, "max_force_error_N": True,
                    "bandwidth_Hz": True, "steady_state_error_N": True}
     assert document["design"]["weights_met"] and document["invalid_values"] == []
+    assert document["design"]["warnings"] == []  # the reference's identification has none
     assert document["data"]["reference"] is True
     ids = {claim["id"] for claim in document["claims"]}
     assert "design.printed.gain_margin_dB" in ids
@@ -164,3 +165,148 @@ def test_progress_lines_when_asked(capsys, monkeypatch, rig_folder):
     monkeypatch.delenv("FES_PROGRESS")
     status, _, err = run(capsys, "identify", "--data", str(rig_folder))
     assert status == 0 and "computing" not in err
+
+
+# --- every input that used to crash is one line and exit 2 --------------------------------------
+
+def _edit_log_cell(folder, column: int, text: str) -> None:
+    """Put ``text`` into one cell of a reference estimation log (``{}`` stands for the cell's
+    own content)."""
+    path = folder / "identification" / "rbs_estimation_1.csv"
+    lines = path.read_text().splitlines()
+    row = next(i for i, line in enumerate(lines) if line.startswith("time_s")) + 5
+    fields = lines[row].split(",")
+    fields[column] = text.format(fields[column])
+    lines[row] = ",".join(fields)
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _edit_rig(folder, old: str, new: str) -> None:
+    path = folder / "rig.toml"
+    path.write_text(path.read_text().replace(old, new, 1))
+
+
+def _symlink_loop(folder) -> None:
+    logs = folder / "identification"
+    (logs / "a.csv").symlink_to(logs / "b.csv")
+    (logs / "b.csv").symlink_to(logs / "a.csv")
+    _edit_rig(folder, '"identification/rbs_validation_1.csv"', '"identification/a.csv"')
+
+
+CRASH_CASES = {
+    "a field opening with a stray quote": (lambda f: _edit_log_cell(f, 1, '"{}'),
+                                           "opens with a quote"),
+    "a 1e308 angle sample": (lambda f: _edit_log_cell(f, 2, "1e308"),
+                             "'1e308' is too large to be a measurement"),
+    "a 400-digit integer in rig.toml": (
+        lambda f: _edit_rig(f, "value = 320.0", "value = " + "9" * 400),
+        "an integer of 400 digits is out of range"),
+    "a 400-digit integer in a weight": (
+        lambda f: _edit_rig(f, "numerator = [1.6, 3.0]", f"numerator = [{'9' * 400}, 3.0]"),
+        "[design] W2"),
+    "a TOML array nested 5000 deep": (
+        lambda f: _edit_rig(f, "# Logs by role", "x = " + "[" * 5000 + "]" * 5000 + "\n#"),
+        "nested too deeply"),
+    "a listed log that is a symlink loop": (_symlink_loop, "loop of symbolic links"),
+}
+"""The data faults of the third round of hidden faults that gave a traceback (exit 1): each is
+now one line on standard error and exit 2, for check and for identify."""
+
+
+@pytest.mark.parametrize("case", sorted(CRASH_CASES))
+def test_input_that_used_to_crash_is_one_line_and_exit_2(case, rig_folder, capsys):
+    edit, fragment = CRASH_CASES[case]
+    edit(rig_folder)
+    for command in ("check", "identify"):
+        status, out, err = run(capsys, command, "--data", str(rig_folder))
+        assert status == 2 and out == "", (command, err)
+        assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+        assert err.startswith("fes: error: ") and fragment in err, err
+
+
+def _cold_identify(environment: dict, *, drop_write: bool = False) -> subprocess.CompletedProcess:
+    """``python -m fes identify`` in a process of its own, optionally without the right to
+    write what the file modes forbid (as root, by dropping CAP_DAC_OVERRIDE)."""
+    import os
+    import shutil
+
+    command = [sys.executable, "-m", "fes", "identify"]
+    if drop_write and os.geteuid() == 0:
+        setpriv = shutil.which("setpriv")
+        if setpriv is None:
+            pytest.skip("root without setpriv: cannot make a folder read-only for this process")
+        command = [setpriv, "--inh-caps=-dac_override,-dac_read_search",
+                   "--bounding-set=-dac_override,-dac_read_search"] + command
+    return subprocess.run(command, capture_output=True, text=True, timeout=300,
+                          env={**os.environ, **environment})
+
+
+def test_a_cache_folder_that_is_a_file_degrades_to_memory(tmp_path, capsys, monkeypatch):
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("x")
+    monkeypatch.setenv(cache.DIR_VARIABLE, str(blocker))
+    cache.clear_memory()
+    status, out, err = run(capsys, "identify")
+    assert status == 0 and "Kp  =" in out
+    assert err.count("cannot be written") == 1 and "it is a file, not a folder" in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    status, out, err = run(capsys, "cache", "info")
+    assert status == 0 and "0 stage entries" in out
+
+
+@pytest.mark.parametrize("where", ["a read-only cache folder", "a read-only checkout"])
+def test_a_read_only_cache_or_checkout_computes_in_memory(where, tmp_path):
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o555)
+    target = locked if where == "a read-only cache folder" else locked / "_build" / ".fes-cache"
+    try:
+        done = _cold_identify({cache.DIR_VARIABLE: str(target)}, drop_write=True)
+    finally:
+        locked.chmod(0o755)
+    assert done.returncode == 0, done.stderr
+    assert "Kp  =" in done.stdout and "Traceback" not in done.stderr
+    assert done.stderr.count("cannot be written") == 1 and "computing in memory" in done.stderr
+    assert not any(locked.iterdir())
+
+
+def test_a_closed_pipe_ends_the_output_quietly():
+    """python -m fes cache info | head: the reader is gone before the output is written."""
+    import os
+
+    reader, writer = os.pipe()
+    os.close(reader)
+    done = subprocess.run([sys.executable, "-m", "fes", "cache", "info"], stdout=writer,
+                          stderr=subprocess.PIPE, text=True, timeout=120)
+    os.close(writer)
+    assert done.returncode == 0 and done.stderr == "", done.stderr
+
+
+def test_a_terminal_without_utf_8_gets_ascii():
+    """LC_ALL=C with PYTHONUTF8=0: ASCII standard output, and the ledger's plus-minus signs."""
+    import os
+
+    done = subprocess.run([sys.executable, "-m", "fes", "report"], capture_output=True,
+                          timeout=300, env={**os.environ, "LC_ALL": "C", "PYTHONUTF8": "0",
+                                            "PYTHONIOENCODING": ""})
+    assert done.returncode == 0, done.stderr
+    assert b"Traceback" not in done.stderr
+    text = done.stdout.decode("ascii")  # every byte ASCII
+    assert "+-" in text and "reproduced" in text
+    assert cli.ASCII_FALLBACKS["\u00b1"] == "+-"
+
+
+def test_the_design_carries_the_warnings_of_its_identification():
+    """The design note of every design page and report's first line say them."""
+    import dataclasses
+
+    from fes import data, pipeline
+
+    designs = pipeline.designs(data.load())
+    assert designs.identification_warnings == ()
+    warned = dataclasses.replace(designs, identification_warnings=(
+        "a.csv: VAF 52.0 % is below 90 %", "b.csv: VAF 51.0 % is below 90 %"))
+    statement = warned.statement()
+    assert statement.startswith(designs.statement()) and "\n" not in statement
+    assert ("Caution: the identification this design rests on has 2 warnings: a.csv: VAF 52.0 % "
+            "is below 90 %; b.csv: VAF 51.0 % is below 90 %.") in statement

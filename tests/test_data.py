@@ -533,3 +533,126 @@ def test_the_design_follows_the_folder_s_gamma_and_feedforward_rules(rig_folder,
         assert designs.feedforward_gain == pytest.approx(designs.feedforward_ours_constant)
     assert {row["choice"] for row in rig.design.rows()
             if row["key"] in ("[design] gamma", "[design] feedforward")} == {"this rig's choice"}
+
+
+# --- input that used to crash: one line each ---------------------------------------------------
+
+HUGE = "9" * 400
+"""An integer of 400 digits: TOML reads it, a float cannot hold it."""
+
+
+@pytest.mark.parametrize("old, new, fragments", [
+    ("spring_constant_N_per_mm = { value = 320.0", f"spring_constant_N_per_mm = {{ value = {HUGE}",
+     ["key [force_part] spring_constant_N_per_mm", "an integer of 400 digits",
+      "out of range"]),
+    ("W2 = { numerator = [1.6, 3.0]", f"W2 = {{ numerator = [{HUGE}, 3.0]",
+     ["key [design] W2", "not finite (or too large for a float)"]),
+    ("position_damping_ratio = { value = 1.0", f"position_damping_ratio = {{ value = {HUGE}",
+     ["key [design] position_damping_ratio", "an integer of 400 digits", "out of range"]),
+    ("# Logs by role", f"[requirements]\nbandwidth_Hz = {HUGE}\n# Logs by role",
+     ["bandwidth_Hz", "an integer of 400 digits is not a positive number"]),
+    ("# Logs by role", "x = " + "[" * 5000 + "]" * 5000 + "\n# Logs by role",
+     ["not valid TOML", "nested too deeply"]),
+    ("# Logs by role", '[columns.identification]\nmotor_angle_rad = { column = "a", sign = 2 }\n'
+                       "# Logs by role", ["[columns.identification] motor_angle_rad",
+                                          "sign = 2 is not 1 or -1"]),
+    ("# Logs by role", '[columns.identification]\nmotor_angle_rad = { column = "a", unit = '
+                       f'"counts", counts_per_rev = {HUGE} }}\n# Logs by role',
+     ["needs counts_per_rev"]),
+    ("# Logs by role", "[columns]\nidentification = 5\n# Logs by role",
+     ["[columns.identification] is not a table"]),
+])
+def test_rig_file_input_that_used_to_crash(rig_folder, old, new, fragments):
+    edit_rig(rig_folder, old, new)
+    message = fault_message(rig_folder)
+    assert "rig.toml" in message and len(message) < 400
+    for fragment in fragments:
+        assert fragment in message, (fragment, message)
+
+
+def test_a_stray_quote_in_a_long_log_names_its_line(rig_folder):
+    """A field that opens with a quote swallows the rest of the file: past the CSV reader's
+    field limit, that was a traceback (_csv.Error)."""
+    name = "identification/rbs_estimation_1.csv"
+    path = rig_folder / name
+    lines = path.read_text().splitlines()
+    header = next(i for i, line in enumerate(lines) if line.startswith("time_s"))
+    time, current, angle = lines[header + 5].split(",")
+    lines[header + 5] = ",".join([time, '"' + current, angle])
+    path.write_text("\n".join(lines) + "\n")
+    message = fault_message(rig_folder)
+    assert name in message and f"line {header + 6}" in message
+    assert "opens with a quote" in message
+
+
+def test_a_stray_quote_in_a_short_log_names_its_line(rig_folder):
+    message = log_fault(rig_folder, replace_cell(30, 1, '"0.5'))
+    assert "line 31" in message and "opens with a quote" in message
+
+
+@pytest.mark.parametrize("text", ["1e308", "-1e300", "123456789012345678"])
+def test_a_sample_too_large_to_be_measured(rig_folder, text):
+    """1e308 is finite: check accepted it and identify crashed on its square."""
+    message = log_fault(rig_folder, replace_cell(12, 2, text))
+    assert "column 'motor_angle_rad'" in message and "line 13" in message
+    assert f"'{text}' is too large to be a measurement" in message
+
+
+def test_a_symlink_loop_listed_as_a_log(rig_folder):
+    folder = rig_folder / "identification"
+    (folder / "loop_a.csv").symlink_to(folder / "loop_b.csv")
+    (folder / "loop_b.csv").symlink_to(folder / "loop_a.csv")
+    list_logs(rig_folder, ["identification/loop_a.csv"])
+    message = fault_message(rig_folder)
+    assert "[identification] estimation" in message and "loop of symbolic links" in message
+
+
+def test_a_dangling_link_and_a_rig_file_linked_from_outside(rig_folder):
+    (rig_folder / "identification" / "gone.csv").symlink_to(rig_folder / "nowhere.csv")
+    list_logs(rig_folder, ["identification/gone.csv"])
+    assert "symbolic link to nothing" in fault_message(rig_folder)
+    outside = rig_folder.parent / "rig-outside.toml"
+    (rig_folder / "rig.toml").rename(outside)
+    (rig_folder / "rig.toml").symlink_to(outside)
+    assert "link to a file outside the data folder" in fault_message(rig_folder)
+
+
+def test_a_hidden_file_cannot_be_listed(rig_folder):
+    """The fingerprint, the cache key and the published zip leave hidden files out, so a listed
+    one would be analysed without being covered."""
+    hidden = rig_folder / ".private" / "rbs.csv"
+    hidden.parent.mkdir()
+    hidden.write_bytes((rig_folder / "identification" / "rbs_estimation_1.csv").read_bytes())
+    list_logs(rig_folder, [".private/rbs.csv"])
+    message = fault_message(rig_folder)
+    assert "'.private/rbs.csv' is a hidden file" in message
+
+
+def test_a_reversed_encoder_is_read_through_sign(rig_folder):
+    reference = data.load(rig_folder).records("estimation")[0]
+    path = rig_folder / reference.name
+    lines = path.read_text().splitlines()
+    header = next(i for i, line in enumerate(lines) if line.startswith("time_s"))
+    flipped = [f"{t},{i},{-float(a):.6f}" for t, i, a in
+               (line.split(",") for line in lines[header + 1:])]
+    path.write_text("\n".join(lines[:header] + ["time_s,current_cmd_A,encoder"] + flipped)
+                    + "\n")
+    list_logs(rig_folder, [reference.name])
+    edit_rig(rig_folder, "# Logs by role", '[columns.identification]\nmotor_angle_rad = '
+                                           '{ column = "encoder", sign = -1 }\n# Logs by role')
+    log = data.load(rig_folder).records("estimation")[0]
+    np.testing.assert_array_equal(log["motor_angle_rad"], reference["motor_angle_rad"])
+    assert log.source("motor_angle_rad").toml() == '{ column = "encoder", unit = "rad", sign = -1 }'
+
+
+def test_the_fingerprint_covers_rig_toml_and_the_listed_logs_only(rig_folder):
+    before = data.load(rig_folder)
+    assert before.fingerprint == data.reference_fingerprint()
+    (rig_folder / "notes.csv").write_text("not,a,log\n")
+    (rig_folder / ".lab-token").write_text("secret\n")
+    after = data.load(rig_folder)
+    assert after.fingerprint == before.fingerprint  # an unlisted file is not part of it
+    assert after.content_digest != before.content_digest  # but the cache key sees it
+    assert list(after.file_digests) == ["rig.toml"] + [
+        log.name for log in after.identification] + [log.name for log in after.experiments.values()]
+    assert after.published_files() == tuple(after.file_digests) + ("README.md",)

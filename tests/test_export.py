@@ -109,3 +109,112 @@ def test_four_digits_are_harmless_for_the_balanced_realization():
     bench = export.bench_export(rig)
     block = export.rounded(bench.blocks["force_controller"], 4)
     assert np.max(np.abs(np.linalg.eigvals(block.A))) < 1.0
+
+
+# --- export writes only what it owns, and nothing unsafe -----------------------------------------
+
+def _one_line_refusal(capsys, *arguments: str) -> str:
+    capsys.readouterr()
+    status = cli.main(list(arguments))
+    captured = capsys.readouterr()
+    assert status == cli.EXIT_BAD_DATA and captured.out == ""
+    errors = [line for line in captured.err.splitlines() if line.startswith("fes: error")]
+    assert len(errors) == 1 and "Traceback" not in captured.err
+    return errors[0]
+
+
+def _state(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*"))
+            if p.is_file() and not p.is_symlink()}
+
+
+def test_the_export_refuses_a_folder_holding_a_labs_own_files(tmp_path, capsys):
+    """The issue's case: the lab's README.md, controller.mat and c/main.c were replaced."""
+    out = tmp_path / "lab"
+    (out / "c").mkdir(parents=True)
+    for name, text in (("README.md", "our notes"), ("controller.mat", "our design"),
+                       ("c/main.c", "int main(void) { return 0; }")):
+        (out / name).write_text(text)
+    before = _state(out)
+    for extra in ([], ["--overwrite"], ["--overwrite", "--force"]):
+        line = _one_line_refusal(capsys, "export", "--out", str(out), *extra)
+        assert "holds files fes export did not write" in line and "README.md" in line
+    assert _state(out) == before
+
+
+def test_the_export_never_writes_through_a_link(tmp_path, rig_folder, capsys):
+    """A README.md in the output folder linking into the data folder made the export overwrite
+    the data folder's README."""
+    out = tmp_path / "bench"
+    out.mkdir()
+    (out / "README.md").symlink_to(rig_folder / "README.md")
+    before = _state(rig_folder)
+    line = _one_line_refusal(capsys, "export", "--data", str(rig_folder), "--out", str(out),
+                             "--overwrite")
+    assert "README.md is a symbolic link" in line
+    assert _state(rig_folder) == before
+
+
+def test_an_export_replaces_only_its_own_unchanged_files(exported, tmp_path, capsys):
+    rig, out = exported
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    manifest = json.loads((copy / export.MANIFEST).read_text())
+    assert set(manifest["files"]) == {p.relative_to(copy).as_posix() for p in copy.rglob("*")
+                                      if p.is_file()} - {export.MANIFEST}
+    assert cli.main(["export", "--out", str(copy), "--overwrite"]) == 0
+    assert not [p for p in copy.rglob(".*")]  # the staging folder is gone
+    (copy / "README.md").write_text("edited by the lab")
+    line = _one_line_refusal(capsys, "export", "--out", str(copy), "--overwrite")
+    assert "README.md was changed since fes export wrote it" in line
+    assert (copy / "README.md").read_text() == "edited by the lab"
+    (copy / "README.md").unlink()
+    (copy / "c" / "main.c").write_text("int main(void) { return 0; }")
+    line = _one_line_refusal(capsys, "export", "--out", str(copy), "--overwrite")
+    assert "c/main.c is not a file of the previous export" in line
+
+
+def test_the_export_refuses_an_identification_with_warnings_unless_forced(tmp_path, capsys,
+                                                                         monkeypatch):
+    import dataclasses
+
+    original = pipeline.designs  # the design carries the warnings of its identification
+    warning = "identification/rbs_estimation_1.csv: VAF 52.0 % is below 90 %"
+    monkeypatch.setattr(pipeline, "designs", lambda rig: dataclasses.replace(
+        original(rig), identification_warnings=(warning,)))
+    out = tmp_path / "bench"
+    line = _one_line_refusal(capsys, "export", "--out", str(out))
+    assert "has 1 warning (first: " + warning in line and "--force" in line
+    assert not out.exists()
+    assert cli.main(["export", "--out", str(out), "--force"]) == 0
+    document = json.loads((out / "controller.json").read_text(encoding="utf-8"))
+    assert document["identification_warnings"] == [warning]
+    assert f"identification: {warning}" in document["warnings"]
+    assert warning in (out / "README.md").read_text(encoding="utf-8")
+
+
+def test_the_export_refuses_an_unstable_sampled_loop_or_infinite_margins(tmp_path, capsys,
+                                                                        monkeypatch):
+    import math
+
+    from fes import sampled
+
+    real = sampled.closed_loop_poles
+    monkeypatch.setattr(sampled, "closed_loop_poles",
+                        lambda plant, controller, delay=0: np.append(real(plant, controller,
+                                                                          delay), 1.25))
+    line = _one_line_refusal(capsys, "export", "--out", str(tmp_path / "a"), "--force")
+    assert "is unstable (a closed-loop pole at |z| = 1.25)" in line
+    assert not (tmp_path / "a").exists()
+    monkeypatch.setattr(sampled, "closed_loop_poles", real)
+    setup = pipeline.setup(data.load())
+    import control
+
+    discrete = control.ss(setup.force_controller.A, setup.force_controller.B[:, None],
+                          setup.force_controller.C[None, :], [[setup.force_controller.D]],
+                          setup.sample_time_s)
+    margins = {"without_delay": {"gain_margin_dB": 7.0, "phase_margin_deg": math.inf},
+               "with_one_sample_delay": {"gain_margin_dB": 4.0, "phase_margin_deg": 19.0}}
+    with pytest.raises(export.ExportRefused, match="not finite"):
+        export.check_sampled_loop(pipeline.designs(data.load()).ours.plant, discrete, margins,
+                                  "rig.toml")

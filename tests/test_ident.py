@@ -238,3 +238,100 @@ def test_an_angle_in_degrees_under_the_radian_header_is_flagged(rig_folder):
     found = ident.identify(rig)
     assert any("degrees or encoder counts" in warning for warning in found.warnings)
     assert not any("degrees" in warning for warning in ident.identify(data.load()).warnings)
+
+
+# --- plausibility before design: what the fit found ----------------------------------------------
+
+def test_a_reversed_encoder_is_refused_with_the_sign_to_set():
+    record = reference_record()
+    reversed_angle = dataclasses.replace(record, motor_angle_rad=-record.motor_angle_rad)
+    with pytest.raises(ident.IdentificationError) as info:
+        ident.check_record(make_log(reversed_angle))
+    message = str(info.value)
+    assert "\n" not in message and record.file_name in message
+    assert "the angle decreases for a positive current" in message and "encoder reversed" in message
+    assert ('[columns.identification] motor_angle_rad = { column = "motor_angle_rad", '
+            'unit = "rad", sign = -1 }') in message
+
+
+def test_the_gain_of_either_sign_and_its_error():
+    record = reference_record()
+    gain, error = ident.angle_gain(make_log(record), SAMPLE_TIME)
+    assert gain == pytest.approx(750.0, rel=0.1) and 0 < error < 1e-3 * gain
+    flipped, _ = ident.angle_gain(make_log(dataclasses.replace(
+        record, motor_angle_rad=-record.motor_angle_rad)), SAMPLE_TIME)
+    assert flipped == pytest.approx(-gain, rel=1e-9)
+
+
+def test_an_angle_that_does_not_follow_the_current_is_refused():
+    record = reference_record()
+    noise = np.round(np.random.default_rng(3).standard_normal(record.time_s.size) * 2e-3, 6)
+    with pytest.raises(ident.IdentificationError, match="does not follow the current"):
+        ident.check_record(make_log(dataclasses.replace(record, motor_angle_rad=noise)))
+
+
+def test_a_command_held_over_half_a_record_is_refused():
+    """The clipped record of the issue: the command held at its level for half the record."""
+    record = reference_record()
+    command = record.current_cmd_A.copy()
+    command[4000:] = -command[3999]  # the other level, so that the hold starts at 4 s exactly
+    with pytest.raises(ident.IdentificationError) as info:
+        ident.check_record(make_log(dataclasses.replace(record, current_cmd_A=command)))
+    assert "column 'current_cmd_A'" in str(info.value)
+    assert (f"the command holds {command[-1]:g} A for 4.001 s from t = 4 s, 50 % of the record"
+            in str(info.value))
+    assert ident.longest_hold(record.current_cmd_A)[1] < 0.02 * record.time_s.size
+
+
+def test_an_estimate_on_a_bound_is_refused():
+    fit = pipeline.identification(data.load()).model
+    ident.check_estimate(fit, "x.csv")  # the reference's is well inside
+    for name, value, fragment in (("Kp", 1e-9, "the fit found no gain"),
+                                  ("Tp1", 1e-4, "on the lower end"),
+                                  ("Tp1", 10.0, "on the upper end"),
+                                  ("Kp", math.nan, "not finite")):
+        bounded = dataclasses.replace(fit, parameters={**fit.parameters, name: value})
+        with pytest.raises(ident.IdentificationError, match=fragment):
+            ident.check_estimate(bounded, "x.csv")
+
+
+def test_records_that_disagree_are_a_warning(tmp_path):
+    """Two estimation records of different stages: each fits, the joint fit lies between."""
+    slow = rig.identification_record(dataclasses.replace(rig.StageTruth(),
+                                                         process_gain_rad_per_A_s=450.0),
+                                     rig.Excitation(), 1, 1, "estimation", 2)
+    logs = [make_log(reference_record()), make_log(slow)]
+    joint = ident.fit_process_model(logs, SAMPLE_TIME)
+    singles = [ident.fit_process_model([log], SAMPLE_TIME) for log in logs]
+    warnings = ident.disagreement_warnings(joint, singles)
+    assert len(warnings) >= 1 and "the records disagree beyond 20 %" in warnings[0]
+    assert "rbs_estimation_2.csv: on its own it gives Kp = 450" in warnings[0]
+    reference = pipeline.identification(data.load())
+    assert ident.disagreement_warnings(reference.model, reference.per_record) == []
+
+
+def test_the_cli_refuses_a_reversed_encoder_before_any_design(rig_folder, capsys):
+    """The issue's case: every identification angle negated. identify, report and export stop
+    with one line naming the record and the sign to set; with it set, the thesis's Kp again."""
+    for path in sorted((rig_folder / "identification").glob("*.csv")):
+        lines = path.read_text().splitlines()
+        header = next(i for i, line in enumerate(lines) if line.startswith("time_s"))
+        flipped = [f"{t},{i},{-float(a):.6f}" for t, i, a in
+                   (line.split(",") for line in lines[header + 1:])]
+        path.write_text("\n".join(lines[:header + 1] + flipped) + "\n")
+    for command in (["identify"], ["report", "--json"], ["export", "--out",
+                                                          str(rig_folder.parent / "bench")]):
+        status, out, error = cli.main(command + ["--data", str(rig_folder)]), *capsys.readouterr()
+        assert status == 2 and out == "", command
+        assert len(error.strip().splitlines()) == 1 and "Traceback" not in error
+        assert "rbs_estimation_1.csv" in error and "is the encoder reversed?" in error
+        assert "sign = -1" in error
+    assert not (rig_folder.parent / "bench").exists()
+    rig_toml = rig_folder / "rig.toml"
+    rig_toml.write_text(rig_toml.read_text().replace(
+        "# Logs by role", "[columns.identification]\nmotor_angle_rad = "
+                          '{ column = "motor_angle_rad", sign = -1 }\n\n# Logs by role'))
+    found = ident.identify(data.load(rig_folder))
+    reference = pipeline.identification(data.load())
+    assert found.process_gain_rad_per_A_s == reference.process_gain_rad_per_A_s
+    assert found.warnings == ()

@@ -149,3 +149,37 @@ def test_jupyterlab_is_pinned_for_the_live_panel():
     for path in CHAPTERS:
         kernel = json.loads(path.read_text(encoding="utf-8"))["metadata"]["kernelspec"]["name"]
         assert kernel == "python3", path.name
+
+
+def test_the_published_data_zip_holds_exactly_what_the_fingerprint_covers(tmp_path, rig_folder,
+                                                                         monkeypatch):
+    """A hidden token, a .git folder, an unlisted file and a link out of the folder stay out of
+    downloads/data-folder.zip; rig.toml, the listed logs and README.md go in."""
+    import types
+    import zipfile
+
+    from fes import data, export, sphinxext
+
+    (rig_folder / ".lab-token").write_text("secret-token\n")
+    (rig_folder / ".git").mkdir()
+    (rig_folder / ".git" / "config").write_text("[core]\n")
+    (rig_folder / "private-notes.csv").write_text("grade,name\n")
+    outside = tmp_path / "outside.txt"
+    outside.write_text("not the lab's to publish\n")
+    (rig_folder / "link.txt").symlink_to(outside)
+    rig = data.load(rig_folder)
+
+    def refused(rig):  # the bench export is another test's; here only the data zip
+        raise export.ExportRefused("not needed here")
+
+    monkeypatch.setattr(export, "bench_export", refused)
+    app = types.SimpleNamespace(outdir=str(tmp_path / "site" / "html"))
+    sphinxext._write_downloads(app, rig, types.SimpleNamespace(records=lambda: []), {})
+    with zipfile.ZipFile(tmp_path / "site" / "html" / "downloads" / "data-folder.zip") as bundle:
+        names = bundle.namelist()
+        content = b"".join(bundle.read(name) for name in names)
+    assert names == [f"rig/{name}" for name in rig.published_files()]
+    assert sorted(rig.published_files()) == sorted(["rig.toml", "README.md"] + [
+        p.relative_to(rig_folder).as_posix() for p in rig_folder.glob("*/*.csv")])
+    assert b"secret-token" not in content and b"not the lab's" not in content
+    assert b"grade,name" not in content
