@@ -467,24 +467,27 @@ def owned_files(root: Path, out: str | Path) -> dict[str, str]:
     try:
         document = json.loads(manifest.read_text(encoding="utf-8"))
         listed = dict(document["files"])
+        previous = dict(document.get("replacing") or {})
         if document.get("format") != MANIFEST_FORMAT or not all(
-                isinstance(k, str) and isinstance(v, str) for k, v in listed.items()):
+                isinstance(k, str) and isinstance(v, str)
+                for k, v in list(listed.items()) + list(previous.items())):
             raise ValueError("not a manifest")
     except (OSError, ValueError, KeyError, TypeError, RecursionError):
         raise ExportRefused(f"{out}: not written: {MANIFEST} is not a manifest fes export "
                             "wrote; choose an empty or new folder") from None
-    folders = {Path(name).parent.as_posix() for name in listed} - {"."}
+    owned = {**previous, **listed}
+    folders = {Path(name).parent.as_posix() for name in owned} - {"."}
     for path in entries:
         name = path.relative_to(root).as_posix()
         if name == MANIFEST or (path.is_dir() and name in folders):
             continue
-        if name not in listed or not path.is_file():
+        if name not in owned or not path.is_file():
             raise ExportRefused(f"{out}: not written: {name} is not a file of the previous "
                                 "export its manifest lists; choose an empty or new folder")
-        if _digest(path.read_bytes()) != listed[name]:
+        if _digest(path.read_bytes()) not in (listed.get(name), previous.get(name)):
             raise ExportRefused(f"{out}: not written: {name} was changed since fes export wrote "
                                 "it; keep your version elsewhere, or choose a new folder")
-    return listed
+    return owned
 
 
 def _write_new(path: Path, content: bytes) -> None:
@@ -539,10 +542,15 @@ def write_export(export: BenchExport, out: str | Path, data_dir: Path,
     if previous and not overwrite:
         raise ExportRefused(f"{out}: already holds an export; pass --overwrite to replace it")
     staging = Path(tempfile.mkdtemp(prefix=".fes-export-", dir=root))
+    # While the files are replaced, the manifest lists the new digests and the old ones
+    # ("replacing"): a folder left half replaced by a failure is still this export's to replace.
+    transition = {**manifest, "replacing": previous}
     try:
         for name, content in files.items():
             _write_new(staging / name, content)
-        for name in files:  # the manifest last: until it is replaced, the old one lists all
+        _write_new(staging / ".transition", (json.dumps(transition, indent=1) + "\n").encode())
+        os.replace(staging / ".transition", root / MANIFEST)
+        for name in files:  # the final manifest last
             target = root / name
             if target.parent != root:
                 target.parent.mkdir(exist_ok=True)

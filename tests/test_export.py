@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 import json
 import shutil
 import subprocess
@@ -218,3 +219,36 @@ def test_the_export_refuses_an_unstable_sampled_loop_or_infinite_margins(tmp_pat
     with pytest.raises(export.ExportRefused, match="not finite"):
         export.check_sampled_loop(pipeline.designs(data.load()).ours.plant, discrete, margins,
                                   "rig.toml")
+
+
+def test_an_export_interrupted_half_way_is_still_its_own_to_replace(exported, tmp_path,
+                                                                    monkeypatch):
+    """A failure while the files are moved into place leaves old and new files side by side;
+    the manifest lists both digests, so the next --overwrite replaces them."""
+    import os
+
+    rig, out = exported
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    real, moved = os.replace, []
+
+    def fails_after_three(source, target):
+        if len(moved) == 3:
+            raise OSError(28, "No space left on device")
+        moved.append(target)
+        real(source, target)
+
+    old = {name: (copy / name).read_bytes() for name in ("controller.json", "README.md")}
+    bench = export.bench_export(rig)
+    bench = dataclasses.replace(bench, data_name="renamed")  # new content for every file
+    monkeypatch.setattr(export.os, "replace", fails_after_three)
+    with pytest.raises(OSError):
+        export.write_export(bench, copy, rig.directory, overwrite=True)
+    monkeypatch.setattr(export.os, "replace", real)
+    # The manifest in transition, then controller.json and controller.mat moved; not the rest.
+    assert (copy / "controller.json").read_bytes() != old["controller.json"]
+    assert (copy / "README.md").read_bytes() == old["README.md"]
+    assert not [p for p in copy.glob(".*")]
+    export.write_export(bench, copy, rig.directory, overwrite=True)
+    assert "renamed" in (copy / "controller.json").read_text(encoding="utf-8")
+    assert "replacing" not in json.loads((copy / export.MANIFEST).read_text())
