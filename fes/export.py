@@ -27,8 +27,9 @@ carried into the files; the command line refuses to write them without ``--force
 What it writes. Only into a new or empty folder, or one that holds nothing but a previous
 export's files, as its manifest (:data:`MANIFEST`) lists them with their digests; never through
 a symbolic link, never into the data folder. The files are written first to a staging folder
-and then moved into place, each replacement atomic: a failed export leaves the previous one as
-it was.
+and then moved into place, each replacement atomic (a new folder is renamed into place whole): a
+failure while writing leaves the previous export as it was, and one while moving leaves a folder
+whose manifest lists both digests of every file, which the next export replaces.
 """
 
 from __future__ import annotations
