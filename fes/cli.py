@@ -14,6 +14,11 @@ Commands
     Write a blank data folder for a lab's own rig (every key, no thesis value, no logs).
 ``rig --out DIR --seed N [--kp --tp ...]``
     Make a synthetic data folder with the virtual rig (it refuses to overwrite a rig.toml).
+``export --out OUT [--overwrite] [--force]``
+    The design for a real-time target (:mod:`fes.export`); it refuses an unsafe design, an
+    identification with warnings unless ``--force``, and a folder it does not own.
+``grade --truth FILE --answer FILE``
+    A student's identification against a course rig's truth (:mod:`fes.course`).
 ``cache info|clear``
     Show or empty the stage cache (``_build/.fes-cache``, or ``$FES_CACHE_DIR``).
 
