@@ -246,6 +246,39 @@ def thesis_weights() -> "Weights":
     return thesis_choices().weights()
 
 
+def finite_float(raw: object) -> float | None:
+    """``raw`` as a finite float, or ``None`` when it is not a number (a bool is not) or has no
+    finite float value: an integer too large for a float (TOML integers have any number of
+    digits), ``inf`` or ``nan``.
+
+    >>> finite_float(3), finite_float(True), finite_float(10**400), finite_float(float("nan"))
+    (3.0, None, None, None)
+    """
+    if isinstance(raw, bool) or not isinstance(raw, (int, float)):
+        return None
+    try:
+        value = float(raw)
+    except OverflowError:
+        return None
+    return value if math.isfinite(value) else None
+
+
+def shown(raw: object, limit: int = 40) -> str:
+    """A value of ``rig.toml`` (or of any input) as a message shows it: its ``repr``, or, when that is longer than
+    ``limit`` characters (an integer of 400 digits, a long list), what it is and how long.
+
+    >>> shown(1.5), shown(10**400), shown("x" * 50)
+    ('1.5', 'an integer of 401 digits', 'a str of 52 characters')
+    """
+    if isinstance(raw, int) and not isinstance(raw, bool) and abs(raw) >= 10**limit:
+        try:
+            return f"an integer of {len(str(abs(raw)))} digits"
+        except ValueError:  # beyond the digits str() converts
+            return f"an integer of about {int(abs(raw).bit_length() * math.log10(2)) + 1} digits"
+    text = repr(raw)
+    return text if len(text) <= limit else f"a {type(raw).__name__} of {len(text)} characters"
+
+
 Fault = Callable[..., Exception]
 """Makes the one-line error: ``fault(problem, key=..., expected=...)``."""
 
@@ -255,9 +288,10 @@ def _finite_list(raw: Any, key: str, part: str, fault: Fault) -> tuple[float, ..
             or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in raw)):
         raise fault(f"'{part}' is not a list of numbers", key=key,
                     expected=f"{part} = [c_n, ..., c_0], coefficients of s, highest power first")
-    values = tuple(float(x) for x in raw)
-    if not all(math.isfinite(x) for x in values):
-        raise fault(f"'{part}' has a coefficient that is not finite", key=key)
+    values = tuple(finite_float(x) for x in raw)
+    if any(x is None for x in values):
+        raise fault(f"'{part}' has a coefficient that is not finite (or too large for a float)",
+                    key=key, expected="finite coefficients")
     return values
 
 
@@ -308,11 +342,12 @@ def _number(raw: Any, key: str, fault: Fault, low: float, high: float,
         source = str(raw.get("source", ""))
         raw = raw["value"]
     if isinstance(raw, bool) or not isinstance(raw, (int, float)):
-        raise fault(f"{raw!r} is not a number", key=key, expected=f"a number: {description}")
-    value = float(raw)
-    above = value >= low if zero_allowed else value > low
-    if not math.isfinite(value) or not (above and value <= high):
-        raise fault(f"{raw!r} is out of range", key=key,
+        raise fault(f"{shown(raw)} is not a number", key=key,
+                    expected=f"a number: {description}")
+    value = finite_float(raw)
+    above = value is not None and (value >= low if zero_allowed else value > low)
+    if value is None or not (above and value <= high):
+        raise fault(f"{shown(raw)} is out of range", key=key,
                     expected=f"a value in {'[' if zero_allowed else '('}{low:g}, {high:g}]: "
                              f"{description}")
     return value, source

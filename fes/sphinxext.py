@@ -428,18 +428,32 @@ def _write_downloads(app, rig, ledger, document: dict) -> None:
                               f"{pins.format_pinned(record['id'], interval[1])}"})
     (folder / "ledger.csv").write_text(table.getvalue(), encoding="utf-8")
     archive = folder / "data-folder.zip"
+    # Exactly the files the fingerprint covers (rig.toml and the listed logs) and the folder's
+    # README.md: never a hidden file (a token, a .git/), never an unlisted one, and never the
+    # target of a link out of the folder (the loader refuses those for the listed files).
+    root = rig.directory.resolve()
     with zipfile.ZipFile(archive, "w", zipfile.ZIP_DEFLATED) as bundle:
-        for path in sorted(rig.directory.rglob("*")):
-            if path.is_file():
-                bundle.write(path, Path(rig.directory.name) / path.relative_to(rig.directory))
+        for name in rig.published_files():
+            source = (rig.directory / name).resolve()
+            if source.is_relative_to(root) and source.is_file():
+                bundle.write(source, Path(rig.directory.name) / name)
     from fes import export as bench
 
-    with tempfile.TemporaryDirectory() as scratch:
-        bench.write_export(bench.bench_export(rig), Path(scratch) / "bench-export", rig.directory)
-        with zipfile.ZipFile(folder / "bench-export.zip", "w", zipfile.ZIP_DEFLATED) as bundle:
-            for path in sorted((Path(scratch) / "bench-export").rglob("*")):
-                if path.is_file():
-                    bundle.write(path, path.relative_to(scratch))
+    try:
+        exported = bench.bench_export(rig)
+    except bench.ExportRefused as refused:  # an unstable sampled loop: nothing for a bench
+        from sphinx.util import logging
+
+        logging.getLogger(__name__).warning(f"fes: no bench-export.zip: {refused}")
+        exported = None
+    if exported is not None:
+        with tempfile.TemporaryDirectory() as scratch:
+            bench.write_export(exported, Path(scratch) / "bench-export", rig.directory)
+            with zipfile.ZipFile(folder / "bench-export.zip", "w",
+                                 zipfile.ZIP_DEFLATED) as bundle:
+                for path in sorted((Path(scratch) / "bench-export").rglob("*")):
+                    if path.is_file():
+                        bundle.write(path, path.relative_to(scratch))
     executed = Path(app.outdir).parent / "jupyter_execute"
     for docname in sorted(app.env.found_docs):  # the book's own pages, nothing else in the tree
         notebook = executed / f"{docname}.ipynb"
