@@ -92,6 +92,8 @@ class ImportSettings:
     decimal: str = "."
     columns: Mapping[str, Mapping[str, tuple[str, float]]] = field(
         default_factory=lambda: MappingProxyType({}))
+    skip_lines: int = 0
+    """Lines before the header that are skipped whatever they hold (a logger's preamble)."""
 
     def column_map(self, kind: str) -> Mapping[str, tuple[str, float]]:
         return self.columns.get(kind, MappingProxyType({}))
@@ -120,11 +122,15 @@ def read_import_settings(document: dict, where: str) -> ImportSettings:
     if not isinstance(csv_table, dict):
         raise RigDataError(where, "[csv] is not a table", key="csv")
     for key in csv_table:
-        if key not in ("delimiter", "decimal", "description"):
+        if key not in ("delimiter", "decimal", "skip_lines", "description"):
             raise RigDataError(where, "unknown key", key=f"[csv] {key}",
-                               expected="delimiter, decimal")
+                               expected="delimiter, decimal, skip_lines")
     delimiter = csv_table.get("delimiter", ",")
     decimal = csv_table.get("decimal", ".")
+    skip_lines = csv_table.get("skip_lines", 0)
+    if isinstance(skip_lines, bool) or not isinstance(skip_lines, int) or skip_lines < 0:
+        raise RigDataError(where, f"{skip_lines!r} is not a number of lines",
+                           key="[csv] skip_lines", expected="a whole number, 0 or more")
     if delimiter not in (",", ";", "\t", "|"):
         raise RigDataError(where, f"{delimiter!r} is not a delimiter fes reads",
                            key="[csv] delimiter", expected='",", ";", "\\t" or "|"')
@@ -179,7 +185,8 @@ def read_import_settings(document: dict, where: str) -> ImportSettings:
             mapping[column] = (spec["column"].strip(), factor)
         columns["identification" if kind == "identification" else "experiment"] = (
             MappingProxyType(mapping))
-    return ImportSettings(delimiter.replace("\\t", "\t"), decimal, MappingProxyType(columns))
+    return ImportSettings(delimiter.replace("\\t", "\t"), decimal, MappingProxyType(columns),
+                          skip_lines=skip_lines)
 
 
 class RigDataError(ValueError):
@@ -573,13 +580,22 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
     if not path.is_file():
         raise RigDataError(where, "not a file", expected=f"a {kind} log listed in rig.toml")
     text = read_text(path, where)
+    skipped = settings.skip_lines
+    if skipped:
+        kept = text.split("\n")
+        if len(kept) <= skipped:
+            raise RigDataError(where, f"only {len(kept)} lines, and [csv] skip_lines = {skipped}",
+                               key="[csv] skip_lines", expected="the lines before the header")
+        text = "\n".join(kept[skipped:])
     comments: list[str] = []
     header: list[str] | None = None
     header_line = 0
+    header_text = ""
     rows: list[list[str]] = []
     line_numbers: list[int] = []
     reader = csv.reader(io.StringIO(text, newline=""), delimiter=settings.delimiter)
-    for number, fields in enumerate(reader, start=1):
+    for fields in reader:
+        number = reader.line_num + skipped
         if not fields or all(not f.strip() for f in fields):
             continue
         if fields[0].lstrip().startswith("#"):
@@ -589,11 +605,16 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
         if header is None:
             header = [f.strip() for f in fields]
             header_line = number
+            header_text = settings.delimiter.join(fields)
             continue
         rows.append(fields)
         line_numbers.append(number)
     if header is None:
         raise RigDataError(where, "no header line", expected="a header: " + ",".join(columns))
+    wanted_headers = [source[column] for column in columns]
+    if not all(wanted in header for wanted in wanted_headers):
+        _suggest_skip_lines(rows, line_numbers, wanted_headers, header, header_line, header_text,
+                            where)
     if len(header) == 1:
         for separator, name in ((";", "semicolons"), ("\t", "tabs"), ("|", "bars"),
                                 (",", "commas")):
@@ -619,7 +640,8 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
         if column in mapping:
             near = _suggest(wanted, unknown)
             raise RigDataError(where, f"the header has no '{wanted}', which rig.toml maps to "
-                                      f"{column}" + (f"; '{near}', a misspelling?" if near else ""),
+                                      f"{column}" + (f"; '{near}', a misspelling?" if near else "")
+                               + f"; the line taken as the header {_begins(header_text)}",
                                column=wanted, line=header_line,
                                expected=f"the header that [columns.{table}] {column} names")
         stem, unit = _header_stem(column)
@@ -636,9 +658,14 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
                        f"own header under [columns.{table}] of rig.toml)" if near
                        else f"missing from the header (map your own header under "
                             f"[columns.{table}] of rig.toml)")
-        raise RigDataError(where, problem, column=column, line=header_line,
+        raise RigDataError(where, problem + f"; the line taken as the header "
+                                  f"{_begins(header_text)}", column=column, line=header_line,
                            expected="columns " + ", ".join(columns))
 
+    units = _unit_row(rows[0], settings.decimal) if rows else None
+    if units is not None:
+        _check_unit_row(units, header, source, mapping, line_numbers[0], where)
+        rows, line_numbers = rows[1:], line_numbers[1:]
     width = len(header)
     for fields, number in zip(rows, line_numbers):
         if len(fields) != width:
@@ -662,6 +689,113 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
     _check_time(data["time_s"], line_numbers, sample_rate_Hz, where)
     return Log(name=name, kind=kind, role=role, columns=MappingProxyType(data),
                comments=tuple(comments))
+
+
+def _begins(line: str, width: int = 40) -> str:
+    """``begins 'Zeit [ms]<TAB>Strom...'``: the first characters of a line, tabs shown."""
+    shown = line.strip().replace("\t", "<TAB>")
+    return f"begins '{shown[:width]}" + ("...'" if len(shown) > width else "'")
+
+
+def _suggest_skip_lines(rows: list[list[str]], line_numbers: list[int], wanted: list[str],
+                        header: list[str], header_line: int, header_text: str, where: str,
+                        search: int = 50) -> None:
+    """Raise the header error that suggests ``[csv] skip_lines`` when one of the first
+    ``search`` lines after the one taken as the header has every header the column map names.
+
+    Parameters
+    ----------
+    rows, line_numbers
+        The lines after the one taken as the header, split, and their 1-based line numbers.
+    wanted
+        The headers the column map (or the contract) names.
+    header, header_line, header_text
+        The line taken as the header: its fields, its number and its text.
+    where
+        The file, as the error names it.
+    """
+    for fields, number in zip(rows[:search], line_numbers[:search]):
+        if all(name in [f.strip() for f in fields] for name in wanted):
+            missing = next(name for name in wanted if name not in header)
+            raise RigDataError(
+                where, f"the line taken as the header {_begins(header_text)} and has no "
+                       f"'{missing}'; line {number} has every column rig.toml names",
+                line=header_line,
+                expected=f"skip_lines = {number - 1} under [csv] in rig.toml (the lines before "
+                         "the header, whatever they hold)")
+
+
+UNIT_ALIASES: Mapping[str, str] = MappingProxyType({
+    "sec": "s", "msec": "ms", "usec": "us", "µs": "us", "μs": "us", "amp": "A", "µm": "um",
+    "μm": "um", "degree": "deg", "degrees": "deg", "°": "deg", "cnt": "counts",
+    "inc": "counts", "count": "counts"})
+"""Spellings of a unit row's cells that mean a unit of :data:`UNITS`."""
+
+
+def _unit_row(fields: list[str], decimal: str) -> list[str] | None:
+    """The cells of a unit row (the first line under the header holds no number, only units
+    such as ``s``, ``[ms]`` or ``(A)``), stripped of their brackets; ``None`` for a data row.
+
+    Parameters
+    ----------
+    fields
+        The first line under the header, split.
+    decimal
+        The export's decimal mark.
+
+    Returns
+    -------
+    list of str or None
+        The units, one per field (empty where a field is blank), or ``None``.
+    """
+    cells = [f.strip() for f in fields]
+    if not any(cells):
+        return None
+    for cell in cells:
+        try:
+            float(cell.replace(",", ".") if decimal == "," else cell)
+            return None
+        except ValueError:
+            pass
+    return [cell.strip("[]()") .strip() for cell in cells]
+
+
+def _check_unit_row(units: list[str], header: list[str], source: Mapping[str, str],
+                    mapping: Mapping[str, tuple[str, float]], number: int, where: str) -> None:
+    """A unit row must agree with the units ``rig.toml`` declares (or the contract's, for an
+    unmapped column) wherever it names a unit fes knows; cells it does not know are ignored.
+
+    Parameters
+    ----------
+    units
+        The unit row's cells, without brackets.
+    header
+        The header's fields.
+    source
+        Contract column to the export's header.
+    mapping
+        Contract column to the export's header and the factor to the contract's unit.
+    number
+        The unit row's line number.
+    where
+        The file, as the error names it.
+    """
+    for column, name in source.items():
+        index = header.index(name)
+        written = units[index] if index < len(units) else ""
+        unit = UNIT_ALIASES.get(written, UNIT_ALIASES.get(written.lower(), written))
+        allowed = UNITS[contract_unit(column)]
+        if unit not in allowed or unit == "counts":
+            continue
+        factor = mapping.get(column, (name, 1.0))[1]
+        if not math.isclose(allowed[unit], factor, rel_tol=1e-12):
+            declared = next((u for u, f in allowed.items() if math.isclose(f, factor)), None)
+            raise RigDataError(
+                where, f"the unit row says '{written}', rig.toml " + (
+                    f"says unit = \"{declared}\"" if column in mapping and declared
+                    else "maps no unit (the contract's is " + contract_unit(column) + ")"),
+                column=name, line=number,
+                expected=f'unit = "{unit}" in [columns.*] {column} of rig.toml')
 
 
 def read_text(path: Path, where: str) -> str:

@@ -533,3 +533,64 @@ def test_the_design_follows_the_folder_s_gamma_and_feedforward_rules(rig_folder,
         assert designs.feedforward_gain == pytest.approx(designs.feedforward_ours_constant)
     assert {row["choice"] for row in rig.design.rows()
             if row["key"] in ("[design] gamma", "[design] feedforward")} == {"this rig's choice"}
+
+
+def logger_export(path: Path, preamble: tuple[str, ...] = ("Logger XY v2 export\tch=3",),
+                  units: str | None = "ms\tmA\tdeg", samples: int = 200) -> Path:
+    """A tab-separated export as a logger writes it: preamble lines, a header, a unit row."""
+    lines = list(preamble) + ["Zeit [ms]\tStrom [mA]\tWinkel [deg]"]
+    lines += [units] if units is not None else []
+    lines += [f"{i}\t{100 * (-1) ** i}\t{0.1 * i:.3f}" for i in range(samples)]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+LOGGER_MAP = {"identification": {
+    "time_s": {"column": "Zeit [ms]", "unit": "ms"},
+    "current_cmd_A": {"column": "Strom [mA]", "unit": "mA"},
+    "motor_angle_rad": {"column": "Winkel [deg]", "unit": "deg"}}}
+
+
+def read_export(path: Path, skip_lines: int = 0) -> data.Log:
+    settings = data.read_import_settings(
+        {"csv": {"delimiter": "\t", "skip_lines": skip_lines}, "columns": LOGGER_MAP}, "rig.toml")
+    return data.read_log(path, data.IDENTIFICATION_COLUMNS, 1000.0, name="a",
+                         kind="identification", role="estimation", settings=settings)
+
+
+def test_skip_lines_reads_an_export_with_a_preamble_and_a_unit_row(tmp_path):
+    log = read_export(logger_export(tmp_path / "a.csv"), skip_lines=1)
+    assert log.samples == 200
+    np.testing.assert_allclose(log["time_s"][:3], [0.0, 1e-3, 2e-3])
+    np.testing.assert_allclose(log["current_cmd_A"][:2], [0.1, -0.1])
+    np.testing.assert_allclose(log["motor_angle_rad"][1], np.radians(0.1))
+    assert read_export(logger_export(tmp_path / "b.csv", preamble=(), units=None)).samples == 200
+
+
+def test_a_preamble_gets_an_error_that_names_the_header_line_and_suggests_skip_lines(tmp_path):
+    path = logger_export(tmp_path / "a.csv", preamble=("Logger XY v2 export\tch=3", "Run 7"))
+    with pytest.raises(RigDataError) as error:
+        read_export(path)
+    message = str(error.value)
+    assert error.value.line == 1
+    assert "the line taken as the header begins 'Logger XY v2 export<TAB>ch=3'" in message
+    assert "line 3 has every column rig.toml names" in message
+    assert "skip_lines = 2 under [csv]" in message
+    # Skipping too little names the next line taken as the header.
+    with pytest.raises(RigDataError, match="begins 'Run 7'.*skip_lines = 2"):
+        read_export(path, skip_lines=1)
+
+
+def test_a_unit_row_that_contradicts_the_column_map_is_an_error(tmp_path):
+    path = logger_export(tmp_path / "a.csv", preamble=(), units="s\tmA\tdeg")
+    with pytest.raises(RigDataError, match="the unit row says 's', rig.toml says unit = \"ms\""):
+        read_export(path)
+    # Units fes does not know (a logger's own words) are not checked.
+    assert read_export(logger_export(tmp_path / "b.csv", preamble=(),
+                                     units="[Zeit]\t[Strom]\t[Grad]")).samples == 200
+
+
+@pytest.mark.parametrize("value", [-1, 1.5, "1", True])
+def test_skip_lines_must_be_a_whole_number(value):
+    with pytest.raises(RigDataError, match="skip_lines"):
+        data.read_import_settings({"csv": {"skip_lines": value}}, "rig.toml")
