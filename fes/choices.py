@@ -29,6 +29,12 @@ if TYPE_CHECKING:
 GAMMA_RULES = ("bound", "factor")
 """``bound``: the central controller at a fixed bound, or ``fallback_factor`` times the rig's
 optimal gamma where that bound cannot be met; ``factor``: always ``value`` times the optimum."""
+THESIS_RATIO = "thesis_ratio"
+"""The gamma rule a lab's rig without ``[design] gamma`` gets (:func:`by_thesis_method`): the
+thesis's bound (``value``) over the optimal gamma of the thesis's plant and weights, times this
+rig's optimum; the pipeline computes the thesis's optimum (:func:`fes.pipeline.designs`)."""
+METHOD_SOURCE = "the thesis's method on this rig's plant"
+"""How a choice made by the thesis's method, not its number, begins its source."""
 FEEDFORWARD_RULES = ("constant", "mean_gain", "filter")
 """``constant``: a given gain on the position current (eq. 4.45); ``mean_gain``: the mean
 gain of the filter Fs = P2 / P1 of eq. 4.44 (with our P1) over a band; ``filter``: Fs itself."""
@@ -109,6 +115,8 @@ class DesignChoices:
     position_acceleration_limit_m_per_s2: Choice
     load_cell_noise_variance_N2: Choice
     description: str = ""
+    given: tuple[str, ...] = ()
+    """The choices ``[design]`` writes, sorted (the others are the thesis's, or its method's)."""
 
     @property
     def all_thesis(self) -> bool:
@@ -135,7 +143,10 @@ class DesignChoices:
                 key = name
             elif isinstance(choice, GammaPolicy):
                 text = (f"bound {choice.value:g}, else {choice.fallback_factor:g} x optimum"
-                        if choice.rule == "bound" else f"{choice.value:g} x optimum")
+                        if choice.rule == "bound" else
+                        f"the thesis's bound {choice.value:g} over its plant's optimum, times "
+                        "this rig's optimum" if choice.rule == THESIS_RATIO
+                        else f"{choice.value:g} x optimum")
                 key = name
             elif isinstance(choice, FeedforwardChoice):
                 text = {"constant": f"constant {choice.value}",
@@ -153,10 +164,13 @@ class DesignChoices:
 
 
 def choice_label(choices: "DesignChoices", name: str) -> str:
-    """``thesis design choice``, ``book default`` (ours, where the thesis specifies nothing), or
-    ``this rig's choice``: how the pages name where the choice ``name`` comes from."""
+    """``thesis design choice``, ``book default`` (ours, where the thesis specifies nothing),
+    ``thesis's method, this rig's number`` (:func:`by_thesis_method`) or ``this rig's choice``:
+    how the pages name where the choice ``name`` comes from."""
     if not getattr(choices, name).thesis:
         return "this rig's choice"
+    if getattr(choices, name).source.startswith(METHOD_SOURCE):
+        return "thesis's method, this rig's number"
     default = getattr(thesis_choices(), name)
     return "thesis design choice" if default.source.startswith("thesis") else "book default"
 
@@ -234,6 +248,44 @@ def thesis_choices() -> DesignChoices:
         load_cell_noise_variance_N2=Choice(10.0, "thesis section 5.1: Gaussian noise of "
                                                  "variance 10 N^2"),
     )
+
+
+def by_thesis_method(design: DesignChoices) -> DesignChoices:
+    """A lab's rig's choices: where ``[design]`` gives no ``feedforward`` or ``gamma``, the
+    number the thesis derived for its own plant is replaced by the thesis's method applied to
+    this rig's plant (the reference rig keeps the thesis's numbers; :func:`fes.data.load`).
+
+    The feedforward constant of eq. 4.45 becomes the mean gain of this rig's filter Fs = P2 / P1
+    over the band where the feedforward acts (rule ``mean_gain``, the rule by which the book
+    reads eq. 4.45); the gamma bound becomes the thesis's bound in the same ratio to this rig's
+    optimal gamma as to its own plant's (rule :data:`THESIS_RATIO`, our reading: the thesis
+    gives 0.9807 and no rule).
+
+    Parameters
+    ----------
+    design
+        The choices as ``rig.toml`` gives them (:func:`read_design`).
+
+    Returns
+    -------
+    DesignChoices
+        The same choices, with the absent two made by the thesis's method.
+    """
+    thesis = thesis_choices()
+    changes: dict[str, Any] = {}
+    if "feedforward" not in design.given:
+        changes["feedforward"] = FeedforwardChoice(
+            "mean_gain", None, None,
+            f"{METHOD_SOURCE}: the mean gain of this rig's Fs = P2 / P1 over the band where the "
+            f"feedforward acts, as the book reads eq. 4.45 (the thesis's number, "
+            f"{thesis.feedforward.value:g}, is for its plant)")
+    if "gamma" not in design.given:
+        changes["gamma"] = GammaPolicy(
+            THESIS_RATIO, thesis.gamma.value, thesis.gamma.fallback_factor,
+            f"{METHOD_SOURCE}: the thesis's bound {thesis.gamma.value:g} in the same ratio to "
+            "this rig's optimal gamma as to the optimum of the thesis's plant (our reading; "
+            "the thesis gives the number, not a rule)")
+    return replace(design, **changes)
 
 
 def thesis_weights() -> "Weights":
@@ -378,6 +430,9 @@ def _feedforward(raw: Any, key: str, fault: Fault) -> FeedforwardChoice:
     return FeedforwardChoice(rule, value, band, str(raw.get("source", "")), thesis=False)
 
 
+_KEY_NAMES = {spec.key: name for name, spec in _NUMERIC.items()}
+"""A numeric choice's ``[design]`` key to its name."""
+
 DESIGN_KEYS = ("description", "W1", "W2", "W3", "prefilter", "gamma", "feedforward",
                *(spec.key for spec in _NUMERIC.values()))
 """The keys ``[design]`` may have."""
@@ -407,7 +462,9 @@ def read_design(table: Any, fault: Fault, sample_rate_Hz: float) -> DesignChoice
     if table is None:
         return choices
     check_keys(table, "design", DESIGN_KEYS, fault)
-    changes: dict[str, Any] = {"description": str(table.get("description", ""))}
+    changes: dict[str, Any] = {"description": str(table.get("description", "")),
+                               "given": tuple(sorted(_KEY_NAMES.get(key, key) for key in table
+                                                     if key != "description"))}
     for name in ("W1", "W2", "W3", "prefilter"):
         if name in table:
             changes[name] = _transfer(table[name], f"[design] {name}", fault,
@@ -477,5 +534,5 @@ def toml_lines(design: DesignChoices) -> list[str]:
 
 
 __all__ = ["Choice", "TransferChoice", "GammaPolicy", "FeedforwardChoice", "DesignChoices",
-           "thesis_choices", "thesis_weights", "read_design", "DESIGN_KEYS", "GAMMA_RULES", "FEEDFORWARD_RULES",
+           "thesis_choices", "thesis_weights", "by_thesis_method", "THESIS_RATIO", "read_design", "DESIGN_KEYS", "GAMMA_RULES", "FEEDFORWARD_RULES",
            "CHOICE_NAMES"]

@@ -127,10 +127,14 @@ def _check(rig: data.RigData) -> str:
 
     if rig.constants.assumed:
         lines.append("  assumed, not measured: " + ", ".join(assumed_keys(rig.constants)))
-    own = [row["key"] for row in rig.design.rows() if row["choice"] == "this rig's choice"]
+    rows = rig.design.rows()
+    own = [row["key"] for row in rows if row["choice"] == "this rig's choice"]
+    method = [row["key"] for row in rows if row["choice"] == "thesis's method, this rig's number"]
     lines.append("  design choices: " + ("the thesis's and the book's defaults" if not own else
                                          "this rig's " + ", ".join(own)
-                                         + "; the defaults for the rest"))
+                                         + "; the defaults for the rest")
+                 + ("; by the thesis's method on this rig's plant, not the thesis's number: "
+                    + ", ".join(method) if method else ""))
     lines.append("  OK")
     return "\n".join(lines)
 
@@ -379,6 +383,12 @@ def _main(argv: Sequence[str] | None) -> int:
                 print(pipeline.designs(rig_data).statement())
                 for result in pipeline.requirement_results(rig_data):
                     print(result.line())
+                from fes import prose
+
+                computed = pipeline.compute_values(rig_data)
+                print(prose.sampled_loop_sentence(computed))
+                if rig_data.identification:
+                    print(prose.identified_models(computed))
                 print(_table(pipeline.ledger(rig_data)))
     except data.RigDataError as error:
         print(f"fes: error: {error}", file=sys.stderr)

@@ -993,8 +993,11 @@ def load(directory: str | os.PathLike | None = None) -> RigData:
     digests = _file_digests(root)
     folder_fingerprint = _combine([(name, digest) for name, digest in digests
                                    if name.endswith((".toml", ".csv"))])
+    is_reference = folder_fingerprint == reference_fingerprint()
+    if not is_reference:
+        design = choices.by_thesis_method(design)
     return RigData(directory=root, constants=constants, design=design, requirements=wanted,
                    identification=tuple(identification),
                    experiments=MappingProxyType(experiments), fingerprint=folder_fingerprint,
-                   is_reference=folder_fingerprint == reference_fingerprint(),
+                   is_reference=is_reference,
                    content_digest=_combine(digests))

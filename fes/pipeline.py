@@ -175,11 +175,27 @@ def _no_design(rig: RigData, cause: str) -> RigDataError:
                                  "raise W2 and W3's crossover (data/README.md, [design])")
 
 
-def _central_by_rule(plant, chosen_weights, policy, optimal_gamma: float):
-    """The central controller at the bound the folder's gamma rule gives, and the rule applied
-    (``bound``, ``fallback`` where the bound lies below the optimum, or ``factor``)."""
-    from fes import synthesis
+def _thesis_optimal_gamma() -> float:
+    """The optimal gamma of the thesis's plant (eq. 3.24, the reference folder's nominal process
+    model) for the thesis's weights: the denominator of the ``thesis_ratio`` gamma rule."""
+    from fes import choices, data, model, params, synthesis
 
+    constants, _ = data.read_constants(data.DEFAULT_DATA_DIR / data.RIG_FILE)
+    plant = model.force_plant_tf(params.nominal_force_plant_parameters(constants))
+    return synthesis.design_optimal(plant, choices.thesis_weights()).gamma
+
+
+def _central_by_rule(plant, chosen_weights, policy, optimal_gamma: float,
+                     thesis_optimal_gamma: float | None = None):
+    """The central controller at the bound the folder's gamma rule gives, and the rule applied
+    (``bound``, ``fallback`` where the bound lies below the optimum, ``factor``, or
+    ``thesis_ratio``: the thesis's bound over ``thesis_optimal_gamma``, the optimum of the
+    thesis's plant and weights, times this rig's optimum)."""
+    from fes import choices, synthesis
+
+    if policy.rule == choices.THESIS_RATIO:
+        bound = policy.value / thesis_optimal_gamma * optimal_gamma
+        return synthesis.design_central(plant, chosen_weights, bound), choices.THESIS_RATIO
     if policy.rule == "bound":
         try:
             return synthesis.design_central(plant, chosen_weights, policy.value), "bound"
@@ -217,7 +233,10 @@ def designs(rig: RigData) -> Designs:
         except failures as error:
             raise _no_design(rig, f"optimal synthesis: {str(error).strip().splitlines()[-1]}")
         try:
-            ours, rule = _central_by_rule(ours_tf, own_weights, chosen.gamma, optimal.gamma)
+            thesis_optimum = (_thesis_optimal_gamma()
+                              if chosen.gamma.rule == choices.THESIS_RATIO else None)
+            ours, rule = _central_by_rule(ours_tf, own_weights, chosen.gamma, optimal.gamma,
+                                          thesis_optimum)
         except failures as error:
             raise _no_design(rig, f"central controller: {str(error).strip().splitlines()[-1]}")
         if not ours.analysis.internally_stable:
@@ -462,7 +481,13 @@ def _group_values(rig: RigData, group: str) -> dict[str, float]:
                 **values.robustness_values("ours", robustness(rig, "ours")),
                 **values.interval_robustness_values(lead_interval_robustness(rig))}
     if group == "sim":
-        return values.simulation_values(simulations(rig))
+        import control
+
+        controller = setup(rig).force_controller
+        discrete = control.ss(controller.A, controller.B[:, None], controller.C[None, :],
+                              [[controller.D]], setup(rig).sample_time_s)
+        return {**values.simulation_values(simulations(rig)),
+                **values.sampled_loop_values(designs(rig).ours.plant, discrete)}
     if group == "exp":
         return values.experiment_values(experiments(rig))
     if group == "observer":
@@ -514,6 +539,20 @@ def requirement_results(rig: RigData) -> list:
     return requirements.check(rig.requirements, values(rig, "sim"))
 
 
+def _identified_models(values: Mapping[str, float]) -> list[dict[str, Any]]:
+    """The two identified models, each named: the design's (with Coulomb friction) and the
+    thesis's structure (eq. 3.23), which the ``ident.`` claims compare; empty without logs."""
+    if "ident.process_gain_rad_per_A_s" not in values:
+        return []
+    return [{"model": "with Coulomb friction (the design uses it)", "values": "ident.",
+             "process_gain_rad_per_A_s": values["ident.process_gain_rad_per_A_s"],
+             "process_time_constant_s": values["ident.process_time_constant_s"]},
+            {"model": "the thesis's structure, eq. 3.23, no friction (the ident. claims)",
+             "values": "ident.linear.",
+             "process_gain_rad_per_A_s": values["ident.linear.process_gain_rad_per_A_s"],
+             "process_time_constant_s": values["ident.linear.process_time_constant_s"]}]
+
+
 def report(rig: RigData) -> dict[str, Any]:
     """The document ``python -m fes report --json`` prints: data, claims and values."""
     import math
@@ -532,6 +571,7 @@ def report(rig: RigData) -> dict[str, Any]:
                  "unit": r.requirement.unit, "ours": r.ours, "met": r.met,
                  "thesis": r.requirement.thesis, "source": r.requirement.source}
                 for r in requirement_results(rig)],
+            "identification": _identified_models(computed),
             "claims": ledger(rig).records(),
             "values": {key: value if math.isfinite(value) else None
                        for key, value in computed.items()},

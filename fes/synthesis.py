@@ -272,7 +272,9 @@ def weights_statement(optimal_gamma: float, gamma: float, achieved_norm: float,
     how = {"fallback": "the fixed bound cannot be met, so gamma is the fallback factor times the "
                        "optimum",
            "factor": "gamma is the chosen factor times the optimum",
-           "bound": "gamma is the fixed bound"}[rule]
+           "bound": "gamma is the fixed bound",
+           "thesis_ratio": "gamma is the thesis's bound in the same ratio to this rig's optimum "
+                           "as to its own plant's"}[rule]
     excess_dB = 20.0 * math.log10(achieved_norm)
     best = (f"no controller can meet them: the optimal gamma is {optimal_gamma:.3g}"
             if optimal_gamma > 1.0 else

@@ -15,6 +15,8 @@ import numpy as np
 from fes import model, scenarios, simulate
 
 if TYPE_CHECKING:
+    import control
+
     from fes.ident import Identification
     from fes.params import ForcePlantParameters
     from fes import synthesis
@@ -185,6 +187,43 @@ def robustness_values(name: str, result: "ControllerRobustness") -> ValueMap:
     }
 
 
+
+
+SAMPLED_LOOPS = (("sampled", 0), ("sampled_delayed", 1))
+"""The bench's loops in the values: ``sampled`` (zero-order-hold plant, Tustin controller) and
+``sampled_delayed`` (the same with one sample of delay, as the virtual experiments run it)."""
+
+
+def sampled_loop_values(plant: "control.LTI", controller: "control.StateSpace") -> ValueMap:
+    """The margins and peak sensitivity of the loop the bench runs (section 4.6, *The margins of
+    the loop the rig actually runs*), without and with one sample of delay.
+
+    Parameters
+    ----------
+    plant
+        The continuous force plant the design is for.
+    controller
+        The discrete force controller the bench runs (its ``dt`` the sample time).
+
+    Returns
+    -------
+    dict
+        ``loop.sampled.gain_margin_dB``, ``.phase_margin_deg``, ``.peak_sensitivity`` and
+        ``.gain_crossover_Hz``, and the same under ``loop.sampled_delayed``.
+    """
+    import math
+
+    from fes import sampled
+
+    found: ValueMap = {}
+    for name, delay in SAMPLED_LOOPS:
+        loop = sampled.sampled_margins(plant, controller, delay)
+        found.update({f"loop.{name}.gain_margin_dB": loop.gain_margin_dB,
+                      f"loop.{name}.phase_margin_deg": loop.phase_margin_deg,
+                      f"loop.{name}.peak_sensitivity": loop.peak_sensitivity,
+                      f"loop.{name}.gain_crossover_Hz": loop.gain_crossover_rad_s
+                      / (2.0 * math.pi)})
+    return found
 
 
 def simulation_values(result: scenarios.Simulations) -> ValueMap:

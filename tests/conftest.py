@@ -110,46 +110,94 @@ def pytest_terminal_summary(terminalreporter):
             terminalreporter.write_line(f"{name}: {text}")
 
 
-LAB_RIG = {"seed": 13, "kp": 1500.0, "tp": 0.2, "spring": 100.0, "lead": 4.0, "rate": 2000.0}
-"""The truth of the lab of ``make_lab_folder``: a rig far from the thesis's, sampled at 2 kHz."""
+LAB_RIG = {"seed": 13, "kp": 1000.0, "tp": 0.08, "kt": 0.9, "spring": 380.0, "lead": 6.0,
+           "rate": 1500.0}
+"""The truth of the lab of ``make_lab_folder`` (issue 23): a 1500 Hz bench with Coulomb friction
+(the virtual rig's), kt 0.9 N m/A, a 6 mm lead and a measured 380 N/mm spring."""
+
+COUNTS_PER_REV = 4096
+"""The lab's encoder."""
+
+LAB_PREAMBLE = "Messdaten-Export Pruefstand 2\tLogger v3.1\t2026-11-03 14:05"
+"""The line the lab's logger writes before its header."""
+
+LAB_IDENTIFICATION = (("Zeit [ms]", "time_s", "ms", 1e3), ("Strom Soll [mA]", "current_cmd_A",
+                                                           "mA", 1e3),
+                      ("Winkel [Inkr]", "motor_angle_rad", "counts",
+                       COUNTS_PER_REV / (2.0 * np.pi)))
+LAB_EXPERIMENT = (("Zeit [ms]", "time_s", "ms", 1e3), ("Kraft Soll [kN]", "force_ref_N", "kN", 1e-3),
+                  ("Kraft [kN]", "force_N", "kN", 1e-3),
+                  ("Strom Soll [mA]", "current_cmd_A", "mA", 1e3),
+                  ("Position Soll [um]", "position_ref_mm", "um", 1e3),
+                  ("Position [um]", "position_mm", "um", 1e3),
+                  ("Strom Pos. [mA]", "position_current_cmd_A", "mA", 1e3))
+"""The lab's headers: its own header, the contract's column, its unit, the factor from the
+contract's unit to its own."""
+
+
+def _lab_export(source: Path, target: Path, columns) -> None:
+    """A virtual rig's log rewritten as the lab's logger writes it: one preamble line, tabs,
+    its own headers and units, an angle in whole encoder counts, no synthetic comments."""
+    lines = source.read_text().splitlines()
+    header = next(line for line in lines if line and not line.startswith("#")).split(",")
+    rows = [[float(cell) for cell in line.split(",")] for line in lines
+            if line and not line.startswith("#") and not line.startswith("time_s")]
+    out = [LAB_PREAMBLE, "\t".join(name for name, *_ in columns)]
+    for row in rows:
+        cells = []
+        for name, column, unit, factor in columns:
+            value = row[header.index(column)] * factor
+            cells.append(f"{round(value):d}" if unit == "counts" else
+                         f"{value:.4f}" if unit == "ms" else f"{value:.6g}")
+        out.append("\t".join(cells))
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_text("\r\n".join(out) + "\r\n", encoding="utf-8")
+
+
+def _column_map(columns, table: str) -> list[str]:
+    lines = [f"[columns.{table}]"]
+    for name, column, unit, _ in columns:
+        extra = f", counts_per_rev = {COUNTS_PER_REV}" if unit == "counts" else ""
+        lines.append(f'{column} = {{ column = "{name}", unit = "{unit}"{extra} }}')
+    return lines
 
 
 def make_lab_folder(target: Path, scratch: Path) -> Path:
-    """A lab's first hour, as the docs tell it: ``python -m fes init``, the lab's own exports
-    (degrees, milliseconds, its own headers and file names, semicolons and decimal commas), a
-    filled-in ``rig.toml`` with a column map and one assumed value, and no experiments.
+    """A lab's first hour, as the docs tell it (issue 23): ``python -m fes init``, the lab's own
+    exports as its logger writes them (a preamble line, tabs, German headers, ms, mA, encoder
+    counts, kN, micrometres, its own file names), all five closed-loop experiments, and a
+    filled-in ``rig.toml`` with a column map, ``skip_lines = 1``, a measured spring and two
+    assumed constants. ``[design]`` is left out, as ``fes init`` writes it.
 
-    The exports are the virtual rig's identification records of :data:`LAB_RIG` (made in
-    ``scratch``), rewritten as a target's export would write them, without the synthetic
-    header: to the book they are the lab's measured logs.
+    The exports are the virtual rig's records of :data:`LAB_RIG` (made in ``scratch``),
+    rewritten without the synthetic header: to the book they are the lab's measured logs.
     """
     from fes import cli
 
     truth = scratch / "virtual"
-    arguments = ["rig", "--out", str(truth), "--no-experiments"]
+    arguments = ["rig", "--out", str(truth)]
     for option, value in LAB_RIG.items():
         arguments += [f"--{option}", f"{value:g}"]
     assert cli.main(arguments) == 0
     assert cli.main(["init", str(target), "--name", "Our bench"]) == 0
     exports = {}
     for index, source in enumerate(sorted((truth / "identification").glob("*.csv")), start=1):
-        rows = [[float(cell) for cell in line.split(",")]
-                for line in source.read_text().splitlines()
-                if line and not line.startswith(("#", "time_s"))]
-        lines = ["Time [ms];Current command [A];Motor angle [deg]"]
-        lines += [f"{1e3 * t:.2f};{i:.4f};{np.degrees(a):.5f}".replace(".", ",")
-                  for t, i, a in rows]
-        name = f"logs/run{index:02d}_rbs.csv"
-        (target / name).parent.mkdir(parents=True, exist_ok=True)
-        (target / name).write_text("\r\n".join(lines) + "\r\n", encoding="utf-8")
+        name = f"messungen/rbs_lauf{index:02d}.txt"
+        _lab_export(source, target / name, LAB_IDENTIFICATION)
         exports[source.stem] = name
+    experiments = {}
+    for source in sorted((truth / "experiments").glob("*.csv")):
+        name = f"versuche/{source.stem.replace('_', '-')}.txt"
+        _lab_export(source, target / name, LAB_EXPERIMENT)
+        experiments[source.stem] = name
     values = {
-        "sample_rate_Hz": LAB_RIG["rate"], "torque_constant_Nm_per_A": 1.1,
+        "sample_rate_Hz": LAB_RIG["rate"], "torque_constant_Nm_per_A": LAB_RIG["kt"],
         "lead_mm": LAB_RIG["lead"], "spring_constant_N_per_mm": LAB_RIG["spring"],
         "process_gain_rad_per_A_s": 375.0, "process_time_constant_s": 0.76,
         "max_speed_mm_per_s": 70.0, "stroke_mm": 40.0, "torque_constant_pct": 5.0,
         "damping_pct": 15.0, "spring_constant_pct": 5.0,
     }
+    sources = {"spring_constant_N_per_mm": "measured: static load test, 0-2 kN, our bench"}
     text = (target / "rig.toml").read_text(encoding="utf-8")
     section = None
     lines = []
@@ -161,20 +209,18 @@ def make_lab_folder(target: Path, scratch: Path) -> Path:
             value = 4.0 if (section, key) == ("position_part", "lead_mm") else values[key]
             assumed = ", assumed = true" if section == "position_part" and key.startswith(
                 "process_") else ""
-            line = f'{key} = {{ value = {value!r}, source = "our bench"{assumed} }}'
+            source = sources.get(key, "our bench")
+            line = f'{key} = {{ value = {value!r}, source = "{source}"{assumed} }}'
         lines.append(line)
+    lines += ["", "[csv]", 'delimiter = "\\t"', "skip_lines = 1",
+              *_column_map(LAB_IDENTIFICATION, "identification"),
+              *_column_map(LAB_EXPERIMENT, "experiments")]
     text = "\n".join(lines) + "\n"
-    text = text.replace("# [csv]\n# delimiter = \";\"\n# decimal = \",\"\n# [columns.identification]\n"
-                        "# time_s = { column = \"Time [ms]\", unit = \"ms\" }\n"
-                        "# current_cmd_A = { column = \"Current command [A]\", unit = \"A\" }\n"
-                        "# motor_angle_rad = { column = \"Motor angle [deg]\", unit = \"deg\" }\n",
-                        "[csv]\ndelimiter = \";\"\ndecimal = \",\"\n[columns.identification]\n"
-                        "time_s = { column = \"Time [ms]\", unit = \"ms\" }\n"
-                        "current_cmd_A = { column = \"Current command [A]\", unit = \"A\" }\n"
-                        "motor_angle_rad = { column = \"Motor angle [deg]\", unit = \"deg\" }\n")
     estimation = [exports["rbs_estimation_1"], exports["rbs_estimation_2"]]
     text = text.replace("estimation = []", "estimation = " + json.dumps(estimation))
     text = text.replace("validation = []", "validation = " + json.dumps(
         [exports["rbs_validation_1"]]))
+    text = text.replace("[experiments]\n", "[experiments]\n" + "".join(
+        f'{scenario} = "{name}"\n' for scenario, name in experiments.items()))
     (target / "rig.toml").write_text(text, encoding="utf-8")
     return target
