@@ -42,13 +42,21 @@ def design_note(designs, design_choices, *, choices_table: bool = False, constan
     from IPython.display import Markdown
 
     statement = designs.statement()
-    own = [row for row in design_choices.rows() if row["choice"] == "this rig's choice"]
-    if not own:
-        origin = ("Every design choice on this page is a **thesis design choice** (or, where "
-                  "the thesis specifies none, the book's default).")
-    else:
-        origin = ("Design choices of **this rig**: " + ", ".join(f"`{row['key']}`" for row in own)
-                  + "; every other choice is a thesis design choice (or the book's default).")
+    rows = design_choices.rows()
+    own = [row for row in rows if row["choice"] == "this rig's choice"]
+    method = [row for row in rows if row["choice"] == "thesis's method, this rig's number"]
+    origin = ""
+    if own:
+        origin += ("Design choices of **this rig**: " + ", ".join(f"`{row['key']}`" for row in own)
+                   + ". ")
+    if method:
+        origin += ("By the **thesis's method on this rig's plant**, not the thesis's number: "
+                   + "; ".join(f"`{row['key']}` ({row['value']}: {_method_number(designs, row)})"
+                               for row in method) + ". ")
+    origin += ("Every other design choice on this page is a **thesis design choice** (or, where "
+               "the thesis specifies none, the book's default)." if own or method else
+               "Every design choice on this page is a **thesis design choice** (or, where the "
+               "thesis specifies none, the book's default).")
     lines = [f"**Design for this data folder.** {statement} {origin}"]
     if constants is not None and constants.assumed:
         lines += ["", assumed_text(constants)]
@@ -57,6 +65,14 @@ def design_note(designs, design_choices, *, choices_table: bool = False, constan
         lines += [f"| `{row['key'].split('] ')[1]}` | {row['value']} | {row['source']} | "
                   f"{row['choice']} |" for row in design_choices.rows()]
     return Markdown("\n".join(lines))
+
+
+def _method_number(designs, row: dict) -> str:
+    """The number a choice made by the thesis's method came to on this rig."""
+    if row["key"] == "[design] gamma":
+        return f"gamma = {designs.ours.gamma:.4g}"
+    gain = designs.feedforward_gain
+    return "the filter itself" if gain is None else f"{gain:.4g}"
 
 
 def assumed_text(constants) -> str:
@@ -187,3 +203,48 @@ class CheckFailures:
     def __repr__(self) -> str:
         return (f"A check of this page failed ({self.topic}):\n"
                 + "\n".join(FAILURE_MARK + line for line in self.failures))
+
+
+def export_format(directory) -> "data.ImportSettings":
+    """How a data folder's logs are written (its ``[csv]`` and ``[columns.*]``), for the pages
+    that edit a scratch copy of a log (appendix B's broken-file demonstrations).
+
+    Parameters
+    ----------
+    directory
+        The data folder.
+
+    Returns
+    -------
+    fes.data.ImportSettings
+        The delimiter, decimal mark, skipped lines and column map of its ``rig.toml``.
+    """
+    import tomllib
+    from pathlib import Path
+
+    from fes import data
+
+    rig_toml = Path(directory) / data.RIG_FILE
+    return data.read_import_settings(tomllib.loads(rig_toml.read_text(encoding="utf-8")),
+                                     str(rig_toml))
+
+
+def export_header(settings, kind: str, column: str) -> str:
+    """The header a folder's logs give a contract column (its own, where the column map names
+    one).
+
+    Parameters
+    ----------
+    settings
+        The folder's :class:`fes.data.ImportSettings` (:func:`export_format`).
+    kind
+        ``"identification"`` or ``"experiment"``.
+    column
+        The contract's column, e.g. ``current_cmd_A``.
+
+    Returns
+    -------
+    str
+        The header as the logs write it.
+    """
+    return settings.column_map(kind).get(column, (column, 1.0))[0]

@@ -175,7 +175,7 @@ def _no_design(rig: RigData, cause: str) -> RigDataError:
                                  "raise W2 and W3's crossover (data/README.md, [design])")
 
 
-def _thesis_optimal_gamma() -> float:
+def thesis_optimal_gamma() -> float:
     """The optimal gamma of the thesis's plant (eq. 3.24, the reference folder's nominal process
     model) for the thesis's weights: the denominator of the ``thesis_ratio`` gamma rule."""
     from fes import choices, data, model, params, synthesis
@@ -233,7 +233,7 @@ def designs(rig: RigData) -> Designs:
         except failures as error:
             raise _no_design(rig, f"optimal synthesis: {str(error).strip().splitlines()[-1]}")
         try:
-            thesis_optimum = (_thesis_optimal_gamma()
+            thesis_optimum = (thesis_optimal_gamma()
                               if chosen.gamma.rule == choices.THESIS_RATIO else None)
             ours, rule = _central_by_rule(ours_tf, own_weights, chosen.gamma, optimal.gamma,
                                           thesis_optimum)

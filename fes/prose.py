@@ -165,6 +165,76 @@ def between(value: float, first: float, second: float, name: str = "the two") ->
     return "lies above both" if value > high else "lies below both"
 
 
+def closer(value: float, first: float, first_name: str, second: float,
+           second_name: str) -> str:
+    """Which of two values another lies nearer (on a log scale, for gains): ``"closer to the
+    high-frequency limit than to 0.05"``.
+
+    Parameters
+    ----------
+    value
+        The value placed (positive).
+    first, second
+        The two others (positive).
+    first_name, second_name
+        How the sentence names them.
+
+    Returns
+    -------
+    str
+        The phrase.
+    """
+    near_first = abs(math.log(value / first)) <= abs(math.log(value / second))
+    return (f"closer to {first_name} than to {second_name}" if near_first
+            else f"closer to {second_name} than to {first_name}")
+
+
+def feedforward_used(gain: float | None, label: str, thesis_constant: float) -> str:
+    """Which feedforward the rig's runs use and whose choice it is.
+
+    Parameters
+    ----------
+    gain
+        The constant gain used, or ``None`` where the filter Fs itself is used.
+    label
+        Whose choice (:func:`fes.choices.choice_label`).
+    thesis_constant
+        The thesis's constant of eq. 4.45.
+
+    Returns
+    -------
+    str
+        The sentence, with its full stop.
+    """
+    if gain is None:
+        return f"This rig's runs use the filter Fs itself ({label})."
+    if math.isclose(gain, thesis_constant, rel_tol=1e-12):
+        return f"This rig's runs use the thesis's constant {gain:g} ({label})."
+    return (f"This rig's runs use the constant {gain:.4g} ({label}), not the thesis's "
+            f"{thesis_constant:g}.")
+
+
+def compared(value: float, other: float, smaller_is_better: bool = True) -> str:
+    """``"does better than"``, ``"does worse than"`` or ``"does about as well as"`` (within
+    :data:`SAME`), for a value against another.
+
+    Parameters
+    ----------
+    value, other
+        The value judged and the one it is judged against.
+    smaller_is_better
+        Whether the smaller value is the better (a deviation, an error).
+
+    Returns
+    -------
+    str
+        The verb phrase.
+    """
+    if math.isclose(value, other, rel_tol=SAME):
+        return "does about as well as"
+    return "does better than" if (value < other) == smaller_is_better else "does worse than"
+
+
 def requirement_verdict(result: RequirementResult, room: float = ROOM) -> str:
     """One requirement's verdict: ``"met with room to spare"``, ``"met narrowly"``, ``"not
     met"`` or ``"not computed"``.
@@ -264,12 +334,13 @@ def bounds_sides(margin_pct: float, worst_gain: float) -> str:
     """
     margin_below, gain_above = margin_pct < 100.0, worst_gain > 1.0
     if margin_below and not gain_above:
-        return "Two numbers, one below and one above the line, and no contradiction"
+        return "Two numbers, one on each side of the line, and no contradiction"
     if margin_below:
         return "Two numbers, both on the wrong side of the line"
     if gain_above:
-        return "Two numbers on either side of the line, which cannot both hold: a grid point"
-    return "Two numbers, both on the right side of the line"
+        return ("Two numbers that cannot both hold (a margin of 100 % or more guarantees a gain "
+                "below 1 over the whole box), a numerical fault to report")
+    return "Two numbers, both on the safe side of the line"
 
 
 def sample_rate_sentence(sample_rate_Hz: float, thesis_sample_rate_Hz: float,
@@ -369,7 +440,7 @@ def constant_origin(constants: RigConstants, field: str) -> str:
 
 def spring_caveat(constants: RigConstants) -> str:
     """The robustness chapter's caveat on the spring, for where this rig's spring constant
-    comes from (:func:`constant_origin`).
+    comes from (:func:`constant_origin`): plain text, after a bullet's lead-in "The spring.".
 
     Parameters
     ----------
@@ -379,30 +450,27 @@ def spring_caveat(constants: RigConstants) -> str:
     Returns
     -------
     str
-        A markdown bullet's text (bold lead-in and sentences).
+        The sentences.
     """
     origin = constant_origin(constants, "spring_constant_N_per_m")
     source = constants.sources.get("spring_constant_N_per_m", "")
     tail = ("A lab should identify the force plant with the spring in (a chirp against a locked "
             "nut) before trusting the cancellation.")
+    plant = ("The identification of section 3.3 runs with the spring removed, so the resonance "
+             "that the whole design cancels, its frequency and its damping, rests on ")
     if origin == "inferred":
-        return ("**The spring was never measured.** The identification of section 3.3 runs with "
-                "the spring removed. The resonance that the whole design cancels, its frequency "
-                "and its damping, rests on a spring constant inferred (rig.toml: "
+        return (f"It was never measured. {plant}a spring constant inferred (rig.toml: "
                 f"\"{source}\"), not on a record of the force plant. " + tail)
     if origin == "assumed":
-        return ("**The spring constant is assumed.** rig.toml marks it `assumed = true`; the "
-                "resonance that the whole design cancels, its frequency and its damping, rests "
-                "on that guess, not on a record of the force plant. " + tail)
+        return (f"Its constant is assumed (rig.toml marks it assumed = true). {plant}that guess, "
+                "not on a record of the force plant. " + tail)
     if origin == "measured":
-        return ("**The spring was measured, the force plant was not identified.** rig.toml "
-                f"gives its constant as measured (\"{source}\"); the identification of section "
-                "3.3 runs with the spring removed, so the resonance that the design cancels "
-                "rests on that constant and the free stage's fit, not on a record of the force "
-                "plant. " + tail)
-    return ("**The spring is the virtual rig's.** Its constant is set in the synthetic rig's "
-            "truth, so the cancellation is exact up to the identification's error; on a real "
-            "bench it would rest on a measured constant. " + tail)
+        return (f"Its constant was measured (rig.toml: \"{source}\"), but the force plant was "
+                f"not identified. {plant}that constant and the free stage's fit, not on a "
+                "record of the force plant. " + tail)
+    return ("Its constant is set in the virtual rig's truth, so the cancellation is exact up "
+            "to the identification's error; on a real bench it would rest on a measured "
+            "constant. " + tail)
 
 
 def bench_name(synthetic: bool) -> str:
@@ -421,21 +489,82 @@ def bench_name(synthetic: bool) -> str:
     return "the virtual bench" if synthetic else "the bench"
 
 
-def plants_origin(is_reference: bool) -> str:
-    """Whose nominal motor-side plants a sentence is about: ``"the thesis's"`` on the reference
-    rig, ``"this rig's nominal (rig.toml's)"`` elsewhere.
+def plants_origin(is_reference: bool, nominal_given: bool) -> str:
+    """Whose motor-side plant P1 the "thesis" designs of a rig use: ``"the thesis's"`` on the
+    reference rig, ``"this rig's nominal (rig.toml's)"`` where ``rig.toml`` gives a nominal
+    process model, ``"this rig's identified"`` where it gives none (the identified one stands in).
 
     Parameters
     ----------
     is_reference
         Whether the rig is the thesis's reference data.
+    nominal_given
+        Whether ``rig.toml`` gives a nominal process model.
 
     Returns
     -------
     str
         The possessive phrase.
     """
-    return "the thesis's" if is_reference else "this rig's nominal (rig.toml's)"
+    if is_reference:
+        return "the thesis's"
+    return "this rig's nominal (rig.toml's)" if nominal_given else "this rig's identified"
+
+
+def sine_ratio_sentence(logged: float, continuous: float, sampled: float,
+                        synthetic: bool) -> str:
+    """Exercise 5.5's comparison of the logged 12 Hz amplitude ratio with the two predictions,
+    the words chosen from the three numbers and the logs' origin.
+
+    Parameters
+    ----------
+    logged
+        The ratio fitted to the sine experiment's log.
+    continuous, sampled
+        The ratios predicted by the continuous loop and by the sampled loop with one sample of
+        delay.
+    synthetic
+        Whether the logs are synthetic (the virtual bench, whose imperfections are known).
+
+    Returns
+    -------
+    str
+        The sentences, with their full stops.
+    """
+    higher = "sampled" if sampled > continuous else "continuous"
+    bench = bench_name(synthetic)
+    where = between(logged, continuous, sampled)
+    text = (f"The {higher} prediction is the higher one. {bench.capitalize()} logged "
+            f"{logged:.3f}, so its ratio {where}")
+    if synthetic:
+        return text + (" (the virtual bench has the delay, and also the drivers' lag and Coulomb "
+                       "friction, which take amplitude back).")
+    return text + ("; what is left over belongs to effects the model does not list (the drivers' "
+                   "lag, friction, the load cell's noise in the fit).")
+
+
+def twin_difference_sentence(synthetic: bool) -> str:
+    """Exercise 5.6's answer: what the bench has that the simulated twin lacks, for the logs'
+    origin.
+
+    Parameters
+    ----------
+    synthetic
+        Whether the logs are synthetic (the virtual bench, whose imperfections the top of the
+        page lists).
+
+    Returns
+    -------
+    str
+        The sentence, with its full stop.
+    """
+    if synthetic:
+        return ("The virtual bench adds Coulomb friction on both motors, the drivers' lag, one "
+                "sample of delay and load-cell noise (see the note at the top of this page); the "
+                "simulation has none of them.")
+    return ("The bench has what no model lists in full: friction on both motors, the drivers' "
+            "lag and limits, the computation delay and the load cell's noise; the simulation "
+            "has none of them.")
 
 
 def identified_models(values: Mapping[str, float]) -> str:
@@ -486,3 +615,51 @@ def sampled_loop_sentence(values: Mapping[str, float]) -> str:
                      f"phase margin {values[f'loop.{name}.phase_margin_deg']:.2f} deg, "
                      f"peak sensitivity {values[f'loop.{name}.peak_sensitivity']:.3f}")
     return "The bench's " + "; ".join(parts) + "."
+
+
+def sentences(values: Mapping[str, float], constants: RigConstants,
+              results: Iterable[RequirementResult], bandwidth_bound_Hz: float,
+              thesis_sample_rate_Hz: float) -> dict[str, str]:
+    """The computed sentences of one rig that depend only on its values, by name: what the tests
+    check against the numbers over the rig matrix.
+
+    Parameters
+    ----------
+    values
+        The computed values by dotted key (``python -m fes report --json``'s ``values``).
+    constants
+        The rig's constants (the data's origin).
+    results
+        The requirement results (:func:`fes.pipeline.requirement_results`).
+    bandwidth_bound_Hz
+        The rig's bandwidth requirement.
+    thesis_sample_rate_Hz
+        The thesis's sample rate (the reference ``rig.toml``'s).
+
+    Returns
+    -------
+    dict
+        Sentence name to text; a sentence whose values the rig lacks is left out.
+    """
+    v = values
+    rate = constants.sample_rate_Hz
+    crossover_rad_s = v["design.ours.gain_crossover_rad_s"]
+    out = {
+        "resonance_band": band_position(v["model.natural_frequency_Hz"], bandwidth_bound_Hz),
+        "sample_rate": sample_rate_sentence(rate, thesis_sample_rate_Hz,
+                                            crossover_rad_s / (2.0 * math.pi),
+                                            math.degrees(crossover_rad_s / rate)),
+        "feedforward_5mm": scaling(v["sim.feedforward_5mm_deviation_ratio"]),
+        "robust_performance": robust_performance(v["robust.ours.rp_margin_pct"],
+                                                 v["robust.ours.rp_worst_gain"]),
+        "bounds_sides": bounds_sides(v["robust.ours.rp_margin_pct"],
+                                     v["robust.ours.rp_worst_gain"]),
+        "requirements": requirements_sentence(results),
+        "spring_caveat": spring_caveat(constants),
+        "delay_trend": trend(v["loop.sampled.gain_margin_dB"],
+                             v["loop.sampled_delayed.gain_margin_dB"], plural=False),
+        "sampled_loop": sampled_loop_sentence(v),
+    }
+    if "ident.process_gain_rad_per_A_s" in v:
+        out["identified_models"] = identified_models(v)
+    return out

@@ -5,15 +5,16 @@ after switching back (appendix B).
 Every notebook executes through the real build on both rigs, so the notebooks' hidden cells (which
 assert the key numbers against the claims registry) run on the reference data, and every chapter
 is shown to work on a rig that is not the thesis's. The other rig is a lab's first hour
-(``conftest.make_lab_folder``): ``python -m fes init``, the lab's own exports of its RBS records
-(degrees, milliseconds, semicolons and decimal commas, its own headers and file names) read
-through a column map, two constants marked assumed, and no experiments. Its truth is far from the
-thesis's (Kp = 1500, Tp1 = 0.2 s, k = 100 N/mm, a 4 mm lead, sampled at 2 kHz), and its optimal
-gamma for the thesis's weights is above 1: the weights cannot be met, and the design falls back on
-the gamma rule. The pages built on it must show its own numbers (identified, designed, analysed,
-simulated for it), say that the weights are not met, flag the assumed constants, read "no data"
-for the experiments, carry no text that is true only of the thesis's reference data, and every
-thesis comparison must read n/a.
+(``conftest.make_lab_folder``, issue 23): ``python -m fes init``, the lab's own exports as its
+logger writes them (a preamble line, tabs, German headers, ms, mA, encoder counts, kN,
+micrometres, its own file names), untouched, read through a column map and ``skip_lines = 1``;
+all five experiments; a measured spring and two assumed constants; no ``[design]``. Its truth is
+not the thesis's (Kp = 1000, Tp1 = 0.08 s, kt = 0.9 N m/A, k = 380 N/mm, a 6 mm lead, Coulomb
+friction, sampled at 1500 Hz), and its feedforward constant and gamma bound come from the
+thesis's method on its own plant. The pages built on it must show its own numbers (identified,
+designed, analysed, simulated for it), say which choices are the thesis's method, flag the
+assumed constants, carry no text that is true only of the thesis's reference data, and every
+sentence computed from the numbers must agree with them; every thesis comparison reads n/a.
 
 The builds write to a scratch folder (``--path-output``) but share the stage cache and the
 executed-notebook caches of ``_build/.fes-cache`` with the developer's and CI's own builds.
@@ -37,6 +38,7 @@ import yaml
 
 from conftest import LAB_RIG, make_lab_folder
 from fes import cache, claims, data, pipeline, sphinxext
+from sentences import check_sentences
 
 ROOT = Path(__file__).resolve().parent.parent
 JUPYTER_BOOK = Path(sys.executable).with_name("jupyter-book")
@@ -138,9 +140,12 @@ def builds(own_rig, tmp_path_factory, timings) -> dict[str, Build]:
     """
     site, other = tmp_path_factory.mktemp("site"), tmp_path_factory.mktemp("site-own")
     started = {"reference": (start_build(site, None), site)}
+    begun = time.perf_counter()
     make_lab_folder(own_rig, tmp_path_factory.mktemp("lab-scratch"))
+    (own_rig.parent / "logs-before.json").write_text(json.dumps(log_digests(own_rig)))
     started["own_first"] = (start_build(other, own_rig), other)
     done = {name: finish_build(process, output) for name, (process, output) in started.items()}
+    timings["lab path: fes init to a built book"] = f"{time.perf_counter() - begun:.0f} s"
     for name, folder in (("unchanged", None), ("own", own_rig), ("back", None)):
         done[name] = build(site, folder)
     for name, result in done.items():
@@ -148,6 +153,14 @@ def builds(own_rig, tmp_path_factory, timings) -> dict[str, Build]:
         timings[f"book build: {name}"] = (f"{result.seconds:.0f} s, "
                                           f"{len(result.executed)} notebooks executed")
     return done
+
+
+def log_digests(folder: Path) -> dict[str, str]:
+    """Every file of a data folder by its SHA-256 (to show that no log was edited)."""
+    import hashlib
+
+    return {path.relative_to(folder).as_posix(): hashlib.sha256(path.read_bytes()).hexdigest()
+            for path in sorted(folder.rglob("*")) if path.is_file()}
 
 
 def test_the_reference_build_executes_every_notebook_and_writes_its_ledger(builds):
@@ -194,8 +207,8 @@ def test_pages_that_show_the_design_say_what_it_meets_and_whose_choices_it_uses(
         assert "The performance weights are met" in reference, name
         assert "thesis design choice" in reference, name
         own = builds["own"].pages[name]
-        assert "The performance weights are NOT met" in own, name
-        assert "no controller can meet them" in own, name
+        assert "The performance weights are met" in own, name
+        assert "thesis's method on this rig's plant" in visible_text(own).replace("’", "'"), name
     assert "this rig's choice" not in builds["own"].pages["appB_own_rig"]
     for name in DESIGN_PAGES + ("ch03_model", "ch03_identification"):
         assert "Assumed, not measured" in builds["own"].pages[name], name
@@ -230,7 +243,7 @@ def test_a_labs_book_carries_no_text_true_only_of_the_thesis_reference(builds):
     reference = " ".join(visible_text(page).replace("’", "'")
                          for page in builds["reference"].pages.values())
     assert "The data are synthetic" in reference and "truth we planted" in reference
-    assert "No experiment logs in this folder" in builds["own"].pages["ch05_experiments"]
+    assert "measured logs of this folder" in visible_text(builds["own"].pages["ch05_experiments"])
     assert "measured logs of this folder" in visible_text(builds["own"].pages[
         "ch03_identification"])
     assert "designed for another plant" in builds["own"].pages["ch04_design"]
@@ -256,9 +269,9 @@ def test_switching_the_data_folder_shows_the_new_rig_on_every_page(builds, own_r
     assert own.ledger["data"] == str(own_rig.resolve())
     assert own.ledger["reference"] is False
     experiment_claims = sum(claim.value.startswith("exp.") for claim in claims.CLAIMS)
-    assert {claim["status"] for claim in own.ledger["claims"]} == {"n/a", "no data"}
-    assert own.ledger["counts"]["no data"] == experiment_claims
-    assert own.ledger["counts"]["n/a"] == len(claims.CLAIMS) - experiment_claims
+    assert experiment_claims > 0  # the lab logged all five experiments: every claim is computed
+    assert {claim["status"] for claim in own.ledger["claims"]} == {"n/a"}
+    assert own.ledger["counts"]["n/a"] == len(claims.CLAIMS)
     # The ledger page itself shows the new rig, not the reference's statuses.
     assert "reproduced</td>" not in own.pages["ledger"]
     assert "differs</td>" not in own.pages["ledger"]
@@ -304,11 +317,18 @@ def test_the_own_rig_is_identified_designed_and_simulated_for_itself(own_rig, bu
     rig = data.load(own_rig)
     assert not rig.is_reference and not rig.synthetic
     assert rig.constants.spring_constant_N_per_m == pytest.approx(LAB_RIG["spring"] * 1e3)
-    assert rig.constants.sample_rate_Hz == LAB_RIG["rate"] and not rig.experiments
+    assert rig.constants.sample_rate_Hz == LAB_RIG["rate"] and len(rig.experiments) == 5
     own = report["values"]
     assert own["ident.process_gain_rad_per_A_s"] == pytest.approx(LAB_RIG["kp"], rel=0.01)
     assert own["ident.process_time_constant_s"] == pytest.approx(LAB_RIG["tp"], rel=0.01)
-    assert not report["design"]["weights_met"] and own["design.optimal.gamma"] > 1.0
+    # The thesis's method on its own plant, not the thesis's numbers (issue 23).
+    assert report["design"]["gamma_rule_applied"] == "thesis_ratio"
+    from fes import choices
+
+    assert own["design.ours.gamma"] == pytest.approx(
+        choices.thesis_choices().gamma.value / pipeline.thesis_optimal_gamma()
+        * own["design.optimal.gamma"], rel=1e-9)
+    assert own["design.feedforward_gain_used"] == pytest.approx(own["ff.ours.constant_gain"])
     reference = pipeline.compute_values(data.load())
     for key in ("model.natural_frequency_rad_s", "design.optimal.gamma",
                 "design.ours.gain_margin_dB", "design.ours.bandwidth_Hz",
@@ -318,4 +338,44 @@ def test_the_own_rig_is_identified_designed_and_simulated_for_itself(own_rig, bu
     assert pipeline.plants(rig).ours.process_gain_rad_per_A_s == pytest.approx(
         own["ident.process_gain_rad_per_A_s"])
     assert own["design.ours.internally_stable"] == 1.0
-    assert {record["status"] for record in report["claims"]} == {"n/a", "no data"}
+    assert {record["status"] for record in report["claims"]} == {"n/a"}
+
+
+def test_the_labs_exports_are_read_as_they_come_and_never_edited(own_rig, builds):
+    before = json.loads((own_rig.parent / "logs-before.json").read_text())
+    assert log_digests(own_rig) == before
+    first = (own_rig / "messungen" / "rbs_lauf01.txt").read_text(encoding="utf-8")
+    assert first.startswith("Messdaten-Export") and "\t" in first  # preamble and tabs, as logged
+    status = subprocess.run([sys.executable, "-m", "fes", "check", "--data", str(own_rig)],
+                            capture_output=True, text=True)
+    assert status.returncode == 0 and status.stdout.rstrip().endswith("OK"), status.stderr
+    assert status.stderr == ""
+    for name in ("own", "own_first"):
+        assert "Traceback" not in builds[name].log and "ERROR" not in builds[name].log, name
+
+
+def test_the_labs_sentences_agree_with_its_numbers(own_rig, builds, report):
+    rig = data.load(own_rig)
+    values = report["values"]
+    said = check_sentences(rig, values, pipeline.requirement_results(rig))
+    pages = {name: visible_text(page).replace("’", "'") for name, page in
+             builds["own"].pages.items()}
+    # The sentences of issue 23, now chosen from this rig's numbers.
+    assert said["resonance_band"] in pages["ch03_model"]
+    assert "rig's 1500 Hz" in pages["ch04_design"] and "1000 Hz is high enough" in (
+        pages["ch04_design"])
+    assert "With the thesis's $P_1$" not in pages["ch04_design"]
+    assert "this rig's identified" in pages["ch04_design"]
+    assert "never measured" not in pages["ch04_robustness"]
+    assert "was measured" in pages["ch04_robustness"]
+    assert said["robust_performance"] in pages["ch04_robustness"]
+    assert said["feedforward_5mm"] in pages["ch05_simulation"]
+    assert "with room to spare. The whole" not in pages["ch05_simulation"]
+    assert said["requirements"] in pages["ch05_simulation"]
+    assert "warning at the top" not in pages["ch05_experiments"]
+    assert "logged (the bench)" in pages["ch05_experiments"]
+    assert "happen to grow" not in pages["ch06_conclusions"]
+    assert "(50 Hz)" in pages["ch03_identification"] and "thesis's truth" in (
+        pages["ch03_identification"])
+    # One Kp: both fits, each named, on the ledger page.
+    assert said["identified_models"] in pages["ledger"]

@@ -17,6 +17,7 @@ import math
 import pytest
 
 from fes import cli, data, pipeline
+from sentences import check_sentences
 
 RIGS = {
     # name: (seed, Kp, Tp1, spring N/mm, lead mm, sample rate Hz)
@@ -76,6 +77,15 @@ def test_a_rig_unlike_the_thesis_gets_a_complete_report(name, tmp_path, capsys, 
     assert values["exp.sine_command_amplitude_N"] == pytest.approx(100.0, rel=0.01)
     rig = data.load(folder)
     timing = pipeline.experiments(rig).timing["step_disturbance_10mm"]
+    # Every computed sentence says what this rig's numbers say (tests/sentences.py).
+    check_sentences(rig, values, pipeline.requirement_results(rig))
+    # The bench's loop, with and without one sample of delay, under names that say so.
+    for loop in ("sampled", "sampled_delayed"):
+        for key in ("gain_margin_dB", "phase_margin_deg", "peak_sensitivity"):
+            assert math.isfinite(values[f"loop.{loop}.{key}"])
+    assert values["loop.sampled_delayed.phase_margin_deg"] < values["loop.sampled.phase_margin_deg"]
+    # Both identified models, each named.
+    assert [model["values"] for model in document["identification"]] == ["ident.", "ident.linear."]
     assert timing.move_time_s == pytest.approx(2.0) and timing.move_mm == pytest.approx(10.0)
     assert timing.step_time_s == pytest.approx(1.0) and timing.step_N == pytest.approx(1000.0)
     timings[f"rig matrix, {name}"] = (
