@@ -125,6 +125,9 @@ def test_init_writes_a_blank_folder_that_names_what_to_fill_in(tmp_path, capsys)
     assert status == 0, err
     text = (folder / "rig.toml").read_text()
     assert "750" not in text and "0.054" not in text and "320" not in text
+    # The numbers the thesis derived for its own plant are not written: the rules are.
+    assert "0.9807" not in text and 'rule = "constant"' not in text
+    assert "thesis's method on its own plant" in text and "# skip_lines = 1" in text
     assert (folder / "identification").is_dir() and "thesis reference" not in (
         folder / "README.md").read_text()
     status, out, err = run(capsys, "check", "--data", str(folder))
@@ -141,7 +144,8 @@ def test_the_lab_path_from_raw_exports_to_a_report(tmp_path, capsys):
     folder = make_lab_folder(tmp_path / "bench", tmp_path / "scratch")
     status, out, err = run(capsys, "check", "--data", str(folder))
     assert status == 0, err
-    assert "measured logs" in out and "no experiment logs" in out
+    assert "measured logs" in out and "experiment (sine_12Hz): versuche/sine-12Hz.txt" in out
+    assert "by the thesis's method on this rig's plant, not the thesis's number" in out
     assert "assumed, not measured: [position_part] process_gain_rad_per_A_s" in out
     status, out, err = run(capsys, "identify", "--data", str(folder), "--json")
     model = json.loads(out)["model"]

@@ -168,11 +168,22 @@ def test_design_choices_are_the_thesis_s_when_absent(rig_folder):
     end = text.index("# Logs by role")
     (rig_folder / "rig.toml").write_text(text[:start] + text[end:])
     bare = data.load(rig_folder)
-    assert bare.design == choices.thesis_choices() and bare.design.all_thesis
+    # Not the reference any more: the two numbers the thesis derived for its own plant become
+    # the thesis's method on this rig's plant; every other choice is the thesis's.
+    method = choices.by_thesis_method(choices.thesis_choices())
+    assert bare.design == method and bare.design.all_thesis
+    assert bare.design.feedforward.rule == "mean_gain" and bare.design.feedforward.value is None
+    assert bare.design.gamma.rule == choices.THESIS_RATIO
+    assert bare.design.gamma.value == choices.thesis_choices().gamma.value
+    labels = {row["key"]: row["choice"] for row in bare.design.rows()}
+    assert labels["[design] gamma"] == labels["[design] feedforward"] == (
+        "thesis's method, this rig's number")
+    assert labels["[design] W1"] == "thesis design choice"
     edit_rig(rig_folder, "# Logs by role",
              '[design]\nposition_bandwidth_rad_per_s = { value = 60.0, source = "ours" }\n'
              "# Logs by role")
     changed = data.load(rig_folder).design
+    assert changed.given == ("position_bandwidth_rad_per_s",)
     assert changed.position_bandwidth_rad_per_s.value == 60.0
     assert not changed.position_bandwidth_rad_per_s.thesis and not changed.all_thesis
     labels = {row["key"]: row["choice"] for row in changed.rows()}
