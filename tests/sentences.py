@@ -37,7 +37,7 @@ def check_sentences(rig: RigData, values: Mapping[str, float], results) -> dict[
     delay_deg = math.degrees(v["design.ours.gain_crossover_rad_s"] / rate)
     sentence = said["sample_rate"]
     assert "the thesis" in sentence.lower()
-    assert (f"{rate:g} Hz" in sentence) is (rate != thesis_sample_rate_Hz())
+    assert (f"this rig's {rate:g} Hz" in sentence) is (rate != thesis_sample_rate_Hz())
     assert ("does not hold for the margins" in sentence) is (delay_deg > prose.DELAY_MATTERS_DEG)
 
     # "cuts / multiplies the largest deviation"

@@ -36,8 +36,21 @@ def test_report_json_prints_the_registry(capsys):
     status, out, err = run(capsys, "report", "--json")
     assert status == 0, err
     document = json.loads(out)
-    assert set(document) == {"data", "design", "requirements", "claims", "values",
-                             "invalid_values"}
+    assert set(document) == {"data", "design", "requirements", "identification", "claims",
+                             "values", "invalid_values"}
+    # The bench's loop (the sampled loop, with and without one sample of delay), named.
+    values = document["values"]
+    for loop in ("sampled", "sampled_delayed"):
+        assert {f"loop.{loop}.{key}" for key in ("gain_margin_dB", "phase_margin_deg",
+                                                 "peak_sensitivity")} <= set(values)
+    assert values["loop.sampled_delayed.phase_margin_deg"] < values["loop.sampled.phase_margin_deg"]
+    assert values["loop.sampled_delayed.peak_sensitivity"] > values["loop.sampled.peak_sensitivity"]
+    # One Kp: the design's model and the thesis-structure fit, each named.
+    models = document["identification"]
+    assert models[0]["process_gain_rad_per_A_s"] == values["ident.process_gain_rad_per_A_s"]
+    assert models[1]["process_gain_rad_per_A_s"] == values[
+        "ident.linear.process_gain_rad_per_A_s"]
+    assert "Coulomb friction" in models[0]["model"] and "eq. 3.23" in models[1]["model"]
     met = {r["key"]: r["met"] for r in document["requirements"]}
     assert met == {"force_at_max_speed_N": False, "max_force_error_N": True,
                    "bandwidth_Hz": True, "steady_state_error_N": True}
