@@ -122,6 +122,8 @@ class ImportSettings:
     decimal: str = "."
     columns: Mapping[str, Mapping[str, ColumnSource]] = field(
         default_factory=lambda: MappingProxyType({}))
+    skip_lines: int = 0
+    """Lines before the header that are skipped whatever they hold (a logger's preamble)."""
 
     def column_map(self, kind: str) -> Mapping[str, ColumnSource]:
         return self.columns.get(kind, MappingProxyType({}))
@@ -156,11 +158,15 @@ def read_import_settings(document: dict, where: str) -> ImportSettings:
     if not isinstance(csv_table, dict):
         raise RigDataError(where, "[csv] is not a table", key="csv")
     for key in csv_table:
-        if key not in ("delimiter", "decimal", "description"):
+        if key not in ("delimiter", "decimal", "skip_lines", "description"):
             raise RigDataError(where, "unknown key", key=f"[csv] {key}",
-                               expected="delimiter, decimal")
+                               expected="delimiter, decimal, skip_lines")
     delimiter = csv_table.get("delimiter", ",")
     decimal = csv_table.get("decimal", ".")
+    skip_lines = csv_table.get("skip_lines", 0)
+    if isinstance(skip_lines, bool) or not isinstance(skip_lines, int) or skip_lines < 0:
+        raise RigDataError(where, f"{skip_lines!r} is not a number of lines",
+                           key="[csv] skip_lines", expected="a whole number, 0 or more")
     if delimiter not in (",", ";", "\t", "|"):
         raise RigDataError(where, f"{shown(delimiter)} is not a delimiter fes reads",
                            key="[csv] delimiter", expected='",", ";", "\\t" or "|"')
@@ -224,7 +230,8 @@ def read_import_settings(document: dict, where: str) -> ImportSettings:
                                            int(sign), per_rev)
         columns["identification" if kind == "identification" else "experiment"] = (
             MappingProxyType(mapping))
-    return ImportSettings(delimiter.replace("\\t", "\t"), decimal, MappingProxyType(columns))
+    return ImportSettings(delimiter.replace("\\t", "\t"), decimal, MappingProxyType(columns),
+                          skip_lines=skip_lines)
 
 
 class RigDataError(ValueError):
@@ -663,13 +670,21 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
     if not path.is_file():
         raise RigDataError(where, "not a file", expected=f"a {kind} log listed in rig.toml")
     text = read_text(path, where)
+    skipped = settings.skip_lines
+    if skipped:
+        kept = text.split("\n")
+        if len(kept) <= skipped:
+            raise RigDataError(where, f"only {len(kept)} lines, and [csv] skip_lines = {skipped}",
+                               key="[csv] skip_lines", expected="the lines before the header")
+        text = "\n".join(kept[skipped:])
     comments: list[str] = []
     header: list[str] | None = None
     header_line = 0
+    header_text = ""
     rows: list[list[str]] = []
     line_numbers: list[int] = []
     reader = csv.reader(io.StringIO(text, newline=""), delimiter=settings.delimiter)
-    for number, fields in _csv_records(reader, text, where):
+    for number, fields in _csv_records(reader, text, where, skipped):
         if not fields or all(not f.strip() for f in fields):
             continue
         if fields[0].lstrip().startswith("#"):
@@ -679,11 +694,16 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
         if header is None:
             header = [f.strip() for f in fields]
             header_line = number
+            header_text = settings.delimiter.join(fields)
             continue
         rows.append(fields)
         line_numbers.append(number)
     if header is None:
         raise RigDataError(where, "no header line", expected="a header: " + ",".join(columns))
+    wanted_headers = [source[column] for column in columns]
+    if not all(wanted in header for wanted in wanted_headers):
+        _suggest_skip_lines(rows, line_numbers, wanted_headers, header, header_line, header_text,
+                            where)
     if len(header) == 1:
         for separator, name in ((";", "semicolons"), ("\t", "tabs"), ("|", "bars"),
                                 (",", "commas")):
@@ -709,7 +729,8 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
         if column in mapping:
             near = _suggest(wanted, unknown)
             raise RigDataError(where, f"the header has no '{wanted}', which rig.toml maps to "
-                                      f"{column}" + (f"; '{near}', a misspelling?" if near else ""),
+                                      f"{column}" + (f"; '{near}', a misspelling?" if near else "")
+                               + f"; the line taken as the header {_begins(header_text)}",
                                column=wanted, line=header_line,
                                expected=f"the header that [columns.{table}] {column} names")
         stem, unit = _header_stem(column)
@@ -726,9 +747,14 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
                        f"own header under [columns.{table}] of rig.toml)" if near
                        else f"missing from the header (map your own header under "
                             f"[columns.{table}] of rig.toml)")
-        raise RigDataError(where, problem, column=column, line=header_line,
+        raise RigDataError(where, problem + f"; the line taken as the header "
+                                  f"{_begins(header_text)}", column=column, line=header_line,
                            expected="columns " + ", ".join(columns))
 
+    units = _unit_row(rows[0], settings.decimal) if rows else None
+    if units is not None:
+        _check_unit_row(units, header, source, mapping, line_numbers[0], where)
+        rows, line_numbers = rows[1:], line_numbers[1:]
     width = len(header)
     for fields, number in zip(rows, line_numbers):
         if any("\n" in f or "\r" in f for f in fields):
@@ -756,6 +782,113 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
     _check_time(data["time_s"], line_numbers, sample_rate_Hz, where)
     return Log(name=name, kind=kind, role=role, columns=MappingProxyType(data),
                comments=tuple(comments), sources=MappingProxyType(sources))
+
+
+def _begins(line: str, width: int = 40) -> str:
+    """``begins 'Zeit [ms]<TAB>Strom...'``: the first characters of a line, tabs shown."""
+    shown = line.strip().replace("\t", "<TAB>")
+    return f"begins '{shown[:width]}" + ("...'" if len(shown) > width else "'")
+
+
+def _suggest_skip_lines(rows: list[list[str]], line_numbers: list[int], wanted: list[str],
+                        header: list[str], header_line: int, header_text: str, where: str,
+                        search: int = 50) -> None:
+    """Raise the header error that suggests ``[csv] skip_lines`` when one of the first
+    ``search`` lines after the one taken as the header has every header the column map names.
+
+    Parameters
+    ----------
+    rows, line_numbers
+        The lines after the one taken as the header, split, and their 1-based line numbers.
+    wanted
+        The headers the column map (or the contract) names.
+    header, header_line, header_text
+        The line taken as the header: its fields, its number and its text.
+    where
+        The file, as the error names it.
+    """
+    for fields, number in zip(rows[:search], line_numbers[:search]):
+        if all(name in [f.strip() for f in fields] for name in wanted):
+            missing = next(name for name in wanted if name not in header)
+            raise RigDataError(
+                where, f"the line taken as the header {_begins(header_text)} and has no "
+                       f"'{missing}'; line {number} has every column rig.toml names",
+                line=header_line,
+                expected=f"skip_lines = {number - 1} under [csv] in rig.toml (the lines before "
+                         "the header, whatever they hold)")
+
+
+UNIT_ALIASES: Mapping[str, str] = MappingProxyType({
+    "sec": "s", "msec": "ms", "usec": "us", "µs": "us", "μs": "us", "amp": "A", "µm": "um",
+    "μm": "um", "degree": "deg", "degrees": "deg", "°": "deg", "cnt": "counts",
+    "inc": "counts", "count": "counts"})
+"""Spellings of a unit row's cells that mean a unit of :data:`UNITS`."""
+
+
+def _unit_row(fields: list[str], decimal: str) -> list[str] | None:
+    """The cells of a unit row (the first line under the header holds no number, only units
+    such as ``s``, ``[ms]`` or ``(A)``), stripped of their brackets; ``None`` for a data row.
+
+    Parameters
+    ----------
+    fields
+        The first line under the header, split.
+    decimal
+        The export's decimal mark.
+
+    Returns
+    -------
+    list of str or None
+        The units, one per field (empty where a field is blank), or ``None``.
+    """
+    cells = [f.strip() for f in fields]
+    if not any(cells):
+        return None
+    for cell in cells:
+        try:
+            float(cell.replace(",", ".") if decimal == "," else cell)
+            return None
+        except ValueError:
+            pass
+    return [cell.strip("[]()") .strip() for cell in cells]
+
+
+def _check_unit_row(units: list[str], header: list[str], source: Mapping[str, str],
+                    mapping: Mapping[str, tuple[str, float]], number: int, where: str) -> None:
+    """A unit row must agree with the units ``rig.toml`` declares (or the contract's, for an
+    unmapped column) wherever it names a unit fes knows; cells it does not know are ignored.
+
+    Parameters
+    ----------
+    units
+        The unit row's cells, without brackets.
+    header
+        The header's fields.
+    source
+        Contract column to the export's header.
+    mapping
+        Contract column to the export's header and the factor to the contract's unit.
+    number
+        The unit row's line number.
+    where
+        The file, as the error names it.
+    """
+    for column, name in source.items():
+        index = header.index(name)
+        written = units[index] if index < len(units) else ""
+        unit = UNIT_ALIASES.get(written, UNIT_ALIASES.get(written.lower(), written))
+        allowed = UNITS[contract_unit(column)]
+        if unit not in allowed or unit == "counts":
+            continue
+        factor = mapping.get(column, (name, 1.0))[1]
+        if not math.isclose(allowed[unit], factor, rel_tol=1e-12):
+            declared = next((u for u, f in allowed.items() if math.isclose(f, factor)), None)
+            raise RigDataError(
+                where, f"the unit row says '{written}', rig.toml " + (
+                    f"says unit = \"{declared}\"" if column in mapping and declared
+                    else "maps no unit (the contract's is " + contract_unit(column) + ")"),
+                column=name, line=number,
+                expected=f'unit = "{unit}" in [columns.*] {column} of rig.toml')
 
 
 def read_text(path: Path, where: str) -> str:
@@ -811,11 +944,12 @@ def _listed_path(root: Path, name: str, where: str, key: str) -> Path:
     return path
 
 
-def _csv_records(reader, text: str, where: str):
+def _csv_records(reader, text: str, where: str, skipped: int = 0):
     """(line, fields) of each record of a CSV reader, a fault of the CSV itself (a field that
     opens with a quote and runs past the reader's field limit) as one :class:`RigDataError`
-    naming the line where the record starts."""
-    number = 0
+    naming the line where the record starts; ``skipped`` lines before ``text`` (``[csv]
+    skip_lines``) count in the line numbers."""
+    number = skipped
     start = 1
     while True:
         try:
@@ -827,7 +961,7 @@ def _csv_records(reader, text: str, where: str):
             quoted = start <= len(lines) and '"' in lines[start - 1]
             raise RigDataError(where, ("a field opens with a quote (\") that is never closed, "
                                        "so it swallows the rest of the file" if quoted
-                                       else f"not readable as CSV: {exc}"), line=start,
+                                       else f"not readable as CSV: {exc}"), line=start + skipped,
                                expected="numbers without quotes") from None
         number += 1
         start = reader.line_num + 1
@@ -1019,9 +1153,11 @@ def load(directory: str | os.PathLike | None = None) -> RigData:
     file_digests = {Path(name).as_posix(): file_digest(root / name) for name in covered}
     folder_fingerprint = _combine(sorted(file_digests.items(), key=lambda item: Path(item[0])))
     digests = _file_digests(root)
+    is_reference = folder_fingerprint == reference_fingerprint()
+    if not is_reference:
+        design = choices.by_thesis_method(design)
     return RigData(directory=root, constants=constants, design=design, requirements=wanted,
                    identification=tuple(identification),
                    experiments=MappingProxyType(experiments), fingerprint=folder_fingerprint,
-                   is_reference=folder_fingerprint == reference_fingerprint(),
-                   content_digest=_combine(digests),
+                   is_reference=is_reference, content_digest=_combine(digests),
                    file_digests=MappingProxyType(file_digests))

@@ -36,8 +36,21 @@ def test_report_json_prints_the_registry(capsys):
     status, out, err = run(capsys, "report", "--json")
     assert status == 0, err
     document = json.loads(out)
-    assert set(document) == {"data", "design", "requirements", "claims", "values",
-                             "invalid_values"}
+    assert set(document) == {"data", "design", "requirements", "identification", "claims",
+                             "values", "invalid_values"}
+    # The bench's loop (the sampled loop, with and without one sample of delay), named.
+    values = document["values"]
+    for loop in ("sampled", "sampled_delayed"):
+        assert {f"loop.{loop}.{key}" for key in ("gain_margin_dB", "phase_margin_deg",
+                                                 "peak_sensitivity")} <= set(values)
+    assert values["loop.sampled_delayed.phase_margin_deg"] < values["loop.sampled.phase_margin_deg"]
+    assert values["loop.sampled_delayed.peak_sensitivity"] > values["loop.sampled.peak_sensitivity"]
+    # One Kp: the design's model and the thesis-structure fit, each named.
+    models = document["identification"]
+    assert models[0]["process_gain_rad_per_A_s"] == values["ident.process_gain_rad_per_A_s"]
+    assert models[1]["process_gain_rad_per_A_s"] == values[
+        "ident.linear.process_gain_rad_per_A_s"]
+    assert "Coulomb friction" in models[0]["model"] and "eq. 3.23" in models[1]["model"]
     met = {r["key"]: r["met"] for r in document["requirements"]}
     assert met == {"force_at_max_speed_N": False, "max_force_error_N": True,
                    "bandwidth_Hz": True, "steady_state_error_N": True}
@@ -126,6 +139,9 @@ def test_init_writes_a_blank_folder_that_names_what_to_fill_in(tmp_path, capsys)
     assert status == 0, err
     text = (folder / "rig.toml").read_text()
     assert "750" not in text and "0.054" not in text and "320" not in text
+    # The numbers the thesis derived for its own plant are not written: the rules are.
+    assert "0.9807" not in text and 'rule = "constant"' not in text
+    assert "thesis's method on its own plant" in text and "# skip_lines = 1" in text
     assert (folder / "identification").is_dir() and "thesis reference" not in (
         folder / "README.md").read_text()
     status, out, err = run(capsys, "check", "--data", str(folder))
@@ -142,7 +158,8 @@ def test_the_lab_path_from_raw_exports_to_a_report(tmp_path, capsys):
     folder = make_lab_folder(tmp_path / "bench", tmp_path / "scratch")
     status, out, err = run(capsys, "check", "--data", str(folder))
     assert status == 0, err
-    assert "measured logs" in out and "no experiment logs" in out
+    assert "measured logs" in out and "experiment (sine_12Hz): versuche/sine-12Hz.txt" in out
+    assert "by the thesis's method on this rig's plant, not the thesis's number" in out
     assert "assumed, not measured: [position_part] process_gain_rad_per_A_s" in out
     status, out, err = run(capsys, "identify", "--data", str(folder), "--json")
     model = json.loads(out)["model"]

@@ -168,11 +168,22 @@ def test_design_choices_are_the_thesis_s_when_absent(rig_folder):
     end = text.index("# Logs by role")
     (rig_folder / "rig.toml").write_text(text[:start] + text[end:])
     bare = data.load(rig_folder)
-    assert bare.design == choices.thesis_choices() and bare.design.all_thesis
+    # Not the reference any more: the two numbers the thesis derived for its own plant become
+    # the thesis's method on this rig's plant; every other choice is the thesis's.
+    method = choices.by_thesis_method(choices.thesis_choices())
+    assert bare.design == method and bare.design.all_thesis
+    assert bare.design.feedforward.rule == "mean_gain" and bare.design.feedforward.value is None
+    assert bare.design.gamma.rule == choices.THESIS_RATIO
+    assert bare.design.gamma.value == choices.thesis_choices().gamma.value
+    labels = {row["key"]: row["choice"] for row in bare.design.rows()}
+    assert labels["[design] gamma"] == labels["[design] feedforward"] == (
+        "thesis's method, this rig's number")
+    assert labels["[design] W1"] == "thesis design choice"
     edit_rig(rig_folder, "# Logs by role",
              '[design]\nposition_bandwidth_rad_per_s = { value = 60.0, source = "ours" }\n'
              "# Logs by role")
     changed = data.load(rig_folder).design
+    assert changed.given == ("position_bandwidth_rad_per_s",)
     assert changed.position_bandwidth_rad_per_s.value == 60.0
     assert not changed.position_bandwidth_rad_per_s.thesis and not changed.all_thesis
     labels = {row["key"]: row["choice"] for row in changed.rows()}
@@ -656,3 +667,64 @@ def test_the_fingerprint_covers_rig_toml_and_the_listed_logs_only(rig_folder):
     assert list(after.file_digests) == ["rig.toml"] + [
         log.name for log in after.identification] + [log.name for log in after.experiments.values()]
     assert after.published_files() == tuple(after.file_digests) + ("README.md",)
+
+
+def logger_export(path: Path, preamble: tuple[str, ...] = ("Logger XY v2 export\tch=3",),
+                  units: str | None = "ms\tmA\tdeg", samples: int = 200) -> Path:
+    """A tab-separated export as a logger writes it: preamble lines, a header, a unit row."""
+    lines = list(preamble) + ["Zeit [ms]\tStrom [mA]\tWinkel [deg]"]
+    lines += [units] if units is not None else []
+    lines += [f"{i}\t{100 * (-1) ** i}\t{0.1 * i:.3f}" for i in range(samples)]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+LOGGER_MAP = {"identification": {
+    "time_s": {"column": "Zeit [ms]", "unit": "ms"},
+    "current_cmd_A": {"column": "Strom [mA]", "unit": "mA"},
+    "motor_angle_rad": {"column": "Winkel [deg]", "unit": "deg"}}}
+
+
+def read_export(path: Path, skip_lines: int = 0) -> data.Log:
+    settings = data.read_import_settings(
+        {"csv": {"delimiter": "\t", "skip_lines": skip_lines}, "columns": LOGGER_MAP}, "rig.toml")
+    return data.read_log(path, data.IDENTIFICATION_COLUMNS, 1000.0, name="a",
+                         kind="identification", role="estimation", settings=settings)
+
+
+def test_skip_lines_reads_an_export_with_a_preamble_and_a_unit_row(tmp_path):
+    log = read_export(logger_export(tmp_path / "a.csv"), skip_lines=1)
+    assert log.samples == 200
+    np.testing.assert_allclose(log["time_s"][:3], [0.0, 1e-3, 2e-3])
+    np.testing.assert_allclose(log["current_cmd_A"][:2], [0.1, -0.1])
+    np.testing.assert_allclose(log["motor_angle_rad"][1], np.radians(0.1))
+    assert read_export(logger_export(tmp_path / "b.csv", preamble=(), units=None)).samples == 200
+
+
+def test_a_preamble_gets_an_error_that_names_the_header_line_and_suggests_skip_lines(tmp_path):
+    path = logger_export(tmp_path / "a.csv", preamble=("Logger XY v2 export\tch=3", "Run 7"))
+    with pytest.raises(RigDataError) as error:
+        read_export(path)
+    message = str(error.value)
+    assert error.value.line == 1
+    assert "the line taken as the header begins 'Logger XY v2 export<TAB>ch=3'" in message
+    assert "line 3 has every column rig.toml names" in message
+    assert "skip_lines = 2 under [csv]" in message
+    # Skipping too little names the next line taken as the header.
+    with pytest.raises(RigDataError, match="begins 'Run 7'.*skip_lines = 2"):
+        read_export(path, skip_lines=1)
+
+
+def test_a_unit_row_that_contradicts_the_column_map_is_an_error(tmp_path):
+    path = logger_export(tmp_path / "a.csv", preamble=(), units="s\tmA\tdeg")
+    with pytest.raises(RigDataError, match="the unit row says 's', rig.toml says unit = \"ms\""):
+        read_export(path)
+    # Units fes does not know (a logger's own words) are not checked.
+    assert read_export(logger_export(tmp_path / "b.csv", preamble=(),
+                                     units="[Zeit]\t[Strom]\t[Grad]")).samples == 200
+
+
+@pytest.mark.parametrize("value", [-1, 1.5, "1", True])
+def test_skip_lines_must_be_a_whole_number(value):
+    with pytest.raises(RigDataError, match="skip_lines"):
+        data.read_import_settings({"csv": {"skip_lines": value}}, "rig.toml")
