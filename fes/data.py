@@ -880,7 +880,8 @@ def _check_unit_row(units: list[str], header: list[str], source: Mapping[str, st
         allowed = UNITS[contract_unit(column)]
         if unit not in allowed or unit == "counts":
             continue
-        factor = mapping.get(column, (name, 1.0))[1]
+        entry = mapping.get(column)
+        factor = 1.0 if entry is None else abs(entry.factor)  # the sign is not the unit's
         if not math.isclose(allowed[unit], factor, rel_tol=1e-12):
             declared = next((u for u, f in allowed.items() if math.isclose(f, factor)), None)
             raise RigDataError(
