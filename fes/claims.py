@@ -359,7 +359,9 @@ CLAIMS: tuple[Claim, ...] = (
     *_for_both_controllers("robust", "rp_critical_frequency_rad_s", "section 4.7.3, Figure 4.33",
                            "frequency of the worst-case gain", "rad/s", "54.5", status="differs",
                            note="the worst-case gain is flat near its peak, so its frequency "
-                                "moves with small changes of the plant", basis="independent"),
+                                "moves with small changes of the plant; ours is placed by a "
+                                "parabola through the three largest samples of the refined grid",
+                           basis="independent"),
     # Section 4.8: feedforward, with the thesis's P1 (eq. 3.24) and P2 (eq. 4.43)
     Claim("ff.numerator_s2", "eq. 4.44", "Fs = P2 / P1: numerator coefficient of s^2", "",
           "20.25", "ff.numerator_s2", status="reproduced", basis="construction",

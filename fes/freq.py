@@ -95,3 +95,42 @@ def hinf_norm_by_sweep(system: control.LTI, omega_rad_s: ArrayLike) -> tuple[flo
     sigma = largest_singular_value(frequency_response(system, omega))
     peak = int(np.argmax(sigma))
     return float(sigma[peak]), float(omega[peak])
+
+
+def interpolated_peak_frequency(omega_rad_s: np.ndarray, values: np.ndarray) -> float:
+    """The frequency of the peak of ``values`` on a grid, placed by the parabola through the
+    largest sample and its two neighbours (in log frequency).
+
+    Read as the grid point of the largest sample, a peak's frequency jumps by a whole grid step
+    when two samples near the top swap places, which a last-bit change can make them do; the
+    parabola's vertex moves continuously instead.
+
+    Parameters
+    ----------
+    omega_rad_s
+        The grid, increasing.
+    values
+        The samples on it.
+
+    Returns
+    -------
+    float
+        The vertex's frequency, within the neighbours' interval; the grid point itself at either
+        end of the grid.
+
+    >>> w = np.array([1.0, 2.0, 4.0]); round(interpolated_peak_frequency(w, -np.log2(w / 2.5) ** 2), 6)
+    2.5
+    """
+    omega = np.asarray(omega_rad_s, dtype=float)
+    samples = np.asarray(values, dtype=float)
+    top = int(np.argmax(samples))
+    if top == 0 or top == samples.size - 1:
+        return float(omega[top])
+    x = np.log(omega[top - 1:top + 2])
+    y = samples[top - 1:top + 2]
+    left, right = x[1] - x[0], x[1] - x[2]
+    denominator = left * (y[1] - y[2]) - right * (y[1] - y[0])
+    if denominator == 0:
+        return float(omega[top])
+    vertex = x[1] - 0.5 * (left ** 2 * (y[1] - y[2]) - right ** 2 * (y[1] - y[0])) / denominator
+    return float(np.exp(np.clip(vertex, x[0], x[2])))

@@ -89,8 +89,9 @@ NUMERICS: Mapping[str, Numerics] = {n.name: n for n in (
              "perturbation that gives the lower bound, and the worst-case gain over the "
              "uncertainty box, on a frequency grid refined near the peak",
              "the D-G scaling stops where its improvement falls below AB13MD's tolerance and the "
-             "peak is read off a refined grid: results move by a few 1e-6 relative when the "
-             "plant moves by 1e-7, so 1e-4 keeps a margin of about ten"),
+             "peak is read off a refined grid (the worst gain's frequency placed by a parabola "
+             "through the top three samples, not read at the largest): results move by a few "
+             "1e-6 relative when the plant moves by 1e-7, so 1e-4 keeps a margin of about ten"),
     Numerics("simulation", 1e-4, 1e-9,
              "sampled closed-loop simulations of the coupled rig through the force-rate limit, "
              "the current limit and the position command's limits, on the identified plant, and "

@@ -501,7 +501,7 @@ def robust_performance(p: ForcePlantParameters, uncertainty: Uncertainty,
         margin_lower_pct=100.0 / float(np.max(upper)),
         margin_upper_pct=100.0 / float(np.max(lower)),
         critical_frequency_rad_s=float(omega[peak]), worst_gain=float(gains[worst_index]),
-        worst_gain_frequency_rad_s=float(omega[worst_index]),
+        worst_gain_frequency_rad_s=freq.interpolated_peak_frequency(omega, gains),
         worst_gain_delta=worst[worst_index])
 
 

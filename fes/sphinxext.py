@@ -154,35 +154,78 @@ def _remove_solutions(app, doctree) -> None:
         node.parent.remove(node)
 
 
-FAILED_CHECK_LINE = re.compile(re.escape(notebook.FAILURE_MARK) + r"([^<\n]+)")
+FAILED_CHECK_HTML = re.compile(re.escape(notebook.FAILURE_MARK) + r"([^<\n]+)")
+FAILED_CHECK_TEXT = re.compile(re.escape(notebook.FAILURE_MARK) + r"([^\n]+)")
 
 
 def failed_checks(doctree) -> list[str]:
     """The lines of the failed-check boxes on a page (:class:`fes.notebook.CheckFailures`), from
     its HTML or plain-text outputs.
 
+    Parameters
+    ----------
+    doctree : docutils.nodes.document
+        The page as Sphinx read it.
+
+    Returns
+    -------
+    list of str
+        Each failed check's line, once, in the order of the page.
+
     >>> from docutils import nodes
-    >>> page = nodes.section("", nodes.raw("", "<li>fes check failed: x &lt; 1</li>", format="html"))
+    >>> page = nodes.section("", nodes.raw("", "<li>fes check failed: x &lt; 1</li>", format="html"),
+    ...                      nodes.literal_block("", "fes check failed: y < 2"))
     >>> failed_checks(page)
-    ['x < 1']
+    ['x < 1', 'y < 2']
     """
     from docutils import nodes
 
     found = []
     for node in doctree.findall(lambda n: isinstance(n, (nodes.raw, nodes.literal_block))):
-        found += [html.unescape(line).strip() for line in FAILED_CHECK_LINE.findall(node.astext())]
+        pattern = FAILED_CHECK_HTML if isinstance(node, nodes.raw) else FAILED_CHECK_TEXT
+        found += [html.unescape(line).strip() for line in pattern.findall(node.astext())]
     return list(dict.fromkeys(found))
 
 
 def _report_failed_checks(app, doctree) -> None:
     """One Sphinx warning per failed check of a page: the reader's build goes on and shows the
-    page with its warning box; ``-W`` and the tests turn the warnings into failures."""
+    page with its warning box; ``-W`` and the tests turn the warnings into failures. The page is
+    remembered (``env.fes_failed_checks``) and read again by every later build
+    (:func:`_outdated_with_failed_checks`), so that a strict build after a reader's build, which
+    would otherwise read nothing, warns again."""
     from sphinx.util import logging
 
     logger = logging.getLogger(__name__)
-    for line in failed_checks(doctree):
-        logger.warning(f"fes: a check failed: {line}", location=app.env.docname,
-                       type="fes", subtype="check")
+    docname = app.env.docname
+    lines = failed_checks(doctree)
+    failures = _failures(app.env)
+    if lines:
+        failures[docname] = lines
+    else:
+        failures.pop(docname, None)
+    for line in lines:
+        logger.warning(f"fes: a check failed: {line}", location=docname, type="fes",
+                       subtype="check")
+
+
+def _failures(env) -> dict[str, list[str]]:
+    if not hasattr(env, "fes_failed_checks"):
+        env.fes_failed_checks = {}
+    return env.fes_failed_checks
+
+
+def _outdated_with_failed_checks(app, env, added, changed, removed) -> list[str]:
+    """The pages whose checks failed in an earlier build: read again, so they warn again."""
+    return [docname for docname in _failures(env) if docname in env.found_docs]
+
+
+def _purge_failed_checks(app, env, docname: str) -> None:
+    _failures(env).pop(docname, None)
+
+
+def _merge_failed_checks(app, env, docnames, other) -> None:
+    theirs = _failures(other)
+    _failures(env).update({name: theirs[name] for name in docnames if name in theirs})
 
 
 def _alt_text(app, doctree) -> None:
@@ -556,5 +599,8 @@ def setup(app) -> dict[str, Any]:
     app.connect("doctree-read", _remove_solutions, priority=900)
     app.connect("doctree-read", _alt_text, priority=910)
     app.connect("doctree-read", _report_failed_checks, priority=920)
+    app.connect("env-get-outdated", _outdated_with_failed_checks)
+    app.connect("env-purge-doc", _purge_failed_checks)
+    app.connect("env-merge-info", _merge_failed_checks)
     app.connect("html-page-context", _page_downloads)
     return {"version": __version__, "parallel_read_safe": True, "parallel_write_safe": True}

@@ -83,14 +83,19 @@ def test_a_readers_build_renders_the_page_with_the_box_and_warns(tmp_path):
     assert "fes-check-failure" in page and "one exceeds two" in page
     assert "Traceback" not in page and "AssertionError" not in page
     assert "The text after it renders." in page
+    # A strict build after the reader's, with nothing changed, reads the page again and fails.
+    strict = subprocess.run([sys.executable, "-m", "sphinx", "-b", "html", "-q", "-W",
+                             str(source), str(output)], capture_output=True, text=True,
+                            timeout=300, cwd=tmp_path)
+    assert strict.returncode != 0 and "fes: a check failed: one exceeds two" in strict.stderr
 
 
 def test_the_failed_lines_are_read_from_html_and_text_outputs():
     from docutils import nodes
 
     page = nodes.section("", nodes.raw("", "<li>fes check failed: a &amp; b</li>", format="html"),
-                         nodes.literal_block("", "fes check failed: c\nother"))
-    assert sphinxext.failed_checks(page) == ["a & b", "c"]
+                         nodes.literal_block("", "fes check failed: c < 1\nother"))
+    assert sphinxext.failed_checks(page) == ["a & b", "c < 1"]
 
 
 def test_a_virtual_environment_in_the_tree_is_never_read_as_pages(tmp_path):

@@ -12,13 +12,19 @@ from fes import cli, data, lab, rig
 from fes.data import DEFAULT_DATA_DIR
 
 
+MAX_FLIPPED_ROWS = 3
+"""Rows of a regenerated log that may differ by more than one unit of their last digit (an
+encoder count that a last-bit change flips), each still within a simulation's tolerance."""
+
+
 def assert_same_log(name: str, committed: str, made: str, columns: tuple[str, ...] | None = None
                     ) -> None:
     """The committed log and the regenerated one are the same log: the same comments, header and
     row count, and every value of ``columns`` (default: all) equal within one unit of its last
-    written digit plus the tolerance of a simulation (fes.pins, ``simulation``: 1e-4 of the
-    column's largest magnitude). The logs come from simulations whose last bits differ between
-    processors; a value written with five decimals then flips in its last digit now and then."""
+    written digit, but for at most :data:`MAX_FLIPPED_ROWS` rows, which must still agree within
+    the tolerance of a simulation (fes.pins, ``simulation``: 1e-4 of the column's largest
+    magnitude). The logs come from simulations whose last bits differ between processors; a value
+    written with five decimals then flips in its last digit now and then."""
     from decimal import Decimal
 
     from fes import pins
@@ -36,10 +42,14 @@ def assert_same_log(name: str, committed: str, made: str, columns: tuple[str, ..
     rows_new = np.array([[float(x) for x in new[i].split(",")] for i in body])[:, wanted]
     units = np.array([10.0 ** min(Decimal(old[body[0]].split(",")[j]).as_tuple().exponent, 0)
                       for j in wanted])
-    allowed = units * (1 + 1e-9) + pins.NUMERICS["simulation"].relative * np.abs(rows_old).max(0)
-    worst = np.abs(rows_new - rows_old) / allowed
-    assert worst.max() <= 1.0, (f"{name}: line {body[int(worst.max(1).argmax())] + 1} differs "
-                                "beyond one unit of its last digit and a simulation's tolerance")
+    difference = np.abs(rows_new - rows_old)
+    flipped = (difference > units * (1 + 1e-9)).any(axis=1)
+    assert flipped.sum() <= MAX_FLIPPED_ROWS, (
+        f"{name}: {int(flipped.sum())} rows differ by more than one unit of their last digit "
+        f"(first: line {body[int(flipped.argmax())] + 1})")
+    allowed = pins.NUMERICS["simulation"].relative * np.abs(rows_old).max(0)
+    assert (difference[flipped] <= allowed).all(), (
+        f"{name}: a row differs beyond a simulation's tolerance")
 
 
 def test_regenerating_gives_the_committed_reference_files(tmp_path):
@@ -68,7 +78,10 @@ def test_regenerating_gives_the_committed_reference_files(tmp_path):
     read = pipeline.compute_values(data.load(DEFAULT_DATA_DIR), ("exp",))
     assert set(made) == set(read)
     for key, value in read.items():
-        assert abs(made[key] - value) <= pins.REGRESSION * abs(value), (key, made[key], value)
+        # A relative 1e-3, and for a time at least one sample (a crossing a flipped count moves).
+        floor = 1e-3 if key.endswith("_s") else 0.0
+        allowed = max(pins.REGRESSION * abs(value), floor)
+        assert abs(made[key] - value) <= allowed, (key, made[key], value)
 
 
 def test_reference_logs_are_marked_synthetic_with_command_and_seed():

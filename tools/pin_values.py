@@ -2,7 +2,7 @@
 
 ``fes.claims.check`` compares each value with its pin, whatever the claim's status, within the
 tolerance that the value's numerics justify (``fes.pins``: direct linear algebra 1e-9, the fitted
-plant 1e-5, the mu solvers and the simulations 1e-4, relative), so that a value that drifts fails
+plant 3e-5, the mu solvers and the simulations 1e-4, relative), so that a value that drifts fails
 the tests and the strict build instead of moving unseen, while another processor's last bits do
 not. The file states, beside each value, its numerics and tolerance, and the reason for each
 tolerance. After a deliberate change of a computation::
