@@ -84,3 +84,5 @@ latex:
   use_jupyterbook_latex: false
   latex_documents:
     targetname: fes-book.tex
+    # The title page's author, on two lines (LaTeX markup; one line runs off the page).
+    author: 'FES thesis companion contributors,\\ after the MSc thesis of Burak Denizhan'

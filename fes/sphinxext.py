@@ -19,7 +19,9 @@ pages of other inputs. This extension, loaded from ``_config.yml``:
 * shows on **every page** a banner with the data folder's name, its short fingerprint, whether it
   is synthetic or the thesis reference, and the ``fes`` version and commit;
 * writes ``ledger.json`` beside the HTML output (``_build/ledger.json``): the ledger of the data
-  folder the pages show, for ``tools/readme_ledger.py``.
+  folder the pages show, for ``tools/readme_ledger.py``;
+* loads :mod:`fes.pdf`, which makes the PDF edition (``--builder pdflatex``) number, fold and
+  print tables as the site does.
 
 With ``FES_CACHE=off`` nothing is cached: the notebooks that are read execute one by one, as
 myst-nb's ``force`` mode does.
@@ -477,4 +479,5 @@ def setup(app) -> dict[str, Any]:
     app.connect("doctree-read", _remove_solutions, priority=900)
     app.connect("doctree-read", _alt_text, priority=910)
     app.connect("html-page-context", _page_downloads)
+    app.setup_extension("fes.pdf")
     return {"version": __version__, "parallel_read_safe": True, "parallel_write_safe": True}
