@@ -36,7 +36,9 @@ def design_note(designs, design_choices, *, choices_table: bool = False, constan
     rig's ``constants``) which constants ``rig.toml`` marks as assumed.
 
     Returns Markdown for the page (``IPython.display.Markdown``); with ``choices_table`` it
-    lists every choice with its value, source and origin.
+    lists every choice with its value, source and origin, as a Markdown table (the cell that
+    shows it renders its output as GitHub-flavoured Markdown, which has tables: cell metadata
+    ``mystnb: {markdown_format: gfm}``).
     """
     from IPython.display import Markdown
 
@@ -70,7 +72,10 @@ def assumed_text(constants) -> str:
 
 
 def assumptions_note(constants):
-    """:func:`assumed_text` as Markdown for a page (nothing when no constant is assumed)."""
+    """:func:`assumed_text` as Markdown for a page; ``None``, so no output at all, when no
+    constant is assumed (an empty ``Markdown`` prints as its object repr, ``<IPython.core.
+    display.Markdown object>``, on the site and in the PDF)."""
     from IPython.display import Markdown
 
-    return Markdown(assumed_text(constants))
+    text = assumed_text(constants)
+    return Markdown(text) if text else None
