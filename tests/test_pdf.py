@@ -1,10 +1,12 @@
-"""The PDF edition: fes.pdf's tables, forms and LaTeX transforms.
+"""The PDF edition: fes.pdf's tables, forms and LaTeX transforms, and tools/pdf_check.py.
 
-The transforms are checked on the LaTeX sources of a small book built here (no TeX needed).
+The transforms are checked on the LaTeX sources of a small book built here (no TeX needed); the
+check of the real PDF runs in CI after the book is built: ``python tools/pdf_check.py``.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import re
 import subprocess
@@ -202,3 +204,60 @@ def test_every_output_table_prints_as_a_table_not_as_a_repr(small_book):
     assert len(tables) == 2
     assert "reproduced" in tables[0]  # the Styler's table, from its HTML
     assert r"a\_long\_key" in tables[1] and r"\begin{tabulary}{\linewidth}[t]{lr}" in tables[1]
+
+
+# --- tools/pdf_check.py ------------------------------------------------------------------------
+
+def load_pdf_check():
+    spec = importlib.util.spec_from_file_location("pdf_check", ROOT / "tools" / "pdf_check.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+TITLE = "Ball-screw force excitation\n\n\f"
+CONTENTS = ("CONTENTS\n\nThe thesis, chapter by chapter  1\n3.3 Identifying the force stage   3\n"
+            "    3.3.1 Which model . . . . . . 3\n    The rig\u2019s model . . . 4\n"
+            "    Exercises . . . . . . 4\n\n   i\n\f")
+BODY = ("3.3 Identifying the force stage\n\nPrerequisites. Chapter 3.1.\n\n"
+        "Fig. 3.1: A first figure.\n\n"
+        "Fig. 3.2: A second figure.\n\n"
+        "model   Kp\njoint   748.55\n\n3  3.3 Identifying the force stage\n\f")
+HEADINGS = ["3.3 Identifying the force stage", "3.3.1 Which model", "Exercises",
+            "The rig's model"]
+FOLDED = [("ch03_identification.ipynb", "pd.DataFrame(rows).set_index(m")]
+
+
+def test_the_pdf_check_passes_a_good_text_and_catches_each_fault():
+    check = load_pdf_check()
+    good = TITLE + CONTENTS + BODY
+    assert check.text_failures(good, HEADINGS, FOLDED) == []
+    assert len(check.pages(good)) == 3
+    faults = {
+        "two numbers": good.replace("3.3 Identifying the force stage   3",
+                                    "6 3.3 Identifying the force stage   3"),
+        "'Exercises' is not listed under its own title": good.replace("    Exercises",
+                                                                      "    3.6 Exercises"),
+        "chapter number in the running title": good.replace("3  3.3 Identifying",
+                                                            "3  Chapter 6. 3.3 Identifying"),
+        "object repr": good.replace("joint   748.55",
+                                    "<pandas.io.formats.style.Styler at 0x7f9ce7df7190>"),
+        "not numbered per chapter": good.replace("Fig. 3.2:", "Fig. 32:"),
+        "expected 3.2": good.replace("Fig. 3.2:", "Fig. 3.3:"),
+        "folded code is printed": good.replace("model   Kp",
+                                               "pd.DataFrame(rows).set_index(model)"),
+        "no contents": TITLE + BODY,
+    }
+    for expected, text in faults.items():
+        failures = check.text_failures(text, HEADINGS, FOLDED)
+        assert any(expected in failure for failure in failures), (expected, failures)
+
+
+def test_the_pdf_check_reads_the_books_headings_and_folded_cells():
+    check = load_pdf_check()
+    headings = check.headings()
+    assert "3.3 Identifying the force stage" in headings and "Exercises" in headings
+    assert "4.7 Robust stability and robust performance" in headings
+    folded = check.folded_lines()
+    assert len(folded) >= 40
+    assert {name for name, _ in folded} >= {"ch03_identification.ipynb", "ledger.ipynb"}
