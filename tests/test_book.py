@@ -311,3 +311,35 @@ def test_the_own_rig_is_identified_designed_and_simulated_for_itself(own_rig, bu
         own["ident.process_gain_rad_per_A_s"])
     assert own["design.ours.internally_stable"] == 1.0
     assert {record["status"] for record in report["claims"]} == {"n/a", "no data"}
+
+
+def test_no_page_prints_an_object_repr_on_the_site_or_in_the_pdf(builds):
+    """Where a table or a value belongs, no page shows an object's repr (``<pandas.io.formats.
+    style.Styler at 0x...>``): not the site's pages of either rig, nor the form the PDF prints
+    of any output of the executed notebooks (:func:`fes.pdf.printed_form`; a pandas ``Styler``
+    has no printable form of its own, and the PDF prints the table of its HTML)."""
+    import html
+
+    from jupyter_cache import get_cache
+
+    from fes import pdf
+
+    for name in ("reference", "own"):
+        for page, text in builds[name].pages.items():
+            assert not pdf.OBJECT_REPR.search(html.unescape(text)), (name, page)
+    stamp = builds["reference"].ledger["inputs"]
+    store = get_cache(str(cache.cache_dir() / sphinxext.NOTEBOOKS_FOLDER / stamp[:20]))
+    printed = 0
+    for record in store.list_cache_records():
+        notebook = store.get_cache_bundle(record.pk).nb
+        for cell in notebook.cells:
+            tags = cell.metadata.get("tags", [])
+            if cell.cell_type != "code" or {"remove-cell", "remove-output"} & set(tags):
+                continue
+            for output in cell.get("outputs", []):
+                forms = output.get("data", {"text/plain": output.get("text", "")})
+                form = pdf.printed_form(forms)
+                printed += form == "table"
+                assert not (form == "text/plain" and pdf.OBJECT_REPR.search(forms["text/plain"])), \
+                    (Path(record.uri).name, forms["text/plain"][:80])
+    assert printed >= 4  # the Stylers of sections 3.3, 4.x and the ledger, among the tables
