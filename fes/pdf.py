@@ -456,9 +456,11 @@ def _post_transforms():
                         break
 
     class ExerciseReferences(SphinxPostTransform):
-        """A reference to an exercise on another page prints the exercise's number, as one on
-        the same page does: Sphinx's LaTeX writer would print ``\\ref`` of a label that no
-        LaTeX counter numbers ("Exercise ??")."""
+        """A reference to an exercise on another page links to it and prints its number, as
+        one on the same page does. Sphinx's LaTeX writer would print ``\\ref`` of a label that
+        no LaTeX counter numbers ("Exercise ??"), and link a ``{ref}`` to a label that is not
+        the one sphinx-exercise writes (a dead link, reading just "Exercise" where the label
+        has capitals: sphinx-exercise does not number those, ``ex-B-2``)."""
 
         default_priority = 900
         formats = ("latex",)
@@ -470,13 +472,23 @@ def _post_transforms():
             from sphinx_exercise.nodes import (exercise_enumerable_node,
                                                exercise_latex_number_reference)
 
-            for reference in list(self.document.findall(addnodes.number_reference)):
+            form = self.config.numfig_format.get("exercise", "Exercise %s")
+            for reference in list(self.document.findall(nodes.reference)):
+                if isinstance(reference, exercise_latex_number_reference):
+                    continue
                 label = reference.get("refid") or reference.get("refuri", "").rpartition("#")[2]
-                target = registry.get(label, {}).get("node")
-                if isinstance(target, exercise_enumerable_node):
-                    replacement = exercise_latex_number_reference(refid=label)
-                    replacement += nodes.Text(reference.astext())
-                    reference.replace_self(replacement)
+                entry = registry.get(label, {})
+                target = entry.get("node")
+                if not isinstance(target, exercise_enumerable_node):
+                    continue
+                text = reference.astext()
+                number = self.env.toc_fignumbers.get(entry.get("docname", ""), {}).get(
+                    "exercise", {}).get((target.get("ids") or [""])[0])
+                if text.strip() == (form % "").strip() and number:
+                    text = form % ".".join(map(str, number))
+                replacement = exercise_latex_number_reference(refid=label)
+                replacement += nodes.Text(text)
+                reference.replace_self(replacement)
 
     return FoldedCodeLeftOut, OutputTables, ThesisNumbers, ExerciseReferences
 

@@ -126,6 +126,12 @@ A dot.
 
 Do it.
 ```
+
+```{exercise}
+:label: ex-Two
+
+Do it again.
+```
 """
 STYLER_REPR = "<pandas.io.formats.style.Styler at 0x7f3c2a1b9d50>"
 
@@ -139,7 +145,7 @@ def _notebook() -> dict:
 
     cells = [
         {"cell_type": "markdown", "metadata": {},
-         "source": "# 4.7 A page\n\n## Exercises\n\nSee {numref}`ex-one` and "
+         "source": "# 4.7 A page\n\n## Exercises\n\nSee {numref}`ex-one`, {ref}`ex-Two` and "
                    "{numref}`fig-dot`.\n\n$$ x = 1 $$ (eq-one)\n"},
         code("folded_value = compute_the_hidden_thing(42)", ["hide-input"],
              [{"output_type": "execute_result", "execution_count": 1, "metadata": {},
@@ -187,6 +193,7 @@ def test_figures_equations_and_exercises_carry_the_sites_chapter_numbers(small_b
     figure = small_book.index(r"\fesnumber{figure}{4.}{1}")
     assert figure < small_book.index(r"\begin{figure}")
     assert r"\hyperref[exercise:ex-one]{Exercise 4.1}" in small_book
+    assert r"\hyperref[exercise:ex-Two]{Exercise 4.2}" in small_book  # a {ref}, a capital
     assert not re.search(r"Exercise \\ref", small_book)
 
 
