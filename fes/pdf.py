@@ -343,6 +343,15 @@ def _documents(tree) -> dict[int, str]:
     return owners
 
 
+def _inside(node, kind) -> bool:
+    """Whether one of ``node``'s ancestors is a ``kind``."""
+    while node.parent is not None:
+        node = node.parent
+        if isinstance(node, kind):
+            return True
+    return False
+
+
 def _chapter_note(docname: str, repository: str):
     """The note under a chapter's title that says where its folded code is."""
     from docutils import nodes
@@ -474,8 +483,9 @@ def _post_transforms():
 
             form = self.config.numfig_format.get("exercise", "Exercise %s")
             for reference in list(self.document.findall(nodes.reference)):
-                if isinstance(reference, exercise_latex_number_reference):
-                    continue
+                if isinstance(reference, exercise_latex_number_reference) \
+                        or _inside(reference, nodes.title):
+                    continue  # in a title ("Solution to Exercise 4.2"), Sphinx links nothing
                 label = reference.get("refid") or reference.get("refuri", "").rpartition("#")[2]
                 entry = registry.get(label, {})
                 target = entry.get("node")

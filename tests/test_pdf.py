@@ -127,6 +127,10 @@ A dot.
 Do it.
 ```
 
+```{solution} ex-one
+Done.
+```
+
 ```{exercise}
 :label: ex-Two
 
@@ -194,6 +198,7 @@ def test_figures_equations_and_exercises_carry_the_sites_chapter_numbers(small_b
     assert figure < small_book.index(r"\begin{figure}")
     assert r"\hyperref[exercise:ex-one]{Exercise 4.1}" in small_book
     assert r"\hyperref[exercise:ex-Two]{Exercise 4.2}" in small_book  # a {ref}, a capital
+    assert "Solution to Exercise 4.1" in small_book
     assert not re.search(r"Exercise \\ref", small_book)
 
 
