@@ -252,4 +252,4 @@ def export_header(settings, kind: str, column: str) -> str:
     str
         The header as the logs write it.
     """
-    return settings.column_map(kind).get(column, (column, 1.0))[0]
+    return settings.source(kind, column).header

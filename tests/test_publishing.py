@@ -187,7 +187,8 @@ def test_the_published_data_zip_holds_exactly_what_the_fingerprint_covers(tmp_pa
         raise export.ExportRefused("not needed here")
 
     monkeypatch.setattr(export, "bench_export", refused)
-    app = types.SimpleNamespace(outdir=str(tmp_path / "site" / "html"))
+    app = types.SimpleNamespace(outdir=str(tmp_path / "site" / "html"),
+                                env=types.SimpleNamespace(found_docs=set()))
     sphinxext._write_downloads(app, rig, types.SimpleNamespace(records=lambda: []), {})
     with zipfile.ZipFile(tmp_path / "site" / "html" / "downloads" / "data-folder.zip") as bundle:
         names = bundle.namelist()
