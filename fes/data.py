@@ -14,6 +14,7 @@ the book's notebooks, which run in ``book/``), else the repository's ``data/``.
 from __future__ import annotations
 
 import csv
+import errno
 import difflib
 import io
 import hashlib
@@ -932,9 +933,14 @@ def _listed_path(root: Path, name: str, where: str, key: str) -> Path:
     path = root / relative
     try:
         target = path.resolve(strict=False)
-    except (RuntimeError, OSError):  # a loop of symbolic links
-        raise RigDataError(where, f"'{name}' is a loop of symbolic links", key=key,
-                           expected="a file inside the data folder") from None
+        if path.is_symlink():
+            os.stat(path)  # Python 3.13's resolve no longer raises on a loop; stat does (ELOOP)
+    except (RuntimeError, OSError) as error:
+        if isinstance(error, OSError) and error.errno != errno.ELOOP:
+            target = path.resolve(strict=False)
+        else:
+            raise RigDataError(where, f"'{name}' is a loop of symbolic links", key=key,
+                               expected="a file inside the data folder") from None
     if path.is_symlink() and not path.exists():
         raise RigDataError(where, f"'{name}' is a symbolic link to nothing ({target})", key=key,
                            expected="a file inside the data folder")
