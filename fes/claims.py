@@ -38,13 +38,32 @@ from typing import Iterable, Mapping
 from fes import pins
 
 RELATIONS = ("=", "<=", ">=", "<", ">")
-BASES = ("independent", "calibrated", "construction", "requirement")
-"""What a comparison rests on. ``independent``: ours comes from our data and methods without
-the thesis number; ``calibrated``: the thesis number (or one it depends on) fixed an unknown of
-ours, so agreement is expected; ``construction``: ours is arithmetic on the thesis's own inputs,
-or recovers a synthetic truth that was set to the thesis's value; ``requirement``: a target of
-section 3.1.2, tested on our rig. Only an independent agreement counts as reproduced in the
-headline."""
+BASES = ("independent", "calibrated", "construction", "requirement", "synthetic bench")
+"""What a comparison rests on, by the rule of :data:`BASIS_RULE`. ``independent``: ours comes
+from our data and methods without the thesis number; ``calibrated``: the thesis number (or one it
+depends on) fixed an unknown of ours, so agreement is expected; ``construction``: ours is
+arithmetic on the thesis's own inputs, or recovers a synthetic truth that was set to the thesis's
+value; ``requirement``: a target of section 3.1.2, tested on our rig; ``synthetic bench``: ours is
+read off the virtual rig's logs (its experiments, or a property of its records that no truth
+sets), which stand in for the thesis's bench and cannot reproduce a bench result. Only an
+independent agreement counts as reproduced in the headline; the synthetic bench is counted
+apart."""
+BASIS_RULE = (
+    "A claim's basis follows from what its value reads (the stage graph of fes.pipeline, "
+    "walked to its inputs), in this order: "
+    "(1) synthetic bench, where the value is read off the virtual rig's logs themselves: its "
+    "experiment logs, or a property of its identification records that no truth sets; "
+    "(2) requirement, for a target of thesis section 3.1.2; "
+    "(3) calibrated, where the thesis number is one the reconstruction reads (the margins of "
+    "Figure 4.13), or where the value reads the lead and spring recovered from the printed "
+    "controller and its outcome changes over the leads the reconstruction searched (4 to 6 mm "
+    "at the zero pair's k l^2): its agreement then holds only near the recovered constants; "
+    "(4) construction, where the value estimates a truth of the virtual rig that was set to the "
+    "thesis's value, or reads the thesis's inputs alone (with the recovered constants), none of "
+    "our data or methods; "
+    "(5) independent otherwise.")
+"""The rule that :func:`derived_basis` applies and the registry's bases must follow (the
+ledger page states it; ``tests/test_claims.py`` walks the graph and checks every claim)."""
 STATUSES = ("reproduced", "consistent", "differs", "pending")
 INTERVAL_ENDS = ("lead_min", "lead_max")
 """The ends of the lead interval (:func:`fes.reconstruction.consistent_lead_interval`) at which
@@ -114,6 +133,13 @@ class Claim:
     assumes: str = ""
     """An assumption of ours the value rests on (our position controller, for the claims the
     position part's motion sets); such a claim is not counted as independently reproduced."""
+    reading: str = ""
+    """Where the thesis states a quality in words ("very low", "similar", "close to"), the
+    threshold ``printed`` is our reading of those words, stated here; empty where the number is
+    the thesis's own."""
+    counted_in: str = ""
+    """The id of another claim that rests on the same computation (the thesis states one result
+    twice): this claim is shown, but the headline counts the computation once, under that id."""
 
     def __post_init__(self) -> None:
         if self.basis not in BASES:
@@ -157,28 +183,56 @@ CONTROLLERS = (("printed", "the thesis's printed controller, eq. 4.29"),
 
 
 def _for_both_controllers(group: str, name: str, where: str, quantity: str, unit: str,
-                          printed: str, **kwargs) -> tuple[Claim, ...]:
+                          printed: str, value_name: str = "", **kwargs) -> tuple[Claim, ...]:
     """The same claim once for the printed controller and once for ours; a keyword given as a
-    dict (``{"printed": ..., "ours": ...}``) differs between the two."""
+    dict (``{"printed": ..., "ours": ...}``) differs between the two; ``value_name`` is the value's
+    name where it is not the claim's."""
     return tuple(Claim(f"{group}.{which}.{name}", where, f"{quantity} ({label})", unit, printed,
-                       f"{group}.{which}.{name}",
+                       f"{group}.{which}.{value_name or name}",
                        **{key: value[which] if isinstance(value, dict) else value
                           for key, value in kwargs.items()})
                  for which, label in CONTROLLERS)
 
 
+PRINTED_ARITHMETIC = ("arithmetic on the thesis's printed controller (eq. 4.29), its plant "
+                      "(eq. 3.24) and weights (eqs. 4.26-4.30), with the recovered lead and "
+                      "spring")
+"""The basis note of every claim computed from the thesis's own design alone."""
+
+
 def _low_frequency_map(source: str, output: str, name: str, figure: str,
-                       relation: str) -> Claim:
-    """A thesis statement that a loop map's gain is above (or below) 0 dB at low frequencies."""
+                       relation: str, value_of: tuple[str, str] | None = None,
+                       counted_in: str = "") -> Claim:
+    """A thesis statement that a loop map's gain is above (or below) 0 dB at low frequencies;
+    ``value_of`` names another map whose computation gives the same number."""
     sources = {"d": "input disturbance", "n": "sensor noise"}
     word, extreme = ("higher", "smallest") if relation == ">" else ("lower", "largest")
     key = f"design.printed.map_{source}_to_{output}_low"
+    computed_source, computed_output = value_of or (source, output)
+    value = (f"design.printed.map_{computed_source}_to_{computed_output}_low_"
+             f"{'min' if relation == '>' else 'max'}_dB")
+    note = (f"the thesis: '{word} than 0 dB for all low frequencies', from the units of the map; "
+            "'low frequencies' is our band (0.01-1 rad/s)")
+    if value_of:
+        note += (f"; with r = n = 0 the error is minus the output, so this gain is that of "
+                 f"{computed_source} -> {computed_output}: one computation")
     return Claim(key, f"section 4.6, Figure {figure}",
                  f"gain from the {sources[source]} to the {name} at low frequencies ({extreme}, "
-                 "0.01-1 rad/s)", "dB", "0", f"{key}_{'min' if relation == '>' else 'max'}_dB",
-                 relation=relation, status="reproduced",
-                 note=f"the thesis: '{word} than 0 dB for all low frequencies', from the units of "
-                      "the map; 'low frequencies' is our band", basis="independent")
+                 "0.01-1 rad/s)", "dB", "0", value, relation=relation, status="reproduced",
+                 note=note, basis="construction", basis_note=PRINTED_ARITHMETIC,
+                 counted_in=counted_in)
+
+
+def _map_direction(key: str, figure: str, quantity: str, relation: str, words: str,
+                   printed: str = "0", **kwargs) -> Claim:
+    """A direction the thesis reads off one of the loop maps of the printed controller
+    (section 4.6): a difference of band gains, or a gain, against a number."""
+    return Claim(f"design.printed.{key}", f"section 4.6, Figure {figure}", quantity, "dB",
+                 printed, f"design.printed.{key}_dB", relation=relation,
+                 status=kwargs.pop("status", "reproduced"),
+                 note=f"the thesis: '{words}'. Low band 0.01-1 rad/s, high band 1000-3000 rad/s "
+                      "(ours: the thesis names no band)",
+                 basis="construction", basis_note=PRINTED_ARITHMETIC, **kwargs)
 
 
 POSITION_LOOP = ("our position controller: the thesis's model predictive controller is not "
@@ -209,8 +263,22 @@ CLAIMS: tuple[Claim, ...] = (
                "record. The one imperfection we found that lowers it to the bench's level, a "
                "wandering load torque, also spoils the estimates, so the rig was left as it is "
                "(section 3.3, 'Could the virtual rig be as hard to model as the bench?')",
-          basis="construction",
-          basis_note="the virtual rig's imperfections are ours, not measured on the bench"),
+          basis="synthetic bench"),
+    Claim("ident.validation", "section 3.3.2",
+          "VAF on the validation record below the VAF on the first estimation record", "%",
+          "1", "ident.validation_vaf_drop_pct", relation="<=", status="reproduced",
+          note="the thesis: 'the obtained model is verified and validated with other sets of "
+               "data'; ours is our model (with friction) on our synthetic validation record",
+          reading="'validated': the model explains a record it was not fitted to within one "
+                  "percentage point of the VAF on its own",
+          basis="synthetic bench"),
+    Claim("ident.damping_spread", "section 4.7.3",
+          "spread of B over the identification records: the largest relative difference of one "
+          "record's B from the joint estimate", "%", "15", "ident.damping_spread_pct",
+          status="differs",
+          note="the thesis takes 15 % for B 'from different system identification results'; "
+               "our synthetic records come from one truth with little noise, so their estimates "
+               "of B agree far more closely", basis="synthetic bench"),
     Claim("ident.damping", "eq. 3.26", "viscous damping B = kt / Kp", "N m s", "0.0015",
           "ident.linear.damping_N_m_s", status="differs",
           note="B = kt / Kp (eq. 3.26) with the thesis's model structure: friction pulls its Kp "
@@ -254,14 +322,26 @@ CLAIMS: tuple[Claim, ...] = (
           note="the thesis: 'the gamma value, which is H-infinity norm of F_l(P,K) is turned out "
                "to be 0.9807'. The printed controller on the thesis's plant gives a smaller norm. "
                "Our inference (a finding, not a thesis claim): 0.9807 is the bound at which the "
-               "central controller was computed (appendix A.3)", basis="independent"),
+               "central controller was computed (appendix A.3)", basis="construction",
+          basis_note=PRINTED_ARITHMETIC),
+    Claim("design.printed.controller", "eq. 4.29",
+          "largest relative distance from a pole of the printed controller to the nearest pole "
+          "of the central H-infinity controller at the thesis's 0.9807 on the thesis's plant",
+          "", "0.0005", "design.printed.central_at_thesis_bound_pole_mismatch", relation="<=",
+          status="reproduced",
+          note="the thesis prints eq. 4.29 as the result of its synthesis; ours recomputes the "
+               "central controller (SLICOT SB10AD) for the thesis's plant and weights at 0.9807 "
+               "read as the bound (appendix A.3)",
+          reading="'the controller': agreement to the four significant digits it is printed with "
+                  "(a relative 5e-4)",
+          basis="calibrated",
+          basis_note="the spring and lead of the thesis's plant were recovered from this "
+                     "controller's zero pair and margins (appendix A)"),
     Claim("design.printed.gain_margin_dB", "Figure 4.13",
           "gain margin of L = P K (the thesis's printed controller, eq. 4.29)", "dB", "10.3",
-          "design.printed.gain_margin_dB", status="consistent",
-          note="at the rig file's round lead and spring (5 mm, 320 N/mm: k l^2 a little below the "
-               "zero pair's) just outside the printed precision; the lead interval is where both "
-               "margins round to the printed ones, so the thesis value lies in it by "
-               "construction (appendix A.2)",
+          "design.printed.gain_margin_dB", status="reproduced",
+          note="the rig file's lead and spring lie on the reconstruction's curve, inside the "
+               "interval where both margins round to the printed ones: agreement by calibration",
           basis="calibrated",
           basis_note="the lead (and with it the spring constant) was chosen so that the printed "
                      "controller gives these margins (appendix A.2)"),
@@ -273,10 +353,10 @@ CLAIMS: tuple[Claim, ...] = (
                      "spring"),
     Claim("design.printed.phase_margin_deg", "Figure 4.13",
           "phase margin of L = P K (the thesis's printed controller, eq. 4.29)", "deg", "38.6",
-          "design.printed.phase_margin_deg", status="consistent",
-          note="at the rig file's round lead and spring (5 mm, 320 N/mm) 0.1 deg off; the lead "
-               "interval is where both margins round to the printed ones, so the thesis value "
-               "lies in it by construction (appendix A.2)", basis="calibrated",
+          "design.printed.phase_margin_deg", status="reproduced",
+          note="the rig file's lead and spring lie on the reconstruction's curve, inside the "
+               "interval where both margins round to the printed ones: agreement by calibration",
+          basis="calibrated",
           basis_note="the lead (and with it the spring constant) was chosen so that the printed "
                      "controller gives these margins (appendix A.2)"),
     Claim("design.ours.phase_margin_deg", "Figure 4.13",
@@ -286,16 +366,39 @@ CLAIMS: tuple[Claim, ...] = (
                      "controller gives these margins (appendix A.2); our plant has that lead and "
                      "spring"),
     _low_frequency_map("d", "e", "error", "4.19", ">"),
-    _low_frequency_map("d", "y", "output", "4.21", ">"),
+    _low_frequency_map("d", "y", "output", "4.21", ">", value_of=("d", "e"),
+                       counted_in="design.printed.map_d_to_e_low"),
     _low_frequency_map("n", "u", "control current", "4.23", "<"),
+    _map_direction("map_r_to_e_low_vs_high", "4.16",
+                   "gain of r -> e: largest at low frequencies less smallest at high frequencies",
+                   "<", "error is suppressed more for the lower frequencies"),
+    _map_direction("map_r_to_u_peak", "4.17",
+                   "gain of r -> u, largest over all frequencies (0.01-1e4 rad/s), dB re 1 A/N",
+                   "<", "the gain of the transfer function between r to u is small for all "
+                        "frequencies ... from the respective units of r [N] and u [A]"),
+    _map_direction("map_r_to_y_high_vs_low", "4.18",
+                   "gain of r -> y: largest at high frequencies less smallest at low frequencies",
+                   "<", "the reference is tracked more closely for the lower frequencies and is "
+                        "not responded for the higher frequencies"),
+    _map_direction("map_d_to_u_low_vs_high", "4.20",
+                   "gain of d -> u: smallest at low frequencies less largest at high frequencies",
+                   ">", "the required controller gain should be higher in low frequencies"),
+    _map_direction("map_n_to_e_high_extreme", "4.22",
+                   "gain of n -> e at high frequencies, the one farthest from 0 dB", "=",
+                   "the noise is directly seen on the error", tolerance=1.0,
+                   reading="'directly seen': a gain within 1 dB of unity over the high band"),
+    _map_direction("map_n_to_y_high_max", "4.24",
+                   "gain of n -> y at high frequencies, largest", "<",
+                   "the noise is not effective on the error in high frequencies",
+                   reading="'not effective': a gain below unity over the high band"),
     Claim("design.printed.bandwidth_Hz", "Figure 4.15",
           "closed-loop bandwidth with the prefilter (the thesis's printed controller)", "Hz",
-          "11.1", "design.printed.bandwidth_Hz", status="consistent",
+          "11.1", "design.printed.bandwidth_Hz", status="reproduced",
           note="ours is the -3 dB frequency of |F T|, our definition: the thesis does not state "
-               "its own and reads the value off a plot. At the rig file's round lead and spring "
-               "it differs; over the lead interval the printed digits allow (appendix A.2) it "
-               "meets the thesis's 11.05-11.15 Hz, so our data can neither confirm nor refute it",
-          basis="independent"),
+               "its own and reads the value off a plot",
+          basis="calibrated",
+          basis_note="the printed controller on the thesis's plant, whose lead and spring were "
+                     "recovered from that controller's margins (appendix A.2)"),
     Claim("design.ours.bandwidth_Hz", "Figure 4.15",
           "closed-loop bandwidth with the prefilter (our central controller)", "Hz", "11.1",
           "design.ours.bandwidth_Hz", status="differs",
@@ -325,18 +428,31 @@ CLAIMS: tuple[Claim, ...] = (
                                          "bracket"},
                            basis="independent"),
     *_for_both_controllers("robust", "rs_margin_upper_pct", "section 4.7.3",
-                           "destabilizing perturbation (1 / peak of the mu lower bound)", "%",
-                           "964", status="differs",
-                           note="our lower bound is an exact real perturbation (det(I - M Delta) "
-                                "= 0 solved for real Delta) and closes the gap to the upper bound "
-                                "far more tightly than the thesis's pair", basis="independent"),
-    *_for_both_controllers("robust", "rs_critical_frequency_rad_s",
+                           "size of the smallest destabilizing perturbation found (1 / peak of "
+                           "the mu lower bound)", "%", "964", relation="<=", status="reproduced",
+                           note="the thesis's 964 % is the destabilizing perturbation robuststab "
+                                "found: a perturbation that size destabilizes, so the margin is "
+                                "at most 964 %. Ours is an exact real perturbation (det(I - M "
+                                "Delta) = 0 solved for real Delta); one smaller than 964 % agrees "
+                                "with the thesis's bound and closes the gap to the upper bound "
+                                "more tightly", basis="independent"),
+    *_for_both_controllers("robust", "rs_mu_peak_frequency_rad_s",
                            "section 4.7.3, Figure 4.32",
-                           "frequency of the destabilizing perturbation", "rad/s", "49.4",
-                           status="differs",
-                           note="where the closed-loop poles of the destabilizing perturbation "
-                                "cross the imaginary axis; it moves with the plant and the bound",
-          basis="independent"),
+                           "frequency of the peak of the structured singular value (upper bound)",
+                           "rad/s", "49.4", status="differs",
+                           note="the thesis's definition: where mu peaks in Figure 4.32; ours "
+                                "placed by a parabola through the largest samples of the refined "
+                                "grid. The peak is flat, so its frequency moves with small "
+                                "changes of the plant", basis="independent"),
+    *_for_both_controllers("robust", "robustly_stable", "section 4.7.3",
+                           "robust stability margin, lower bound (the thesis: 'robustly stable "
+                           "for the modeled uncertainty')", "%", "100",
+                           value_name="rs_margin_lower_pct", relation=">",
+                           status="reproduced",
+                           note="robustly stable: the mu upper bound stays below 1, a margin "
+                                "above 100 % of the box", basis="independent",
+                           counted_in={"printed": "robust.printed.rs_margin_lower_pct",
+                                       "ours": "robust.ours.rs_margin_lower_pct"}),
     Claim("robust.printed.rp_margin_pct", "section 4.7.3",
           "robust performance margin (the thesis's printed controller)", "%", "100",
           "robust.printed.rp_margin_pct", status="differs",
@@ -362,6 +478,24 @@ CLAIMS: tuple[Claim, ...] = (
                                 "moves with small changes of the plant; ours is placed by a "
                                 "parabola through the three largest samples of the refined grid",
                            basis="independent"),
+    *_for_both_controllers("robust", "rp_achieved", "section 4.7.3",
+                           "robust performance margin (the thesis: 'achieves performance "
+                           "robustness to modeled uncertainty')", "%", "100",
+                           value_name="rp_margin_pct", relation=">=",
+                           status={"printed": "differs", "ours": "differs"},
+                           note="robust performance: the mixed mu upper bound of N with the "
+                                "performance block stays at or below 1, a margin of at least "
+                                "100 %", basis="independent",
+                           counted_in={"printed": "robust.printed.rp_margin_pct",
+                                       "ours": "robust.ours.rp_margin_pct"}),
+    Claim("robust.printed.rp_peak_near_bandwidth", "section 4.7.3, Figure 4.33",
+          "frequency of the worst-case gain over the closed-loop bandwidth (the thesis's printed "
+          "controller)", "", "1", "robust.printed.rp_peak_over_bandwidth", tolerance=0.5,
+          status="reproduced",
+          note="the thesis: the peak at 54.5 rad/s 'is quite close to the bandwidth of the "
+               "system'; the bandwidth is ours (-3 dB of |F T|, in rad/s)",
+          reading="'quite close': within half the bandwidth either side (a ratio of 0.5 to 1.5)",
+          basis="construction", basis_note=PRINTED_ARITHMETIC),
     # Section 4.8: feedforward, with the thesis's P1 (eq. 3.24) and P2 (eq. 4.43)
     Claim("ff.numerator_s2", "eq. 4.44", "Fs = P2 / P1: numerator coefficient of s^2", "",
           "20.25", "ff.numerator_s2", status="reproduced", basis="construction",
@@ -377,9 +511,14 @@ CLAIMS: tuple[Claim, ...] = (
           basis_note="arithmetic on the thesis's P1 (eq. 3.24) and P2 (eq. 4.43)"),
     Claim("ff.constant", "eq. 4.45", "constant feedforward gain replacing Fs", "", "0.05",
           "ff.constant_gain", status="differs",
-          note="ours is the mean of |Fs| from the closed-loop bandwidth to the Nyquist frequency, "
-               "where the thesis says the feedforward acts; the thesis does not state its band, "
-               "and |Fs| is 0.05 only at a few hertz, below the closed-loop bandwidth",
+          note="the thesis averages |Fs| over the 'high frequency range', where the feedback does "
+               "not already compensate the disturbance, and names no band. Our reading: from the "
+               "closed-loop bandwidth, where the feedback stops compensating, to the Nyquist "
+               "frequency, the highest the bench acts on; there |Fs| has fallen below 0.05. Two "
+               "other readings land inside the printed digits (values "
+               "ff.constant_gain_1_to_50_Hz, the identification's band, and "
+               "ff.constant_gain_0p5_to_500_Hz), so the thesis's band was probably a wide one "
+               "starting near 1 Hz: the number rests on the reading",
           basis="independent"),
     # Section 5.1: simulation
     Claim("sim.step_overshoot", "section 5.1, Figure 5.3", "overshoot of the 1000 N step", "%",
@@ -419,12 +558,46 @@ CLAIMS: tuple[Claim, ...] = (
                "eliminated, which a reduction by this ratio does not bear out",
           basis="independent",
           assumes=POSITION_LOOP),
+    Claim("sim.feedforward_highly_eliminated", "section 6.1, Figures 5.6-5.7",
+          "largest deviation with feedforward over that without, the larger of the 5 mm and "
+          "10 mm moves", "", "0.5", "sim.feedforward_largest_deviation_ratio", relation="<=",
+          status="differs",
+          note="the thesis: the surplus force 'is highly eliminated through proposed "
+               "feedforward controller'; in our simulation the constant feedforward lowers the "
+               "largest deviation, but by less than half", basis="independent",
+          reading="'highly eliminated': at least halved, for both moves",
+          assumes=POSITION_LOOP),
     Claim("sim.uncertain_unstable_runs", "section 5.1, Figures 5.8-5.9",
           "unstable runs among the sampled uncertain plants", "", "0",
           "sim.uncertain_unstable_runs", relation="<=", status="reproduced",
           note="200 seeded samples uniform in the box; a plant counts as unstable when its "
                "sampled closed loop has an eigenvalue on or outside the unit circle",
           basis="independent"),
+    Claim("sim.uncertain_similar", "section 5.1, Figures 5.8-5.9",
+          "largest deviation after the 5 mm move over the sampled uncertain plants, over the "
+          "nominal run's (both with noise)", "", "1.25", "sim.uncertain_deviation_ratio",
+          relation="<=", status="reproduced",
+          note="the thesis: 'the responses are similar for the corresponding responses with "
+               "nominal parameters'; 200 seeded plants from the box", basis="independent",
+          reading="'similar': the worst sampled plant's largest deviation within a quarter of "
+                  "the nominal one's",
+          assumes=POSITION_LOOP),
+    Claim("sim.uncertain_input_admissible", "section 5.1, Figures 5.8-5.9",
+          "largest current command of any sampled uncertain run", "A", "3",
+          "sim.uncertain_peak_current_A", relation="<", status="reproduced",
+          note="the thesis: 'the effect on the input is greater, yet, still in the admissible "
+               "range'; the simulation clips the current at the driver's limit, so a run that "
+               "reaches it saturates", basis="independent",
+          reading="'the admissible range': below the driver's 3 A of rig.toml, which the thesis "
+                  "does not print",
+          assumes=POSITION_LOOP),
+    Claim("sim.noise_response", "section 5.1, Figures 5.3-5.4",
+          "standard deviation of the true force over the hold with load-cell noise, over the "
+          "1000 N final value", "%", "1", "sim.noise_force_std_pct", relation="<=",
+          status="reproduced",
+          note="the thesis: 'the response to the noise can be regarded as very low relative to "
+               "the final value of the step command'", basis="independent",
+          reading="'very low': below 1 % of the final value"),
     Claim("sim.noise_band", "section 5.1, Figure 5.5",
           "band of the load cell's noise at no load", "N", "25", "sim.noise_band_N",
           status="differs",
@@ -441,13 +614,13 @@ CLAIMS: tuple[Claim, ...] = (
                "with our position controller, which moves the screw more gently than the "
                "thesis's MPC; read off the force error smoothed over 15 ms (a centred moving "
                "average), so that no single sample of the load cell's noise sets it",
-          basis="independent",
+          basis="synthetic bench",
           assumes=POSITION_LOOP),
     Claim("exp.disturbance_10mm_deviation", "section 5.2.2, Figure 5.13",
           "largest force deviation after the 10 mm move, experiment", "N", "100",
           "exp.disturbance_10mm_max_deviation_N", tolerance=50.0, status="differs",
           note="'around 100 N': one significant figure; synthetic experiment, our position "
-               "controller; read off the force error smoothed over 15 ms", basis="independent",
+               "controller; read off the force error smoothed over 15 ms", basis="synthetic bench",
           assumes=POSITION_LOOP),
     Claim("exp.disturbance_recovery", "section 5.2.2, Figures 5.12-5.13",
           "time for the disturbance to die out, experiment", "s", "0.45",
@@ -455,13 +628,13 @@ CLAIMS: tuple[Claim, ...] = (
           note="ours: until the logged force error, smoothed over 15 ms, stays within 20 N. On "
                "the virtual rig the recovery is as fast as in our simulation: its friction, delay "
                "and driver do not slow it the way the thesis's bench was slowed (0.45 s against "
-               "0.35 s in the thesis's simulation)", basis="independent",
+               "0.35 s in the thesis's simulation)", basis="synthetic bench",
           assumes=POSITION_LOOP),
     Claim("exp.disturbance_10mm_recovery", "section 5.2.2, Figures 5.12-5.13",
           "time for the 10 mm disturbance to die out, experiment", "s", "0.45",
           "exp.disturbance_10mm_recovery_time_s", status="differs",
           note="the thesis gives one time for both moves; ours: until the logged force error, "
-               "smoothed over 15 ms, stays within 20 N", basis="independent",
+               "smoothed over 15 ms, stays within 20 N", basis="synthetic bench",
           assumes=POSITION_LOOP),
     Claim("exp.feedforward_5mm_recovery", "section 5.2.2, Figure 5.14",
           "time to die out with feedforward over that without, 5 mm move, experiment", "", "1",
@@ -470,7 +643,7 @@ CLAIMS: tuple[Claim, ...] = (
                "On the virtual rig the smoothed error of the 5 mm move takes longer to stay "
                "within 20 N with the constant feedforward than without it (the error is smaller, "
                "but its tail crosses the band later)",
-          basis="independent",
+          basis="synthetic bench",
           assumes=POSITION_LOOP),
     Claim("exp.feedforward_10mm_recovery", "section 5.2.2, Figure 5.15",
           "time to die out with feedforward over that without, 10 mm move, experiment", "", "1",
@@ -478,21 +651,21 @@ CLAIMS: tuple[Claim, ...] = (
           note="the thesis: the settling time of the transition decreases with the feedforward. "
                "On the virtual rig the smoothed error of the 10 mm move with feedforward never "
                "leaves the 20 N band (a recovery time of 0), so the ratio is 0",
-          basis="independent",
+          basis="synthetic bench",
           assumes=POSITION_LOOP),
     Claim("exp.feedforward_5mm", "section 5.2.2, Figure 5.14",
           "largest deviation with feedforward over that without, 5 mm move, experiment", "",
           "1", "exp.feedforward_5mm_deviation_ratio", relation="<", status="reproduced",
           note="the thesis states a decrease (ratio below 1); it calls the disturbance highly "
                "eliminated, which a reduction by this ratio does not bear out",
-          basis="independent",
+          basis="synthetic bench",
           assumes=POSITION_LOOP),
     Claim("exp.feedforward_10mm", "section 5.2.2, Figure 5.15",
           "largest deviation with feedforward over that without, 10 mm move, experiment", "",
           "1", "exp.feedforward_10mm_deviation_ratio", relation="<", status="reproduced",
           note="the thesis states a decrease (ratio below 1); it calls the disturbance highly "
                "eliminated, which a reduction by this ratio does not bear out",
-          basis="independent",
+          basis="synthetic bench",
           assumes=POSITION_LOOP),
     Claim("exp.amplitude_ratio_12Hz", "section 5.2.2, Figure 5.16",
           "force amplitude ratio of a 12 Hz sine, experiment", "", "0.707",
@@ -501,7 +674,15 @@ CLAIMS: tuple[Claim, ...] = (
                "cost a little amplitude at 12 Hz. Ours is the logged force's amplitude over the "
                "commanded one, which the log gives only after the prefilter: its reference's "
                "amplitude divided by the prefilter's gain at the fitted frequency",
-          basis="independent"),
+          basis="synthetic bench"),
+    Claim("exp.recovery_slower", "section 5.2.2",
+          "recovery time after the 5 mm move, experiment over simulation", "", "1",
+          "exp.recovery_over_simulation", relation=">", status="differs",
+          note="the thesis: the bench recovers in about 0.45 s against 0.35 s in its simulation; "
+               "ours on the same criterion (the error, smoothed over 15 ms in the log, staying "
+               "within 20 N). The virtual rig is the model the simulation runs, with its "
+               "imperfections, and recovers as fast", basis="synthetic bench",
+          assumes=POSITION_LOOP),
 )
 
 
@@ -585,6 +766,7 @@ class ClaimResult:
             "tolerance": claim.allowed_deviation if claim.relation == "=" else 0.0,
             "status": self.outcome, "note": claim.note, "basis": claim.basis,
             "basis_note": claim.basis_note, "assumes": claim.assumes,
+            "reading": claim.reading, "counted_in": claim.counted_in,
             "interval": None if self.interval is None else list(self.interval),
         }
 
@@ -641,10 +823,11 @@ class Ledger:
 
 
 def lead_interval(values: Mapping[str, float], key: str) -> tuple[float, float] | None:
-    """The range of a value over the lead interval, from its values at both ends
-    (``<key>@lead_min``, ``<key>@lead_max``), or ``None`` where they were not computed or are not
-    finite."""
-    ends = [values.get(f"{key}@{end}") for end in INTERVAL_ENDS]
+    """The range of a value over the reconstruction's interval: the smallest and largest of its
+    values at the two outermost corners of every rounding (``<key>@lead_min``, ``<key>@lead_max``,
+    appendix A.2) and at the rig file's own point, which lies on the reconstruction's curve
+    (``<key>``); ``None`` where the corners were not computed or a value is not finite."""
+    ends = [values.get(f"{key}@{end}") for end in INTERVAL_ENDS] + [values.get(key)]
     if any(end is None or not math.isfinite(float(end)) for end in ends):
         return None
     return (float(min(ends)), float(max(ends)))
@@ -779,42 +962,127 @@ def thesis_text(relation: str, value: str, unit: str) -> str:
     return f"{words}{value}{f' {unit}' if unit else ''}"
 
 
+def derived_basis(claim: Claim, kinds: Iterable[str], reads_logs: bool, estimates_truth: bool,
+                  calibration_target: bool, outcome_changes: bool) -> str:
+    """The basis :data:`BASIS_RULE` gives a claim, from what its value reads.
+
+    Parameters
+    ----------
+    claim
+        The claim.
+    kinds
+        The kinds of every input its value reads, walked through the stage graph: ``thesis``
+        (a number the thesis states, taken as given), ``recovered`` (the lead and spring
+        inferred from the printed controller), ``ours`` (our data's estimates and our methods),
+        ``synthetic logs`` (the virtual rig's records).
+    reads_logs
+        Whether the value is read off the virtual rig's logs themselves (not through a model
+        identified from them).
+    estimates_truth
+        Whether the value estimates a truth of the virtual rig that was set to the thesis's value.
+    calibration_target
+        Whether the reconstruction reads the claim's thesis number.
+    outcome_changes
+        Whether the claim's outcome changes over the leads the reconstruction searched.
+
+    Returns
+    -------
+    str
+        One of :data:`BASES`.
+    """
+    kinds = set(kinds)
+    if reads_logs and not estimates_truth:
+        return "synthetic bench"
+    if claim.where.startswith("section 3.1.2"):
+        return "requirement"
+    if calibration_target or ("recovered" in kinds and outcome_changes):
+        return "calibrated"
+    if estimates_truth or kinds <= {"thesis", "recovered"}:
+        return "construction"
+    return "independent"
+
+
 def basis_counts(records: Iterable[Mapping]) -> dict[str, dict[str, int]]:
     """How many claims of each basis have each outcome, from ``Ledger.records()`` (or the
-    ``claims`` of ``_build/ledger.json``)."""
+    ``claims`` of ``_build/ledger.json``); a claim counted in another (``counted_in``) is left
+    out, so that each computation counts once."""
     table = {basis: dict.fromkeys(OUTCOMES, 0) for basis in BASES}
     for record in records:
-        table[record["basis"]][record["status"]] += 1
+        if not record.get("counted_in"):
+            table[record["basis"]][record["status"]] += 1
     return table
 
 
+def headline_counts(records: Iterable[Mapping]) -> dict[str, int]:
+    """The numbers of the headline (:func:`basis_headline`), by name, for prose that states them.
+
+    Parameters
+    ----------
+    records
+        ``Ledger.records()`` (or the ``claims`` of ``_build/ledger.json``).
+
+    Returns
+    -------
+    dict
+        ``claims`` and ``computations`` (claims counted in another left out);
+        ``independent`` and ``independent_reproduced`` (without those that rest on our position
+        loop), ``assuming`` (independent reproductions that do); ``others`` and
+        ``others_agree`` (calibrated, construction, requirement); ``bench`` and
+        ``bench_agree`` (the synthetic bench); ``consistent``, ``differs`` and every other
+        outcome's count.
+    """
+    records = list(records)
+    table = basis_counts(records)
+    others = [table[basis] for basis in ("calibrated", "construction", "requirement")]
+    assuming = sum(1 for record in records if record["basis"] == "independent"
+                   and not record.get("counted_in")
+                   and record.get("assumes") and record["status"] == "reproduced")
+    counts = {
+        "claims": len(records),
+        "computations": sum(1 for record in records if not record.get("counted_in")),
+        "independent": sum(table["independent"].values()),
+        "independent_reproduced": table["independent"]["reproduced"] - assuming,
+        "assuming": assuming,
+        "others": sum(sum(row.values()) for row in others),
+        "others_agree": sum(row["reproduced"] for row in others),
+        "bench": sum(table["synthetic bench"].values()),
+        "bench_agree": table["synthetic bench"]["reproduced"],
+    }
+    for outcome in OUTCOMES:
+        if outcome != "reproduced":
+            counts[outcome] = sum(row[outcome] for row in table.values())
+    return counts
+
+
 def basis_headline(records: Iterable[Mapping]) -> str:
-    """The ledger in one line, counting as reproduced only the independent claims.
+    """The ledger in one line, counting as reproduced only the independent claims, the synthetic
+    bench apart, and each computation once (:func:`headline_counts`).
 
     >>> basis_headline([{"basis": "independent", "status": "reproduced"},
     ...                 {"basis": "independent", "status": "differs"},
     ...                 {"basis": "construction", "status": "reproduced"}])
     '3 claims; independent: 1 of 2 reproduced; calibrated, construction or requirement: 1 of 1 agree; 1 differ'
+    >>> basis_headline([{"basis": "synthetic bench", "status": "reproduced"},
+    ...                 {"basis": "construction", "status": "reproduced", "counted_in": "x"}])
+    '2 claims, 1 computation; independent: 0 of 0 reproduced; on the synthetic bench: 1 of 1 agree; 0 differ'
     """
-    records = list(records)
-    table = basis_counts(records)
-    independent = table["independent"]
-    others = [table[basis] for basis in BASES if basis != "independent"]
-    agree = sum(row["reproduced"] for row in others)
-    assuming = sum(1 for record in records if record["basis"] == "independent"
-                   and record.get("assumes") and record["status"] == "reproduced")
-    text = (f"{len(records)} claims; independent: {independent['reproduced'] - assuming} of "
-            f"{sum(independent.values())} reproduced"
-            + (f" (and {assuming} more that rest on our position loop)" if assuming else "")
-            + f"; calibrated, construction or requirement: "
-            f"{agree} of {sum(sum(row.values()) for row in others)} agree; "
-            + (f"{consistent} consistent with the reconstruction's interval; "
-               if (consistent := sum(row["consistent"] for row in table.values())) else "")
-            + f"{sum(row['differs'] for row in table.values())} differ")
+    n = headline_counts(records)
+    text = (f"{n['claims']} claims"
+            + (f", {n['computations']} computation{'s' if n['computations'] != 1 else ''}"
+               if n["computations"] != n["claims"] else "")
+            + f"; independent: {n['independent_reproduced']} of {n['independent']} reproduced"
+            + (f" (and {n['assuming']} more that rest on our position loop)"
+               if n["assuming"] else ""))
+    if n["others"]:
+        text += (f"; calibrated, construction or requirement: {n['others_agree']} of "
+                 f"{n['others']} agree")
+    if n["bench"]:
+        text += f"; on the synthetic bench: {n['bench_agree']} of {n['bench']} agree"
+    text += ("; " + (f"{n['consistent']} consistent with the reconstruction's interval; "
+                     if n["consistent"] else "") + f"{n['differs']} differ")
     for outcome in ("pending", "n/a", "no data", "invalid"):
-        count = sum(row[outcome] for row in table.values())
-        if count:
-            text += f"; {count} {outcome}"
+        if n[outcome]:
+            text += f"; {n[outcome]} {outcome}"
     return text
 
 

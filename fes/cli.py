@@ -80,7 +80,7 @@ def _parser() -> argparse.ArgumentParser:
             ("--tp", truth.process_time_constant_s, "true time constant Tp1, s"),
             ("--kt", truth.torque_constant_Nm_per_A, "torque constant kt, N m/A"),
             ("--friction", truth.coulomb_friction_Nm, "Coulomb friction, N m"),
-            ("--spring", 320.0, "spring constant, N/mm"),
+            ("--spring", rig.REFERENCE_SPRING_N_PER_MM, "spring constant, N/mm"),
             ("--lead", truth.lead_m * 1e3, "lead of the force part's screw, mm"),
             ("--rate", rig.SAMPLE_RATE_HZ, "sample rate of the target and the logs, Hz"),
             ("--level", rig.Excitation().level_A, "RBS current level, A"),

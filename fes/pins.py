@@ -114,6 +114,7 @@ NUMERICS: Mapping[str, Numerics] = {n.name: n for n in (
 NUMERICS_OF_CLAIM: tuple[tuple[str, str], ...] = (
     ("ident.", "fitted"),
     ("req.", "simulation"),
+    ("design.printed.controller", "fitted"),
     ("design.printed.", "direct"),
     ("design.prefilter_", "direct"),
     ("design.ours.", "fitted"),
@@ -124,7 +125,8 @@ NUMERICS_OF_CLAIM: tuple[tuple[str, str], ...] = (
     ("exp.", "log"),
 )
 """Which numerics compute a claim's value, by the start of the claim's id (first match). The
-printed controller's design values rest on the thesis's inputs alone (``direct``); ours rest on
+printed controller's design values rest on the thesis's inputs alone (``direct``), bar its
+comparison with a central controller, a Riccati synthesis (``fitted``); ours rest on
 the identification (``fitted``), and so does the constant feedforward, whose band starts at our
 closed-loop bandwidth; every robustness value goes through the mu solvers, for either controller
 (``mu``)."""

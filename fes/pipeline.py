@@ -145,6 +145,9 @@ class Designs:
     feedforward_gain: float | None
     feedforward_band_Hz: tuple[float, float]
     identification_warnings: tuple[str, ...] = ()
+    printed_at_thesis_bound_mismatch: float = float("nan")
+    """The largest relative distance from a pole of the printed controller to the nearest pole
+    of the central controller at the thesis's 0.9807 on the thesis's plant (eq. 4.29)."""
 
     def by_name(self, name: str) -> "synthesis.Design":
         """``printed``, ``ours`` or ``optimal``."""
@@ -250,8 +253,16 @@ def designs(rig: RigData) -> Designs:
             raise _no_design(rig, f"central controller: {str(error).strip().splitlines()[-1]}")
         if not ours.analysis.internally_stable:
             raise _no_design(rig, "the central controller does not stabilize the plant")
-        gamma, mismatch = reconstruction.matching_gamma(
-            printed.controller, synthesis.generalized_plant(printed.plant, printed.weights))
+        generalized = synthesis.generalized_plant(printed.plant, printed.weights)
+        gamma, mismatch = reconstruction.matching_gamma(printed.controller, generalized)
+        # Eq. (4.29) against the central controller at the thesis's own 0.9807 on its plant.
+        thesis_bound = claims.claims_by_id()["design.printed.closed_loop_hinf_norm"].thesis
+        try:
+            at_bound = float(np.max(reconstruction.pole_match(
+                printed.controller.poles(),
+                synthesis.central_controller(generalized, thesis_bound).poles())))
+        except failures:
+            at_bound = float("nan")
         filters = [feedforward.FeedforwardFilter(
             q.process_gain_rad_per_A_s, q.process_time_constant_s,
             c.position_process_gain_rad_per_A_s, c.position_process_time_constant_s)
@@ -268,7 +279,7 @@ def designs(rig: RigData) -> Designs:
         return Designs(printed, ours, optimal, gamma, mismatch, filters[0], filters[1],
                        thesis_constant, step, chosen, rule, ours_constant, used,
                        (float(band[0]), float(band[1])),
-                       () if found is None else tuple(found.warnings))
+                       () if found is None else tuple(found.warnings), at_bound)
 
     return _stage("designs", rig, compute)
 
@@ -315,19 +326,39 @@ def robustness(rig: RigData, controller: str = "ours") -> ControllerRobustness:
 
 @dataclass(frozen=True)
 class LeadIntervalDesigns:
-    """The designs of section 4.6 at each end of the lead interval the printed digits leave open
-    (:func:`fes.reconstruction.consistent_lead_interval`): the printed controller on the thesis's
-    plant and our controller, redesigned by the folder's gamma rule, on ours, each with the end's
-    lead and spring (``ends``: name to (printed, ours))."""
+    """The designs of section 4.6 at each end of the lead interval that the printed digits leave
+    open over every rounding (:func:`fes.reconstruction.rounding_study`): the printed controller,
+    with that end's rounding of its entries, on the thesis's plant with that end's kt, Kp and
+    Tp1, and our controller, redesigned by the folder's gamma rule, on ours with that end's kt;
+    each with the end's lead and spring (``ends``: name to (printed, ours); ``plants``: name to
+    (the thesis's plant, ours) at that end)."""
 
-    interval: "reconstruction.LeadInterval"
+    interval: "reconstruction.RoundingStudy"
     ends: Mapping[str, tuple["synthesis.Design", "synthesis.Design"]]
+    plants: Mapping[str, tuple["ForcePlantParameters", "ForcePlantParameters"]]
 
 
-def _end_parameters(parameters: "ForcePlantParameters", lead_m: float, spring_N_per_m: float):
+THESIS_PLANT_DIGITS = {"kt": ("torque_constant_Nm_per_A", "1.1"),
+                       "Kp": ("nominal_process_gain_rad_per_A_s", "750"),
+                       "Tp1": ("nominal_process_time_constant_s", "0.054")}
+"""The printed numbers of the thesis's plant that the reconstruction reads: the rig file's field
+and the digits the thesis prints (eq. 3.24, section 3.3)."""
+THESIS_DERIVED_DIGITS = {"B": "0.0015", "J": "7.92e-5"}
+"""B = kt / Kp and J = Tp1 B as the thesis prints them (eq. 3.26)."""
+
+
+def _end_parameters(parameters: "ForcePlantParameters", lead_m: float, spring_N_per_m: float,
+                    torque_constant_Nm_per_A: float | None = None):
+    """``parameters`` at another lead and spring and, if given, another kt (B and J scale with
+    kt, eq. 3.26)."""
     import dataclasses
 
-    return dataclasses.replace(parameters, lead_m=lead_m, spring_constant_N_per_m=spring_N_per_m)
+    scale = (1.0 if torque_constant_Nm_per_A is None
+             else torque_constant_Nm_per_A / parameters.torque_constant_Nm_per_A)
+    return dataclasses.replace(parameters, lead_m=lead_m, spring_constant_N_per_m=spring_N_per_m,
+                               torque_constant_Nm_per_A=parameters.torque_constant_Nm_per_A * scale,
+                               damping_N_m_s=parameters.damping_N_m_s * scale,
+                               inertia_kg_m2=parameters.inertia_kg_m2 * scale)
 
 
 def lead_interval_designs(rig: RigData) -> LeadIntervalDesigns | None:
@@ -337,6 +368,8 @@ def lead_interval_designs(rig: RigData) -> LeadIntervalDesigns | None:
         return None
 
     def compute() -> LeadIntervalDesigns:
+        import dataclasses
+
         from fes import choices, freq, model, reconstruction, synthesis
 
         p = plants(rig)
@@ -344,23 +377,37 @@ def lead_interval_designs(rig: RigData) -> LeadIntervalDesigns | None:
         by_id = claims.claims_by_id()
         gain, phase = (by_id[f"design.printed.{name}"] for name in ("gain_margin_dB",
                                                                     "phase_margin_deg"))
-        product = reconstruction.stiffness_product_N_m(
-            reconstruction.lightly_damped_zero(chosen.printed.controller), p.thesis.inertia_kg_m2)
-        interval = reconstruction.consistent_lead_interval(
-            chosen.printed.controller, p.thesis.torque_constant_Nm_per_A,
-            p.thesis.inertia_kg_m2, p.thesis.damping_N_m_s, product,
-            (gain.thesis, phase.thesis), (gain.allowed_deviation, phase.allowed_deviation),
+        c = rig.constants
+        plant_numbers = {}
+        for name, (field, printed) in THESIS_PLANT_DIGITS.items():
+            value = getattr(c, field)
+            # The rig file's number is the one the thesis prints; its digits are the thesis's.
+            plant_numbers[name] = reconstruction.PrintedNumber(name, value,
+                                                               claims.printed_half_unit(printed))
+        derived = {name: reconstruction.PrintedNumber(name, float(printed),
+                                                      claims.printed_half_unit(printed))
+                   for name, printed in THESIS_DERIVED_DIGITS.items()}
+        study = reconstruction.rounding_study(
+            chosen.printed.controller,
+            reconstruction.printed_controller_numbers(
+                synthesis.PRINTED_CONTROLLER_FILE.read_text(encoding="utf-8")),
+            plant_numbers, derived, (gain.thesis, phase.thesis),
+            (gain.allowed_deviation, phase.allowed_deviation),
             np.linspace(4.0e-3, 6.0e-3, 201), freq.frequency_grid(1e-2, 1e7, 60000))
-        ends = {}
-        for name, (lead, spring) in interval.ends().items():
-            printed = synthesis.evaluate_printed(
-                model.force_plant_tf(_end_parameters(p.thesis, lead, spring)),
-                choices.thesis_weights())
-            ours, _ = _central_by_rule(
-                model.force_plant_tf(_end_parameters(p.ours, lead, spring)),
-                rig.design.weights(), rig.design.gamma, chosen.optimal.gamma)
-            ends[name] = (printed, ours)
-        return LeadIntervalDesigns(interval, MappingProxyType(ends))
+        ends, end_plants = {}, {}
+        for name, (lead, spring, corner) in study.ends().items():
+            kt, inertia, damping = corner.plant
+            thesis = dataclasses.replace(p.thesis, torque_constant_Nm_per_A=kt,
+                                         inertia_kg_m2=inertia, damping_N_m_s=damping,
+                                         lead_m=lead, spring_constant_N_per_m=spring)
+            ours = _end_parameters(p.ours, lead, spring, kt)
+            printed = synthesis.evaluate_printed(model.force_plant_tf(thesis),
+                                                 choices.thesis_weights(), corner.controller)
+            designed, _ = _central_by_rule(model.force_plant_tf(ours), rig.design.weights(),
+                                           rig.design.gamma, chosen.optimal.gamma)
+            ends[name] = (printed, designed)
+            end_plants[name] = (thesis, ours)
+        return LeadIntervalDesigns(study, MappingProxyType(ends), MappingProxyType(end_plants))
 
     return _stage("lead_interval_designs", rig, compute)
 
@@ -376,12 +423,12 @@ def lead_interval_robustness(rig: RigData) -> Mapping[str, tuple[ControllerRobus
     def compute():
         p = plants(rig)
         results = {}
-        for name, (lead, spring) in studied.interval.ends().items():
+        for name in studied.ends:
+            thesis, ours = studied.plants[name]
             results[name] = tuple(
-                _robustness_of(label, _end_parameters(parameters, lead, spring), p.uncertainty,
-                               design)
-                for label, parameters, design in (("printed", p.thesis, studied.ends[name][0]),
-                                                  ("ours", p.ours, studied.ends[name][1])))
+                _robustness_of(label, parameters, p.uncertainty, design)
+                for label, parameters, design in (("printed", thesis, studied.ends[name][0]),
+                                                  ("ours", ours, studied.ends[name][1])))
         return MappingProxyType(results)
 
     return _stage("lead_interval_robustness", rig, compute)
@@ -485,10 +532,20 @@ def _group_values(rig: RigData, group: str) -> dict[str, float]:
         return {**values.model_values(plants(rig).ours),
                 **({} if found is None else values.identification_values(found))}
     if group == "design":
+        studied = lead_interval_designs(rig)
         return {**values.design_values(designs(rig)),
-                **values.interval_design_values(lead_interval_designs(rig))}
+                **values.interval_design_values(studied),
+                **({} if studied is None else values.rig_point_values(
+                    studied.interval, rig.constants.force_lead_m,
+                    rig.constants.spring_constant_N_per_m))}
     if group == "robust":
-        return {**values.robustness_values("printed", robustness(rig, "printed")),
+        import math
+
+        printed = robustness(rig, "printed")
+        bandwidth_rad_s = 2.0 * math.pi * designs(rig).printed.analysis.bandwidth_Hz
+        return {**values.robustness_values("printed", printed),
+                "robust.printed.rp_peak_over_bandwidth":
+                    printed.performance.worst_gain_frequency_rad_s / bandwidth_rad_s,
                 **values.robustness_values("ours", robustness(rig, "ours")),
                 **values.interval_robustness_values(lead_interval_robustness(rig))}
     if group == "sim":
@@ -500,7 +557,14 @@ def _group_values(rig: RigData, group: str) -> dict[str, float]:
         return {**values.simulation_values(simulations(rig)),
                 **values.sampled_loop_values(designs(rig).ours.plant, discrete)}
     if group == "exp":
-        return values.experiment_values(experiments(rig))
+        measured = values.experiment_values(experiments(rig))
+        if "exp.disturbance_5mm_recovery_time_s" in measured:
+            # Section 5.2.2: the bench recovers more slowly than the simulation (0.45 against
+            # 0.35 s in the thesis); ours on the same criterion.
+            simulated = _group_values(rig, "sim")["sim.disturbance_5mm_recovery_time_s"]
+            measured["exp.recovery_over_simulation"] = (
+                measured["exp.disturbance_5mm_recovery_time_s"] / simulated)
+        return measured
     if group == "observer":
         return values.observer_values(observer(rig), simulations(rig).references_5mm)
     raise KeyError(f"no value group {group!r}; choose from {VALUE_GROUPS}")
@@ -589,3 +653,167 @@ def report(rig: RigData) -> dict[str, Any]:
                        for key, value in computed.items()},
             "invalid_values": sorted(key for key, value in computed.items()
                                      if not math.isfinite(value))}
+
+
+# --- what each value reads: the stage graph behind the claims' bases --------------------------
+
+INPUTS: Mapping[str, str] = MappingProxyType({
+    # name: kind (fes.claims.derived_basis)
+    "thesis plant": "thesis",            # kt (datasheet), Kp and Tp1 of eq. 3.24 in rig.toml
+    "printed controller": "thesis",      # eq. 4.29
+    "design choices": "thesis",          # weights eqs. 4.26-4.28, prefilter eq. 4.30, gamma bound,
+                                         # rate limit, noise variance (rig.toml [design])
+    "uncertainty levels": "thesis",      # section 4.7.3
+    "position plant": "thesis",          # eq. 4.43
+    "printed margins": "thesis",         # Figure 4.13, read by the reconstruction
+    "recovered lead and spring": "recovered",  # rig.toml's lead and spring (appendix A)
+    "virtual rig truth": "thesis",       # the virtual rig's Kp, Tp1 and kt, set to the thesis's
+    "identification logs": "synthetic logs",
+    "experiment logs": "synthetic logs",
+    "our methods": "ours",               # our identification with friction, our synthesis, our
+                                         # position loop, our feedforward band and log readings
+})
+"""The inputs a value can read, and their kinds."""
+
+
+@dataclass(frozen=True)
+class Node:
+    """A computation of the pipeline: what it reads (other nodes or :data:`INPUTS`), whether it
+    reads logs itself, and whether its values estimate a truth the virtual rig was given."""
+
+    reads: tuple[str, ...]
+    reads_logs: bool = False
+    estimates_truth: bool = False
+
+
+STAGE_GRAPH: Mapping[str, Node] = MappingProxyType({
+    "identified model": Node(("identification logs", "virtual rig truth", "our methods"),
+                             reads_logs=True, estimates_truth=True),
+    "record fit": Node(("identification logs", "identified model"), reads_logs=True),
+    "our plant": Node(("identified model", "thesis plant", "recovered lead and spring")),
+    "thesis's plant": Node(("thesis plant", "recovered lead and spring")),
+    "printed design": Node(("printed controller", "thesis's plant", "design choices")),
+    "our design": Node(("our plant", "design choices", "our methods")),
+    "printed robustness": Node(("printed design", "uncertainty levels")),
+    "our robustness": Node(("our design", "uncertainty levels", "our methods")),
+    "reconstruction": Node(("printed controller", "thesis plant", "printed margins")),
+    "thesis feedforward": Node(("thesis plant", "position plant")),
+    "constant feedforward": Node(("thesis feedforward", "our design", "our methods")),
+    "simulations": Node(("our design", "design choices", "position plant", "our methods")),
+    "experiments": Node(("experiment logs", "our methods"), reads_logs=True),
+    "experiment against simulation": Node(("experiments", "simulations")),
+})
+"""The computations behind the claims' values and what each reads (:func:`provenance`)."""
+
+VALUE_NODES: tuple[tuple[str, str], ...] = (
+    # (value key prefix, node): the first prefix that matches
+    ("ident.linear.vaf", "record fit"), ("ident.validation", "record fit"),
+    ("ident.damping_spread", "record fit"), ("ident.", "identified model"),
+    ("design.printed.", "printed design"), ("design.prefilter", "printed design"),
+    ("design.ours.", "our design"),
+    ("robust.printed.", "printed robustness"), ("robust.ours.", "our robustness"),
+    ("ff.constant", "constant feedforward"), ("ff.", "thesis feedforward"),
+    ("sim.", "simulations"), ("req.", "simulations"),
+    ("exp.recovery_over_simulation", "experiment against simulation"), ("exp.", "experiments"),
+)
+
+
+@dataclass(frozen=True)
+class Provenance:
+    """What a value reads: its node, every input reached through the stage graph and their
+    kinds, and the node's two flags (:class:`Node`)."""
+
+    node: str
+    inputs: frozenset[str]
+    kinds: frozenset[str]
+    reads_logs: bool
+    estimates_truth: bool
+
+
+def provenance(value_key: str) -> Provenance:
+    """Walk :data:`STAGE_GRAPH` from the node that computes ``value_key`` to its inputs.
+
+    Parameters
+    ----------
+    value_key
+        A dotted key of :func:`compute_values`.
+
+    Returns
+    -------
+    Provenance
+        The node, the inputs and their kinds.
+
+    Raises
+    ------
+    KeyError
+        If no node computes the key.
+    """
+    node = next((name for prefix, name in VALUE_NODES if value_key.startswith(prefix)), None)
+    if node is None:
+        raise KeyError(f"no node of the stage graph computes {value_key!r}")
+    seen: set[str] = set()
+    inputs: set[str] = set()
+    pending = [node]
+    while pending:
+        name = pending.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        if name in INPUTS:
+            inputs.add(name)
+        else:
+            pending.extend(STAGE_GRAPH[name].reads)
+    found = STAGE_GRAPH[node]
+    return Provenance(node, frozenset(inputs), frozenset(INPUTS[name] for name in inputs),
+                      found.reads_logs, found.estimates_truth)
+
+
+PRIOR_LEADS_MM = (4.0, 6.0)
+"""The ends of the leads the reconstruction searches (appendix A.2), at the zero pair's k l^2: a
+claim whose outcome changes between them and the rig file's lead rests on the calibration."""
+
+
+def prior_range_values(rig: RigData) -> Mapping[str, Mapping[str, float]] | None:
+    """The design, robustness and simulation values with the lead at each end of
+    :data:`PRIOR_LEADS_MM` and the spring that keeps the zero pair's k l^2, by lead ("4 mm", ...);
+    ``None`` on a folder that is not the thesis reference. Each is the whole pipeline of a copy of
+    the folder with that lead and spring, cached under its own key."""
+    import dataclasses
+    import hashlib
+
+    studied = lead_interval_designs(rig)
+    if studied is None:
+        return None
+    product = studied.interval.stiffness_product_N_m
+    found = {}
+    for lead_mm in PRIOR_LEADS_MM:
+        lead = lead_mm * 1e-3
+        constants = dataclasses.replace(rig.constants, force_lead_m=lead,
+                                        spring_constant_N_per_m=product / lead**2)
+        digest = hashlib.sha256(f"{rig.content_digest} at lead {lead_mm!r} mm".encode()
+                                ).hexdigest()
+        copy = dataclasses.replace(rig, constants=constants, is_reference=False,
+                                   content_digest=digest, experiments=MappingProxyType({}))
+        found[f"{lead_mm:g} mm"] = MappingProxyType(dict(compute_values(copy, ("design", "robust",
+                                                                                "sim"))))
+    return MappingProxyType(found)
+
+
+def outcome_changes_over_prior_range(rig: RigData) -> Mapping[str, bool] | None:
+    """For each claim, whether its outcome at an end of :data:`PRIOR_LEADS_MM` differs from its
+    outcome at the rig file's point (claims without a value there read ``False``); ``None`` on a
+    folder that is not the reference."""
+    found = prior_range_values(rig)
+    if found is None:
+        return None
+    here = {r.claim.id: r.outcome for r in ledger(rig).results}
+    changes = dict.fromkeys(here, False)
+    for values_at_end in found.values():
+        for result in claims.evaluate(values_at_end, True).results:
+            if result.outcome in ("reproduced", "differs") and here[result.claim.id] in (
+                    "reproduced", "differs", "consistent"):
+                # 'consistent' is a differs at the rig file's point, read against an interval.
+                at_point = "differs" if here[result.claim.id] == "consistent" else here[
+                    result.claim.id]
+                changes[result.claim.id] |= result.outcome != at_point
+    return MappingProxyType(changes)

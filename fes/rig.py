@@ -38,6 +38,14 @@ from fes.params import TWO_PI
 from fes.signals import random_binary_sequence
 
 SAMPLE_RATE_HZ = 1000.0
+REFERENCE_SPRING_N_PER_MM = 322.45
+"""The reference rig's spring: k l^2 = 8.0612 N m, the product that the printed controller's
+lightly damped zero pair and the thesis's inertia give (eq. 3.15, appendix A.1), at the lead of
+5 mm, so that the rig file's point lies on the reconstruction's own curve (appendix A.2). The book
+recomputes the product and checks that this constant sits on it within its printed digits."""
+REFERENCE_SPRING_SOURCE = ("inferred, not printed in the thesis: k l^2 = 8.0612 N m from the zero "
+                           "pair of the printed controller (eq. 4.29) and the thesis's inertia, "
+                           "with l = 5 mm (book, appendix A.1-A.2)")
 """The thesis's sample rate (section 5.1), the virtual rig's default."""
 SUBSTEPS = 10
 
@@ -237,7 +245,7 @@ class RigRecipe:
     seed: int
     truth: StageTruth = field(default_factory=StageTruth)
     excitation: Excitation = field(default_factory=Excitation)
-    spring_constant_N_per_mm: float = 320.0
+    spring_constant_N_per_mm: float = REFERENCE_SPRING_N_PER_MM
     roles: tuple[str, ...] = ("estimation", "estimation", "validation")
     sample_rate_Hz: float = SAMPLE_RATE_HZ
     course_id: str = ""
@@ -339,9 +347,8 @@ def rig_toml_text(recipe: RigRecipe, records: tuple[Record, ...],
     kt_source = ("motor datasheet, quoted in thesis section 3.3 (eq. 3.26)"
                  if truth.torque_constant_Nm_per_A == StageTruth().torque_constant_Nm_per_A
                  else made)
-    spring_source = ("inferred, not printed in the thesis: k l^2 = 8.06 N m from the zero pair of "
-                     "the printed controller (eq. 4.29), with l = 5 mm (book, appendix A.1-A.2)"
-                     if recipe.spring_constant_N_per_mm == 320.0 else made)
+    spring_source = (REFERENCE_SPRING_SOURCE
+                     if recipe.spring_constant_N_per_mm == REFERENCE_SPRING_N_PER_MM else made)
     estimation = [r.file_name for r in records if r.role == "estimation"]
     validation = [r.file_name for r in records if r.role == "validation"]
     name = ("Thesis reference rig" if thesis else f"Course rig {recipe.rig_id}" if hide_truth
@@ -421,7 +428,7 @@ def recipe_with(seed: int, **changes: float) -> RigRecipe:
     excitation_fields = {"level": "level_A", "duration": "duration_s"}
     truth = StageTruth()
     excitation = Excitation()
-    spring = 320.0
+    spring = REFERENCE_SPRING_N_PER_MM
     rate = SAMPLE_RATE_HZ
     for key, value in changes.items():
         if value is None:

@@ -458,6 +458,44 @@ class ExperimentMetrics:
 
     disturbance_deviation_N: float
     disturbance_recovery_s: float
+    recovery_without_largest_sample_s: float = math.nan
+    """The recovery time read again with the log's single largest error sample after the move
+    replaced by the mean of its two neighbours: a metric that one sample sets moves here."""
+
+    @property
+    def recovery_change_without_largest_sample(self) -> float:
+        """The relative change of the recovery time when the largest sample is removed (0 where
+        both times are 0)."""
+        if self.disturbance_recovery_s == 0.0:
+            return 0.0 if self.recovery_without_largest_sample_s == 0.0 else math.inf
+        return abs(self.recovery_without_largest_sample_s - self.disturbance_recovery_s) / (
+            self.disturbance_recovery_s)
+
+
+def without_largest_sample(time_s: np.ndarray, error: np.ndarray, start_s: float) -> np.ndarray:
+    """``error`` with its largest-magnitude sample after ``start_s`` replaced by the mean of its
+    two neighbours.
+
+    Parameters
+    ----------
+    time_s
+        The samples' times.
+    error
+        A logged force error, one value per sample.
+    start_s
+        Only samples from this time on are considered.
+
+    Returns
+    -------
+    numpy.ndarray
+        A copy with that one sample replaced.
+    """
+    values = np.array(error, dtype=float)
+    after = np.flatnonzero(np.asarray(time_s) >= start_s)
+    i = int(after[np.argmax(np.abs(values[after]))])
+    neighbours = [values[j] for j in (i - 1, i + 1) if 0 <= j < values.size]
+    values[i] = float(np.mean(neighbours))
+    return values
 
 
 LOG_SMOOTHING_S = 0.015
@@ -507,11 +545,14 @@ def experiment_metrics(time_s: np.ndarray, force_ref_N: np.ndarray, force_N: np.
     time = np.asarray(time_s, dtype=float)
     step = float(np.median(np.diff(time)))
     window = int(round(LOG_SMOOTHING_S / step)) | 1
-    error = smoothed(np.asarray(force_N) - np.asarray(force_ref_N), window)
+    raw = np.asarray(force_N) - np.asarray(force_ref_N)
+    error = smoothed(raw, window)
     zero = np.zeros_like(error)
+    again = smoothed(without_largest_sample(time, raw, move_time_s), window)
     return ExperimentMetrics(
         simulate.largest_deviation(time, error, zero, move_time_s),
-        simulate.recovery_time_s(time, error, zero, move_time_s, RECOVERY_THRESHOLD_N))
+        simulate.recovery_time_s(time, error, zero, move_time_s, RECOVERY_THRESHOLD_N),
+        simulate.recovery_time_s(time, again, zero, move_time_s, RECOVERY_THRESHOLD_N))
 
 
 def sine_amplitude_ratio(time_s: np.ndarray, force_N: np.ndarray, frequency_Hz: float,

@@ -117,16 +117,49 @@ LOW_FREQUENCY_BAND_RAD_S = (1e-2, 1.0)
 1 rad/s, far below the bandwidth)."""
 
 
-def low_frequency_gain_range_dB(design: "Design", output: str, source: str,
-                                points: int = 60) -> tuple[float, float]:
-    """Smallest and largest gain (dB) of one of the nine maps of eq. (4.7) over
-    :data:`LOW_FREQUENCY_BAND_RAD_S`, for a design's controller on its plant."""
-    omega = freq.frequency_grid(*LOW_FREQUENCY_BAND_RAD_S, points)
+HIGH_FREQUENCY_BAND_RAD_S = (1e3, 3e3)
+"""The band we read as the thesis's "high frequencies" (section 4.6, Figures 4.16-4.24): from
+about fourteen times the closed-loop bandwidth (some 70 rad/s) to the Nyquist frequency of the
+1 kHz target (3142 rad/s). Ours: the thesis names no band."""
+ALL_FREQUENCIES_RAD_S = (1e-2, 1e4)
+"""The band we read as "all frequencies" of a map (section 4.6): the grid of the thesis's Bode
+plots."""
+
+
+def band_gain_range_dB(design: "Design", output: str, source: str,
+                       band_rad_s: tuple[float, float], points: int = 60) -> tuple[float, float]:
+    """Smallest and largest gain (dB) of one of the nine maps of eq. (4.7) over a band.
+
+    Parameters
+    ----------
+    design
+        A controller on its plant, with its prefilter.
+    output, source
+        The map: output ``e``, ``u`` or ``y`` and input ``r``, ``d`` or ``n``.
+    band_rad_s
+        The band's ends, rad/s.
+    points
+        Log-spaced frequencies over the band.
+
+    Returns
+    -------
+    tuple of float
+        (smallest, largest) gain in dB of the map's unit (e.g. dB re 1 A/N for u/r).
+    """
+    omega = freq.frequency_grid(*band_rad_s, points)
     maps = closed_loop_maps(freq.siso_response(design.plant, omega),
                             freq.siso_response(design.controller, omega),
                             freq.siso_response(design.weights.prefilter, omega))
     gain = freq.magnitude_dB(maps[(output, source)])
     return float(np.min(gain)), float(np.max(gain))
+
+
+def low_frequency_gain_range_dB(design: "Design", output: str, source: str,
+                                points: int = 60) -> tuple[float, float]:
+    """Smallest and largest gain (dB) of one of the nine maps of eq. (4.7) over
+    :data:`LOW_FREQUENCY_BAND_RAD_S`, for a design's controller on its plant (see
+    :func:`band_gain_range_dB`)."""
+    return band_gain_range_dB(design, output, source, LOW_FREQUENCY_BAND_RAD_S, points)
 
 
 def bandwidth_Hz(omega_rad_s: ArrayLike, response: ArrayLike) -> float:
@@ -284,9 +317,26 @@ def weights_statement(optimal_gamma: float, gamma: float, achieved_norm: float,
             f"({excess_dB:.1f} dB); {best}; {how} (gamma = {gamma:.4g}).")
 
 
-def evaluate_printed(plant: control.LTI, weights: Weights) -> Design:
-    """The printed controller of eq. (4.29) on ``plant``, analysed; ``gamma`` is its norm."""
-    controller = printed_controller()
+def evaluate_printed(plant: control.LTI, weights: Weights,
+                     controller: control.StateSpace | None = None) -> Design:
+    """The printed controller of eq. (4.29) on ``plant``, analysed; ``gamma`` is its norm.
+
+    Parameters
+    ----------
+    plant
+        The force plant.
+    weights
+        The mixed-sensitivity weights (eqs. 4.26-4.28).
+    controller
+        Another rounding of the printed controller's entries (appendix A.2); default: as
+        printed.
+
+    Returns
+    -------
+    Design
+        The controller on the plant, analysed.
+    """
+    controller = printed_controller() if controller is None else controller
     analysis = analyse(plant, controller, weights)
     return Design(plant, weights, analysis.closed_loop_hinf_norm, controller, analysis)
 

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
 
-from fes import model, scenarios, simulate
+from fes import feedforward, freq, model, scenarios, simulate
 
 if TYPE_CHECKING:
     import control
@@ -20,6 +20,7 @@ if TYPE_CHECKING:
     from fes.ident import Identification
     from fes.params import ForcePlantParameters
     from fes import synthesis
+    from fes import reconstruction
     from fes.pipeline import ControllerRobustness, Designs, LeadIntervalDesigns
 
 ValueMap = dict[str, float]
@@ -50,6 +51,13 @@ def identification_values(result: "Identification") -> ValueMap:
     if result.validation:
         values["ident.validation_vaf_pct"] = result.validation[0].vaf_pct
         values["ident.validation_fit_pct"] = result.validation[0].fit_pct
+        values["ident.validation_vaf_drop_pct"] = (model_fit.records[0].vaf_pct
+                                                   - result.validation[0].vaf_pct)
+    if len(result.per_record) > 1:
+        # B = kt / Kp of each estimation record alone, against the joint fit's (eq. 3.26).
+        values["ident.damping_spread_pct"] = 100.0 * max(
+            abs(model_fit.process_gain_rad_per_A_s / record.process_gain_rad_per_A_s - 1.0)
+            for record in result.per_record)
     return values
 
 
@@ -94,15 +102,52 @@ def single_design_values(name: str, design: "synthesis.Design") -> ValueMap:
 
 
 def map_values(printed: "synthesis.Design") -> ValueMap:
-    """The low-frequency gain range of three loop maps of the printed controller (section 4.6,
-    Figures 4.19, 4.21, 4.23)."""
+    """What section 4.6 says of the loop maps of the printed controller (Figures 4.16-4.24).
+
+    Parameters
+    ----------
+    printed
+        The printed controller on the thesis's plant.
+
+    Returns
+    -------
+    dict
+        ``design.printed.map_<source>_to_<output>_low_min_dB`` and ``_low_max_dB`` over the low
+        band (Figures 4.19, 4.21, 4.23); the directions the text states, as differences of the
+        band's extreme gains (``_low_vs_high_dB``: the low band's largest less the high band's
+        smallest, or the reverse, signed so that the thesis's direction is the sign the claim
+        asks for); the peak of r -> u over all frequencies (Figure 4.17); the high-band gain of
+        n -> e farthest from 0 dB (Figure 4.22) and the largest of n -> y there (Figure 4.24).
+    """
     from fes import synthesis
 
+    low_band, high_band = synthesis.LOW_FREQUENCY_BAND_RAD_S, synthesis.HIGH_FREQUENCY_BAND_RAD_S
+
+    def gains(output: str, source: str, band: tuple[float, float]) -> tuple[float, float]:
+        return synthesis.band_gain_range_dB(printed, output, source, band)
+
     values: ValueMap = {}
-    for output, source in (("e", "d"), ("y", "d"), ("u", "n")):
-        low, high = synthesis.low_frequency_gain_range_dB(printed, output, source)
+    for output, source in (("e", "d"), ("u", "n")):
+        low, high = gains(output, source, low_band)
         values[f"design.printed.map_{source}_to_{output}_low_min_dB"] = low
         values[f"design.printed.map_{source}_to_{output}_low_max_dB"] = high
+    # Figure 4.16: the error is suppressed more at low frequencies than at high ones.
+    values["design.printed.map_r_to_e_low_vs_high_dB"] = (
+        gains("e", "r", low_band)[1] - gains("e", "r", high_band)[0])
+    # Figure 4.17: r -> u is small (below 1 A/N) at all frequencies.
+    values["design.printed.map_r_to_u_peak_dB"] = synthesis.band_gain_range_dB(
+        printed, "u", "r", synthesis.ALL_FREQUENCIES_RAD_S, 600)[1]
+    # Figure 4.18: the reference is tracked at low frequencies and not at high ones.
+    values["design.printed.map_r_to_y_high_vs_low_dB"] = (
+        gains("y", "r", high_band)[1] - gains("y", "r", low_band)[0])
+    # Figure 4.20: the controller's gain from d is higher at low frequencies.
+    values["design.printed.map_d_to_u_low_vs_high_dB"] = (
+        gains("u", "d", low_band)[0] - gains("u", "d", high_band)[1])
+    # Figure 4.22: at high frequencies the noise is seen directly on the error (gain near 1).
+    low, high = gains("e", "n", high_band)
+    values["design.printed.map_n_to_e_high_extreme_dB"] = low if abs(low) > abs(high) else high
+    # Figure 4.24: at high frequencies the noise does not reach the output.
+    values["design.printed.map_n_to_y_high_max_dB"] = gains("y", "n", high_band)[1]
     return values
 
 
@@ -117,18 +162,52 @@ def interval_design_values(study: "LeadIntervalDesigns | None") -> ValueMap:
     if study is None:
         return {}
     interval = study.interval
+    ends = interval.ends()
     values: ValueMap = {
         "recon.stiffness_product_N_m": interval.stiffness_product_N_m,
-        "recon.lead_min_mm": 1e3 * interval.lead_min_m,
-        "recon.lead_max_mm": 1e3 * interval.lead_max_m,
+        "recon.nominal_lead_min_mm": 1e3 * interval.nominal.lead_min_m,
+        "recon.nominal_lead_max_mm": 1e3 * interval.nominal.lead_max_m,
+        "recon.lead_min_mm": 1e3 * ends["lead_min"][0],
+        "recon.lead_max_mm": 1e3 * ends["lead_max"][0],
         "recon.spring_min_N_per_mm": 1e-3 * interval.spring_min_N_per_m,
         "recon.spring_max_N_per_mm": 1e-3 * interval.spring_max_N_per_m,
+        "recon.stiffness_product_at_lead_min_N_m":
+            ends["lead_min"][2].interval.stiffness_product_N_m,
+        "recon.stiffness_product_at_lead_max_N_m":
+            ends["lead_max"][2].interval.stiffness_product_N_m,
+        "recon.rounded_numbers": float(len(interval.numbers)),
     }
     for end, (printed, ours) in study.ends.items():
         at_end = {**single_design_values("printed", printed), **map_values(printed),
                   **single_design_values("ours", ours)}
         values.update({f"{key}{INTERVAL_SEPARATOR}{end}": value for key, value in at_end.items()})
     return values
+
+
+def rig_point_values(study: "reconstruction.RoundingStudy", lead_m: float,
+                     spring_N_per_m: float) -> ValueMap:
+    """Where the rig file's lead and spring lie against the reconstruction (appendix A.2).
+
+    Parameters
+    ----------
+    study
+        The lead interval over every rounding.
+    lead_m, spring_N_per_m
+        The rig file's lead and spring.
+
+    Returns
+    -------
+    dict
+        ``recon.rig_point_curve_offset``: the rig file's k l^2 over the zero pair's, minus 1;
+        ``recon.rig_point_in_interval``: 1 where its lead lies in the nominal interval, else 0.
+    """
+    nominal = study.nominal
+    return {
+        "recon.rig_point_curve_offset":
+            spring_N_per_m * lead_m**2 / nominal.stiffness_product_N_m - 1.0,
+        "recon.rig_point_in_interval":
+            float(nominal.lead_min_m <= lead_m <= nominal.lead_max_m),
+    }
 
 
 def interval_robustness_values(
@@ -152,6 +231,8 @@ def design_values(designs: "Designs") -> ValueMap:
     values.update({
         "design.printed.gamma_bound": designs.printed_gamma_bound,
         "design.printed.gamma_bound_pole_mismatch": designs.printed_gamma_bound_mismatch,
+        "design.printed.central_at_thesis_bound_pole_mismatch":
+            designs.printed_at_thesis_bound_mismatch,
         "design.prefilter_rate_N_per_s": designs.prefilter_step.largest_rate_N_per_s,
         "design.prefilter_jump_N": designs.prefilter_step.initial_jump_N,
         "ff.numerator_s2": thesis_filter.numerator[0],
@@ -163,6 +244,11 @@ def design_values(designs: "Designs") -> ValueMap:
         "ff.ours.dc_gain": ours_filter.dc_gain,
         "ff.ours.high_frequency_gain": ours_filter.high_frequency_gain,
         "ff.constant_gain": designs.feedforward_constant,
+        # Two other readings of "mainly used on high frequency range" (section 4.8): the band of
+        # the identification (1-50 Hz, section 3.3) and that of the thesis's Bode plot.
+        "ff.constant_gain_1_to_50_Hz": feedforward.mean_gain_over_band(thesis_filter, 1.0, 50.0),
+        "ff.constant_gain_0p5_to_500_Hz": feedforward.mean_gain_over_band(thesis_filter, 0.5,
+                                                                           500.0),
         "ff.ours.constant_gain": designs.feedforward_ours_constant,
         "design.weights_met": float(designs.weights_met),
         "design.gamma_fallback": float(designs.gamma_rule_applied == "fallback"),
@@ -179,6 +265,8 @@ def robustness_values(name: str, result: "ControllerRobustness") -> ValueMap:
         f"robust.{name}.rs_margin_lower_pct": stability.margin_lower_pct,
         f"robust.{name}.rs_margin_upper_pct": stability.margin_upper_pct,
         f"robust.{name}.rs_critical_frequency_rad_s": stability.critical_frequency_rad_s,
+        f"robust.{name}.rs_mu_peak_frequency_rad_s": freq.interpolated_peak_frequency(
+            stability.omega_rad_s, stability.mu_upper),
         f"robust.{name}.rp_margin_pct": performance.margin_lower_pct,
         f"robust.{name}.rp_margin_upper_pct": performance.margin_upper_pct,
         f"robust.{name}.rp_worst_gain": performance.worst_gain,
@@ -244,10 +332,17 @@ def simulation_values(result: scenarios.Simulations) -> ValueMap:
                                                 / m["nominal"].disturbance_deviation_N),
         "sim.feedforward_10mm_deviation_ratio": (m["feedforward_10mm"].disturbance_deviation_N
                                                  / m["nominal_10mm"].disturbance_deviation_N),
+        "sim.feedforward_largest_deviation_ratio": max(
+            m["feedforward_5mm"].disturbance_deviation_N / m["nominal"].disturbance_deviation_N,
+            m["feedforward_10mm"].disturbance_deviation_N
+            / m["nominal_10mm"].disturbance_deviation_N),
         "sim.uncertain_unstable_runs": float(simulate.unstable_runs(
             result.monte_carlo_spectral_radius)),
         "sim.uncertain_largest_spectral_radius": float(np.max(
             result.monte_carlo_spectral_radius)),
+        **uncertain_run_values(result),
+        "sim.noise_force_std_pct": 100.0 * scenarios.noise_metrics(
+            result.runs["noise"]).force_std_N / scenarios.STEP_N,
         "req.force_at_max_speed_N": req.force_at_max_speed_N,
         "req.max_force_error_N": max(m["nominal"].disturbance_deviation_N,
                                      m["nominal_10mm"].disturbance_deviation_N),
@@ -255,6 +350,30 @@ def simulation_values(result: scenarios.Simulations) -> ValueMap:
         "req.bandwidth_100N_Hz": req.bandwidth_100N_Hz,
         "req.steady_state_error_N": req.steady_state_error_N,
     }
+
+
+def uncertain_run_values(result: scenarios.Simulations) -> ValueMap:
+    """What section 5.1 says of the runs with sampled uncertain plants and noise (Figures 5.8 and
+    5.9): their responses are similar to the nominal one, and the input stays admissible.
+
+    Parameters
+    ----------
+    result
+        The simulations of section 5.1.
+
+    Returns
+    -------
+    dict
+        ``sim.uncertain_deviation_ratio``: the largest deviation after the 5 mm move over all
+        sampled plants, over the nominal run's with the same noise (the first sample's seed);
+        ``sim.uncertain_peak_current_A``: the largest current command of any sampled run.
+    """
+    batch = result.runs["monte_carlo_noise"]
+    worst = simulate.largest_deviation(batch.time_s, batch.force_N, batch.force_ref_N,
+                                       scenarios.DISTURBANCE_TIME_S)
+    return {"sim.uncertain_deviation_ratio":
+                worst / result.metrics["noise"].disturbance_deviation_N,
+            "sim.uncertain_peak_current_A": float(np.max(np.abs(batch.current_cmd_A)))}
 
 
 def experiment_values(result: scenarios.Experiments) -> ValueMap:
@@ -279,6 +398,10 @@ def experiment_values(result: scenarios.Experiments) -> ValueMap:
             values[f"exp.feedforward_{move}_recovery_ratio"] = (
                 measured[f"feedforward_{move}"].disturbance_recovery_s
                 / measured[f"step_disturbance_{move}"].disturbance_recovery_s)
+    changes = [m.recovery_change_without_largest_sample for m in measured.values()
+               if hasattr(m, "recovery_change_without_largest_sample")]
+    if changes:
+        values["exp.recovery_largest_sample_change_pct"] = 100.0 * max(changes)
     if result.sine is not None:
         values["exp.amplitude_ratio_12Hz"] = result.sine.ratio
         values["exp.sine_ratio_to_reference"] = result.sine.ratio_to_reference

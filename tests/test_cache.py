@@ -64,7 +64,7 @@ def test_a_changed_log_a_changed_rig_toml_and_a_new_file_are_misses(store, rig_f
     pipeline.identification(data.load(rig_folder))
     assert computed("identification") == 2
     rig_toml = rig_folder / "rig.toml"
-    rig_toml.write_text(rig_toml.read_text().replace("value = 320.0", "value = 321.0"))
+    rig_toml.write_text(rig_toml.read_text().replace("value = 322.45", "value = 321.0"))
     changed = data.load(rig_folder)
     pipeline.plants(changed)
     assert computed("identification") == 3 and computed("plants") == 1

@@ -28,7 +28,7 @@ def test_registry_lists_the_issue_2_claims():
                    "design.ours.gain_margin_dB", "design.printed.phase_margin_deg",
                    "design.ours.bandwidth_Hz", "design.prefilter_rate",
                    "robust.printed.rs_margin_lower_pct", "robust.ours.rs_margin_upper_pct",
-                   "robust.printed.rs_critical_frequency_rad_s", "robust.ours.rp_margin_pct",
+                   "robust.printed.rs_mu_peak_frequency_rad_s", "robust.ours.rp_margin_pct",
                    "robust.printed.rp_worst_gain", "robust.ours.rp_critical_frequency_rad_s",
                    "ff.numerator_s2", "ff.constant", "sim.step_overshoot",
                    "sim.step_settling_time", "sim.disturbance_deviation",
@@ -182,16 +182,111 @@ def test_the_pins_are_current():
     claims.check(ledger)
 
 
-def test_the_verdicts_on_the_thesis_conclusions_follow_the_values():
+def test_the_verdicts_follow_the_written_rule():
     from fes import verdicts
 
-    values = dict(pipeline.compute_values(data.load()))
-    table = verdicts.thesis_conclusions(values)
-    assert [v.verdict for v in table] == ["cannot tell", "supported", "cannot tell", "supported",
-                                          "not supported", "supported"]
+    ledger = pipeline.ledger(data.load())
+    table = verdicts.thesis_conclusions(ledger)
     ids = claims.claims_by_id()
     assert all(claim in ids for v in table for claim in v.claims)
-    values["robust.ours.rp_margin_upper_pct"] = 99.0
-    assert verdicts.thesis_conclusions(values)[2].verdict == "not supported"
-    values["sim.feedforward_5mm_deviation_ratio"] = 0.2
-    assert verdicts.thesis_conclusions(values)[4].verdict == "supported"
+    assert len(table) == len(verdicts.CONCLUSIONS)
+    for verdict in table:
+        results = [ledger[claim_id] for claim_id in verdict.claims]
+        deciding = [r for r in results if r.claim.basis in verdicts.DECIDING_BASES
+                    and r.outcome in ("reproduced", "differs")]
+        expected = ("not supported" if any(r.outcome == "differs" for r in deciding) else
+                    "supported" if deciding else "cannot tell")
+        assert verdict.verdict == expected, verdict
+    # The rule on made-up results: one differing independent claim refutes; calibrated ones
+    # cannot decide; the position loop is named.
+    made = claims.evaluate({"a": 1.0, "b": 2.0}, True, (
+        Claim("a", "w", "q", "", "1.0", "a", status="reproduced", assumes="our loop"),
+        Claim("b", "w", "q", "", "1.0", "b", status="differs", note="n", basis="calibrated",
+              basis_note="fixed by it")))
+    assert verdicts.verdict_of((made["a"],))[:2] == ("supported", ("our position loop",))
+    assert verdicts.verdict_of((made["b"],))[0] == "cannot tell"
+    assert verdicts.verdict_of(tuple(made.results))[0] == "supported"
+
+
+def test_derived_basis_applies_the_rule_in_its_order():
+    claim = Claim("x", "section 4.6", "q", "", "1", "x")
+    rule = claims.derived_basis
+    assert rule(claim, {"synthetic logs"}, True, False, False, False) == "synthetic bench"
+    assert rule(claim, {"synthetic logs", "thesis"}, True, True, False, False) == "construction"
+    requirement = Claim("r", "section 3.1.2", "q", "", "1", "r")
+    assert rule(requirement, {"ours", "recovered"}, False, False, False, True) == "requirement"
+    assert rule(claim, {"thesis", "recovered"}, False, False, True, False) == "calibrated"
+    assert rule(claim, {"ours", "recovered"}, False, False, False, True) == "calibrated"
+    assert rule(claim, {"thesis", "recovered"}, False, False, False, False) == "construction"
+    assert rule(claim, {"ours", "recovered"}, False, False, False, False) == "independent"
+
+
+def test_the_stage_graph_reaches_inputs_only():
+    for prefix, node in pipeline.VALUE_NODES:
+        assert node in pipeline.STAGE_GRAPH, (prefix, node)
+    for name, node in pipeline.STAGE_GRAPH.items():
+        assert all(read in pipeline.STAGE_GRAPH or read in pipeline.INPUTS for read in node.reads)
+    printed = pipeline.provenance("design.printed.gain_margin_dB")
+    assert printed.kinds == {"thesis", "recovered"}
+    assert "ours" in pipeline.provenance("design.ours.gain_margin_dB").kinds
+    assert pipeline.provenance("exp.amplitude_ratio_12Hz").reads_logs
+    with pytest.raises(KeyError):
+        pipeline.provenance("nothing.computes.this")
+
+
+def test_every_declared_basis_is_the_one_the_stage_graph_gives():
+    """Walk the stage graph from each claim's value to its inputs and apply the written rule
+    (claims.BASIS_RULE), with the outcomes over the leads the reconstruction searched."""
+    rig = data.load()
+    changes = pipeline.outcome_changes_over_prior_range(rig)
+    targets = {"design.printed.gain_margin_dB", "design.printed.phase_margin_deg"}
+    wrong = []
+    for claim in claims.CLAIMS:
+        found = pipeline.provenance(claim.value)
+        derived = claims.derived_basis(claim, found.kinds, found.reads_logs,
+                                       found.estimates_truth, claim.id in targets,
+                                       changes[claim.id])
+        if derived != claim.basis:
+            wrong.append(f"{claim.id}: declared {claim.basis}, the graph gives {derived} "
+                         f"(reads {sorted(found.inputs)}; outcome changes over the search range: "
+                         f"{changes[claim.id]})")
+    assert not wrong, "\n".join(wrong)
+
+
+def test_each_computation_counts_once():
+    by_value: dict[str, list[claims.Claim]] = {}
+    for claim in claims.CLAIMS:
+        by_value.setdefault(claim.value, []).append(claim)
+    ids = claims.claims_by_id()
+    for value, sharing in by_value.items():
+        counted = [claim for claim in sharing if not claim.counted_in]
+        assert len(counted) == 1, (value, [claim.id for claim in sharing])
+        assert all(ids[claim.counted_in].value == value for claim in sharing if claim.counted_in)
+    # No two counted claims give the same number from different keys (one computation twice),
+    # bar counts and exact zeros, which can coincide.
+    ledger = pipeline.ledger(data.load())
+    seen: dict[float, str] = {}
+    for result in ledger.results:
+        if result.claim.counted_in or result.ours is None or float(result.ours).is_integer():
+            continue
+        key = round(result.ours, 9)
+        assert key not in seen, (seen.get(key), result.claim.id, result.ours)
+        seen[key] = result.claim.id
+
+
+def test_no_headline_value_lies_outside_its_interval():
+    ledger = pipeline.ledger(data.load())
+    outside = [(r.claim.id, r.ours, r.interval) for r in ledger.results
+               if r.interval is not None and not r.interval[0] <= r.ours <= r.interval[1]]
+    assert not outside
+    assert sum(r.interval is not None for r in ledger.results) >= 20
+    # 'consistent' only where the interval is wider than the calibration that built it: never for
+    # the margins the reconstruction reads.
+    for claim_id in ("design.printed.gain_margin_dB", "design.printed.phase_margin_deg"):
+        assert ledger[claim_id].outcome == "reproduced"
+        assert ledger[claim_id].claim.basis == "calibrated"
+
+
+def test_no_recovery_time_is_set_by_one_sample():
+    values = pipeline.compute_values(data.load(), ("exp",))
+    assert values["exp.recovery_largest_sample_change_pct"] <= 20.0

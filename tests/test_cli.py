@@ -138,7 +138,7 @@ def test_init_writes_a_blank_folder_that_names_what_to_fill_in(tmp_path, capsys)
     status, out, err = run(capsys, "init", str(folder), "--name", "Our bench")
     assert status == 0, err
     text = (folder / "rig.toml").read_text()
-    assert "750" not in text and "0.054" not in text and "320" not in text
+    assert "750" not in text and "0.054" not in text and "322.45" not in text
     # The numbers the thesis derived for its own plant are not written: the rules are.
     assert "0.9807" not in text and 'rule = "constant"' not in text
     assert "thesis's method on its own plant" in text and "# skip_lines = 1" in text
@@ -216,7 +216,7 @@ CRASH_CASES = {
     "a 1e308 angle sample": (lambda f: _edit_log_cell(f, 2, "1e308"),
                              "'1e308' is too large to be a measurement"),
     "a 400-digit integer in rig.toml": (
-        lambda f: _edit_rig(f, "value = 320.0", "value = " + "9" * 400),
+        lambda f: _edit_rig(f, "value = 322.45", "value = " + "9" * 400),
         "an integer of 400 digits is out of range"),
     "a 400-digit integer in a weight": (
         lambda f: _edit_rig(f, "numerator = [1.6, 3.0]", f"numerator = [{'9' * 400}, 3.0]"),

@@ -34,7 +34,7 @@ def test_reference_fingerprint_is_current():
 def test_a_changed_copy_is_not_the_reference(rig_folder):
     assert data.load(rig_folder).is_reference
     rig_toml = rig_folder / "rig.toml"
-    rig_toml.write_text(rig_toml.read_text().replace("value = 320.0", "value = 250.0"))
+    rig_toml.write_text(rig_toml.read_text().replace("value = 322.45", "value = 250.0"))
     rig = data.load(rig_folder)
     assert not rig.is_reference
     assert rig.constants.spring_constant_N_per_m == pytest.approx(2.5e5)
@@ -553,7 +553,7 @@ HUGE = "9" * 400
 
 
 @pytest.mark.parametrize("old, new, fragments", [
-    ("spring_constant_N_per_mm = { value = 320.0", f"spring_constant_N_per_mm = {{ value = {HUGE}",
+    ("spring_constant_N_per_mm = { value = 322.45", f"spring_constant_N_per_mm = {{ value = {HUGE}",
      ["key [force_part] spring_constant_N_per_mm", "an integer of 400 digits",
       "out of range"]),
     ("W2 = { numerator = [1.6, 3.0]", f"W2 = {{ numerator = [{HUGE}, 3.0]",

@@ -30,14 +30,18 @@ def render(document: dict) -> str:
     sys.path.insert(0, str(ROOT))
     from fes.claims import BASES, basis_counts, basis_headline, thesis_text
 
-    differing = [claim for claim in document["claims"] if claim["status"] == "differs"]
+    differing = [claim for claim in document["claims"] if claim["status"] == "differs"
+                 and not claim.get("counted_in")]
     table = basis_counts(document["claims"])
     lines = [f"**{basis_headline(document['claims'])}** (from the last build of the book on the "
              f"thesis reference data, `{document['fingerprint'][:12]}`). Only an *independent* "
              "claim, computed from our data and methods without the thesis's number, counts as "
              "reproduced; the others agree by calibration, by construction, or as a requirement "
-             "met. Claims that the position part's motion sets rest on our position controller "
-             "(the thesis's is not given) and are counted apart.", "",
+             "met, and those read off the virtual rig's logs (the synthetic bench) cannot "
+             "reproduce a bench result. Claims that the position part's motion sets rest on our "
+             "position controller (the thesis's is not given) and are counted apart; a result "
+             "the thesis states twice is counted once. The ledger page gives the rule that sets "
+             "each basis.", "",
              "| basis | claims | agree | consistent | differ |", "|---|---|---|---|---|"]
     for basis in BASES:
         row = table[basis]
