@@ -198,6 +198,10 @@ PRINTED_ARITHMETIC = ("arithmetic on the thesis's printed controller (eq. 4.29),
                       "(eq. 3.24) and weights (eqs. 4.26-4.30), with the recovered lead and "
                       "spring")
 """The basis note of every claim computed from the thesis's own design alone."""
+RECOVERED_ONLY_NEAR = ("the value reads the lead and spring recovered from the printed controller "
+                       "(appendix A), and its outcome changes over the leads the reconstruction "
+                       "searched (4 to 6 mm)")
+"""The basis note of a claim the rule calls calibrated for its dependence on the lead."""
 
 
 def _low_frequency_map(source: str, output: str, name: str, figure: str,
@@ -328,15 +332,17 @@ CLAIMS: tuple[Claim, ...] = (
           "largest relative distance from a pole of the printed controller to the nearest pole "
           "of the central H-infinity controller at the thesis's 0.9807 on the thesis's plant",
           "", "0.0005", "design.printed.central_at_thesis_bound_pole_mismatch", relation="<=",
-          status="reproduced",
+          status="differs",
           note="the thesis prints eq. 4.29 as the result of its synthesis; ours recomputes the "
                "central controller (SLICOT SB10AD) for the thesis's plant and weights at 0.9807 "
-               "read as the bound (appendix A.3)",
+               "read as the bound (appendix A.3). Its poles match the printed ones to a few "
+               "tenths of a per cent, closer than any other reading of the controller gives, but "
+               "not to the four printed digits: the bound that matches best lies a little off "
+               "0.9807 (finding.central_controller), and the plant's recovered constants are "
+               "themselves rounded",
           reading="'the controller': agreement to the four significant digits it is printed with "
                   "(a relative 5e-4)",
-          basis="calibrated",
-          basis_note="the spring and lead of the thesis's plant were recovered from this "
-                     "controller's zero pair and margins (appendix A)"),
+          basis="construction", basis_note=PRINTED_ARITHMETIC),
     Claim("design.printed.gain_margin_dB", "Figure 4.13",
           "gain margin of L = P K (the thesis's printed controller, eq. 4.29)", "dB", "10.3",
           "design.printed.gain_margin_dB", status="reproduced",
@@ -415,69 +421,82 @@ CLAIMS: tuple[Claim, ...] = (
     # controller on the identified plant)
     *_for_both_controllers("robust", "rs_margin_lower_pct", "section 4.7.3",
                            "robust stability margin, lower bound (1 / peak of the mu upper bound)",
-                           "%", "951", status={"printed": "differs", "ours": "consistent"},
+                           "%", "951", status={"printed": "differs", "ours": "reproduced"},
                            note={"printed": "the printed controller cancels the resonance with "
                                             "rounded zeros, so its margin moves with the "
                                             "reconstructed spring constant, and stays below the "
-                                            "thesis's over the whole lead interval; brute force "
-                                            "over the box lies inside our bracket",
-                                 "ours": "at the rig file's round lead and spring ours lands a "
-                                         "little above; over the lead interval the printed "
-                                         "digits allow (appendix A.2) it meets the thesis's "
-                                         "value; brute force over the box lies inside our "
-                                         "bracket"},
-                           basis="independent"),
+                                            "thesis's over every rounding the printed digits "
+                                            "allow; brute force over the box lies inside our "
+                                            "bracket",
+                                 "ours": "the thesis's 951 % belongs to its printed controller; "
+                                         "ours is our redo of its design (the central controller "
+                                         "at the same bound on our plant), and agrees only near "
+                                         "the recovered lead: at 4 or 6 mm it does not; brute "
+                                         "force over the box lies inside our bracket"},
+                           basis={"printed": "construction", "ours": "calibrated"},
+                           basis_note={"printed": PRINTED_ARITHMETIC,
+                                       "ours": RECOVERED_ONLY_NEAR}),
     *_for_both_controllers("robust", "rs_margin_upper_pct", "section 4.7.3",
                            "size of the smallest destabilizing perturbation found (1 / peak of "
                            "the mu lower bound)", "%", "964", relation="<=", status="reproduced",
+                           basis="calibrated", basis_note=RECOVERED_ONLY_NEAR,
                            note="the thesis's 964 % is the destabilizing perturbation robuststab "
                                 "found: a perturbation that size destabilizes, so the margin is "
                                 "at most 964 %. Ours is an exact real perturbation (det(I - M "
                                 "Delta) = 0 solved for real Delta); one smaller than 964 % agrees "
                                 "with the thesis's bound and closes the gap to the upper bound "
-                                "more tightly", basis="independent"),
+                                "more tightly"),
     *_for_both_controllers("robust", "rs_mu_peak_frequency_rad_s",
                            "section 4.7.3, Figure 4.32",
                            "frequency of the peak of the structured singular value (upper bound)",
-                           "rad/s", "49.4", status="differs",
+                           "rad/s", "49.4", status={"printed": "reproduced", "ours": "consistent"},
                            note="the thesis's definition: where mu peaks in Figure 4.32; ours "
                                 "placed by a parabola through the largest samples of the refined "
                                 "grid. The peak is flat, so its frequency moves with small "
-                                "changes of the plant", basis="independent"),
+                                "changes of the plant",
+                           basis={"printed": "calibrated", "ours": "independent"},
+                           basis_note={"printed": RECOVERED_ONLY_NEAR, "ours": ""}),
     *_for_both_controllers("robust", "robustly_stable", "section 4.7.3",
                            "robust stability margin, lower bound (the thesis: 'robustly stable "
                            "for the modeled uncertainty')", "%", "100",
                            value_name="rs_margin_lower_pct", relation=">",
                            status="reproduced",
                            note="robustly stable: the mu upper bound stays below 1, a margin "
-                                "above 100 % of the box", basis="independent",
+                                "above 100 % of the box",
+                           basis={"printed": "construction", "ours": "independent"},
+                           basis_note={"printed": PRINTED_ARITHMETIC, "ours": ""},
                            counted_in={"printed": "robust.printed.rs_margin_lower_pct",
                                        "ours": "robust.ours.rs_margin_lower_pct"}),
     Claim("robust.printed.rp_margin_pct", "section 4.7.3",
           "robust performance margin (the thesis's printed controller)", "%", "100",
           "robust.printed.rp_margin_pct", status="differs",
           note="sensitive to the reconstructed spring constant, like the stability margin: a few "
-               "per cent of k moves it by several per cent", basis="independent"),
+               "per cent of k moves it by several per cent", basis="construction",
+          basis_note=PRINTED_ARITHMETIC),
     Claim("robust.ours.rp_margin_pct", "section 4.7.3",
           "robust performance margin (our central controller)", "%", "100",
           "robust.ours.rp_margin_pct", status="reproduced",
-          note="1 / peak of the mixed mu upper bound of N with the performance block",
-          basis="independent"),
+          note="1 / peak of the mixed mu upper bound of N with the performance block; it agrees "
+               "only near the recovered lead (the ledger page's table gives it at 4 and 6 mm)",
+          basis="calibrated", basis_note=RECOVERED_ONLY_NEAR),
     Claim("robust.printed.rp_worst_gain", "section 4.7.3, Figure 4.33",
           "worst-case gain at 100 % of the modelled uncertainty (the thesis's printed "
           "controller)", "", "0.998", "robust.printed.rp_worst_gain", status="differs",
-          note="the same few per cent as the performance margin", basis="independent"),
+          note="the same few per cent as the performance margin", basis="construction",
+          basis_note=PRINTED_ARITHMETIC),
     Claim("robust.ours.rp_worst_gain", "section 4.7.3, Figure 4.33",
           "worst-case gain at 100 % of the modelled uncertainty (our central controller)", "",
-          "0.998", "robust.ours.rp_worst_gain", status="reproduced",
+          "0.998", "robust.ours.rp_worst_gain", status="consistent",
           note="largest weighted closed-loop gain over the box's grid and the frequencies",
           basis="independent"),
     *_for_both_controllers("robust", "rp_critical_frequency_rad_s", "section 4.7.3, Figure 4.33",
-                           "frequency of the worst-case gain", "rad/s", "54.5", status="differs",
+                           "frequency of the worst-case gain", "rad/s", "54.5",
+                           status="consistent",
                            note="the worst-case gain is flat near its peak, so its frequency "
                                 "moves with small changes of the plant; ours is placed by a "
                                 "parabola through the three largest samples of the refined grid",
-                           basis="independent"),
+                           basis={"printed": "construction", "ours": "independent"},
+                           basis_note={"printed": PRINTED_ARITHMETIC, "ours": ""}),
     *_for_both_controllers("robust", "rp_achieved", "section 4.7.3",
                            "robust performance margin (the thesis: 'achieves performance "
                            "robustness to modeled uncertainty')", "%", "100",
@@ -485,7 +504,7 @@ CLAIMS: tuple[Claim, ...] = (
                            status={"printed": "differs", "ours": "differs"},
                            note="robust performance: the mixed mu upper bound of N with the "
                                 "performance block stays at or below 1, a margin of at least "
-                                "100 %", basis="independent",
+                                "100 %", basis="calibrated", basis_note=RECOVERED_ONLY_NEAR,
                            counted_in={"printed": "robust.printed.rp_margin_pct",
                                        "ours": "robust.ours.rp_margin_pct"}),
     Claim("robust.printed.rp_peak_near_bandwidth", "section 4.7.3, Figure 4.33",
@@ -495,7 +514,7 @@ CLAIMS: tuple[Claim, ...] = (
           note="the thesis: the peak at 54.5 rad/s 'is quite close to the bandwidth of the "
                "system'; the bandwidth is ours (-3 dB of |F T|, in rad/s)",
           reading="'quite close': within half the bandwidth either side (a ratio of 0.5 to 1.5)",
-          basis="construction", basis_note=PRINTED_ARITHMETIC),
+          basis="calibrated", basis_note=RECOVERED_ONLY_NEAR),
     # Section 4.8: feedforward, with the thesis's P1 (eq. 3.24) and P2 (eq. 4.43)
     Claim("ff.numerator_s2", "eq. 4.44", "Fs = P2 / P1: numerator coefficient of s^2", "",
           "20.25", "ff.numerator_s2", status="reproduced", basis="construction",
@@ -555,8 +574,9 @@ CLAIMS: tuple[Claim, ...] = (
           "largest deviation with feedforward over that without, 10 mm move", "", "1",
           "sim.feedforward_10mm_deviation_ratio", relation="<", status="reproduced",
           note="the thesis states a decrease (ratio below 1); it calls the disturbance highly "
-               "eliminated, which a reduction by this ratio does not bear out",
-          basis="independent",
+               "eliminated, which a reduction by this ratio does not bear out. At a 6 mm lead "
+               "the ratio is above 1",
+          basis="calibrated", basis_note=RECOVERED_ONLY_NEAR,
           assumes=POSITION_LOOP),
     Claim("sim.feedforward_highly_eliminated", "section 6.1, Figures 5.6-5.7",
           "largest deviation with feedforward over that without, the larger of the 5 mm and "

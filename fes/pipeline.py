@@ -701,7 +701,8 @@ STAGE_GRAPH: Mapping[str, Node] = MappingProxyType({
     "constant feedforward": Node(("thesis feedforward", "our design", "our methods")),
     "simulations": Node(("our design", "design choices", "position plant", "our methods")),
     "experiments": Node(("experiment logs", "our methods"), reads_logs=True),
-    "experiment against simulation": Node(("experiments", "simulations")),
+    "experiment against simulation": Node(("experiments", "simulations"), reads_logs=True),
+    "injected noise": Node(("design choices",)),
 })
 """The computations behind the claims' values and what each reads (:func:`provenance`)."""
 
@@ -713,7 +714,7 @@ VALUE_NODES: tuple[tuple[str, str], ...] = (
     ("design.ours.", "our design"),
     ("robust.printed.", "printed robustness"), ("robust.ours.", "our robustness"),
     ("ff.constant", "constant feedforward"), ("ff.", "thesis feedforward"),
-    ("sim.", "simulations"), ("req.", "simulations"),
+    ("sim.noise_band", "injected noise"), ("sim.", "simulations"), ("req.", "simulations"),
     ("exp.recovery_over_simulation", "experiment against simulation"), ("exp.", "experiments"),
 )
 

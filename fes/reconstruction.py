@@ -308,6 +308,10 @@ class RoundingCorner:
     values: dict
     controller: control.StateSpace
     interval: LeadInterval
+    scale: float = 1.0
+    """The fraction of the linear programme's step taken: 1 where the exact margins at its
+    corner still leave a lead, less where the linearisation overshot and the corner was pulled
+    in."""
 
     @property
     def plant(self) -> tuple[float, float, float]:
@@ -509,7 +513,7 @@ def rounding_study(controller: control.StateSpace, numbers: tuple[PrintedNumber,
                 interval, candidate = interval_at(values)
             except ValueError:
                 continue
-            corners[end_name] = RoundingCorner(values, candidate, interval)
+            corners[end_name] = RoundingCorner(values, candidate, interval, scale)
             break
 
     return RoundingStudy(nominal, tuple(every), sensitivities, corners["lead_min"],
