@@ -440,54 +440,77 @@ def _entries(root: Path) -> list[Path]:
     return sorted(found)
 
 
-def owned_files(root: Path, out: str | Path) -> dict[str, str]:
-    """The files of ``root`` that a previous export wrote, by relative path with the SHA-256 its
-    manifest records (empty for an empty folder).
+@dataclass(frozen=True)
+class Ownership:
+    """Which command owns a folder of files, through which manifest: what :func:`owned_files`
+    and :func:`write_owned` say and read. ``fes export`` owns its export (:data:`EXPORT`);
+    ``fes class`` and ``fes grade --answers`` own their folders the same way (:mod:`fes.course`)."""
+
+    command: str
+    """The command, as the refusals name it ("fes export")."""
+    thing: str
+    """What it writes, with its article ("an export")."""
+    manifest: str
+    """The manifest's file name, at the top of the folder."""
+    manifest_format: str
+    """The ``format`` the manifest carries."""
+
+    @property
+    def noun(self) -> str:
+        return self.thing.split(" ", 1)[-1]
+
+
+EXPORT = Ownership("fes export", "an export", MANIFEST, MANIFEST_FORMAT)
+
+
+def owned_files(root: Path, out: str | Path, owner: Ownership = EXPORT) -> dict[str, str]:
+    """The files of ``root`` that an earlier run of the ``owner`` command wrote, by relative
+    path with the SHA-256 its manifest records (empty for an empty folder).
 
     Raises
     ------
     ExportRefused
         If ``root`` holds a symbolic link, a file the manifest does not list, a listed file that
-        was changed since, or a manifest that cannot be read: ``fes export`` writes only what it
+        was changed since, or a manifest that cannot be read: the command writes only what it
         owns.
     """
     entries = _entries(root)
     for path in entries:
         if path.is_symlink():
             raise ExportRefused(f"{out}: not written: {path.relative_to(root).as_posix()} is a "
-                                "symbolic link, and fes export never writes through one "
-                                "(expected an empty or new folder, or a previous export)")
+                                f"symbolic link, and {owner.command} never writes through one "
+                                f"(expected an empty or new folder, or a previous {owner.noun})")
     if not entries:
         return {}
-    manifest = root / MANIFEST
+    manifest = root / owner.manifest
     if not manifest.is_file():
         names = ", ".join(p.relative_to(root).as_posix() for p in entries[:3])
-        raise ExportRefused(f"{out}: not written: the folder holds files fes export did not "
+        raise ExportRefused(f"{out}: not written: the folder holds files {owner.command} did not "
                             f"write ({names}{', ...' if len(entries) > 3 else ''}); choose an "
                             "empty or new folder")
     try:
         document = json.loads(manifest.read_text(encoding="utf-8"))
         listed = dict(document["files"])
         previous = dict(document.get("replacing") or {})
-        if document.get("format") != MANIFEST_FORMAT or not all(
+        if document.get("format") != owner.manifest_format or not all(
                 isinstance(k, str) and isinstance(v, str)
                 for k, v in list(listed.items()) + list(previous.items())):
             raise ValueError("not a manifest")
     except (OSError, ValueError, KeyError, TypeError, RecursionError):
-        raise ExportRefused(f"{out}: not written: {MANIFEST} is not a manifest fes export "
-                            "wrote; choose an empty or new folder") from None
+        raise ExportRefused(f"{out}: not written: {owner.manifest} is not a manifest "
+                            f"{owner.command} wrote; choose an empty or new folder") from None
     owned = {**previous, **listed}
-    folders = {Path(name).parent.as_posix() for name in owned} - {"."}
+    folders = {parent.as_posix() for name in owned for parent in Path(name).parents} - {"."}
     for path in entries:
         name = path.relative_to(root).as_posix()
-        if name == MANIFEST or (path.is_dir() and name in folders):
+        if name == owner.manifest or (path.is_dir() and name in folders):
             continue
         if name not in owned or not path.is_file():
             raise ExportRefused(f"{out}: not written: {name} is not a file of the previous "
-                                "export its manifest lists; choose an empty or new folder")
+                                f"{owner.noun} its manifest lists; choose an empty or new folder")
         if _digest(path.read_bytes()) not in (listed.get(name), previous.get(name)):
-            raise ExportRefused(f"{out}: not written: {name} was changed since fes export wrote "
-                                "it; keep your version elsewhere, or choose a new folder")
+            raise ExportRefused(f"{out}: not written: {name} was changed since {owner.command} "
+                                "wrote it; keep your version elsewhere, or choose a new folder")
     return owned
 
 
@@ -501,13 +524,8 @@ def _write_new(path: Path, content: bytes) -> None:
 
 def write_export(export: BenchExport, out: str | Path, data_dir: Path,
                  overwrite: bool = False) -> list[Path]:
-    """Write every file of the export into ``out`` and return their paths.
-
-    ``out`` must be a new or empty folder, or hold only a previous export (:func:`owned_files`),
-    which ``overwrite`` allows to replace; never the data folder or a folder inside it. A new
-    folder is built beside it and renamed into place; an existing one gets each file staged in
-    it and moved over the old one with :func:`os.replace` (atomic, and it never follows a link).
-    The manifest (:data:`MANIFEST`) is written last.
+    """Write every file of the export into ``out`` and return their paths
+    (:func:`write_owned`, never into the data folder or a folder inside it).
 
     Raises
     ------
@@ -519,12 +537,34 @@ def write_export(export: BenchExport, out: str | Path, data_dir: Path,
     root = Path(out).resolve()
     if root.is_relative_to(Path(data_dir).resolve()):
         raise ExportRefused(f"{out}: the export must not be written into the data folder")
+    return write_owned(export_files(export), out, EXPORT, overwrite)
+
+
+def write_owned(files: Mapping[str, bytes], out: str | Path, owner: Ownership,
+                overwrite: bool = False) -> list[Path]:
+    """Write ``files`` (relative path to content) into ``out`` with the manifest of ``owner``
+    and return their paths.
+
+    ``out`` must be a new or empty folder, or hold only what an earlier run wrote
+    (:func:`owned_files`), which ``overwrite`` allows to replace. A new folder is built beside
+    it and renamed into place; an existing one gets each file staged in it and moved over the
+    old one with :func:`os.replace` (atomic, and it never follows a link); files of the earlier
+    run that this one does not write are removed. The manifest is written last.
+
+    Raises
+    ------
+    ExportRefused
+        For an output folder the command does not own (one line).
+    OSError
+        If the files cannot be written.
+    """
+    root = Path(out).resolve()
     if root.exists() and not root.is_dir():
         raise ExportRefused(f"{out}: not written: it is a file, not a folder")
-    files = export_files(export)
-    manifest = {"format": MANIFEST_FORMAT, "fes_version": __version__,
+    files = dict(files)
+    manifest = {"format": owner.manifest_format, "fes_version": __version__,
                 "files": {name: _digest(content) for name, content in sorted(files.items())}}
-    files[MANIFEST] = (json.dumps(manifest, indent=1) + "\n").encode()
+    files[owner.manifest] = (json.dumps(manifest, indent=1) + "\n").encode()
     if not root.exists():
         root.parent.mkdir(parents=True, exist_ok=True)
         staging = Path(tempfile.mkdtemp(prefix=f".{root.name}.fes-export-", dir=root.parent))
@@ -539,24 +579,24 @@ def write_export(export: BenchExport, out: str | Path, data_dir: Path,
             shutil.rmtree(staging, ignore_errors=True)
             raise
         return [root / name for name in files]
-    previous = owned_files(root, out)
+    previous = owned_files(root, out, owner)
     if previous and not overwrite:
-        raise ExportRefused(f"{out}: already holds an export; pass --overwrite to replace it")
+        raise ExportRefused(f"{out}: already holds {owner.thing}; pass --overwrite to replace it")
     staging = Path(tempfile.mkdtemp(prefix=".fes-export-", dir=root))
     # While the files are replaced, the manifest lists the new digests and the old ones
-    # ("replacing"): a folder left half replaced by a failure is still this export's to replace.
+    # ("replacing"): a folder left half replaced by a failure is still this command's to replace.
     transition = {**manifest, "replacing": previous}
     try:
         for name, content in files.items():
             _write_new(staging / name, content)
         _write_new(staging / ".transition", (json.dumps(transition, indent=1) + "\n").encode())
-        os.replace(staging / ".transition", root / MANIFEST)
+        os.replace(staging / ".transition", root / owner.manifest)
         for name in files:  # the final manifest last
             target = root / name
-            if target.parent != root:
-                target.parent.mkdir(exist_ok=True)
-                if target.parent.is_symlink():
-                    raise ExportRefused(f"{out}: not written: {target.parent.name} became a "
+            for folder in reversed(target.relative_to(root).parents[:-1]):
+                (root / folder).mkdir(exist_ok=True)
+                if (root / folder).is_symlink():
+                    raise ExportRefused(f"{out}: not written: {folder.as_posix()} became a "
                                         "symbolic link")
             os.replace(staging / name, target)
         for name in sorted(set(previous) - set(files)):
