@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numbers
 import os
+import re
 
 import numpy as np
 
@@ -253,3 +254,122 @@ def export_header(settings, kind: str, column: str) -> str:
         The header as the logs write it.
     """
     return settings.source(kind, column).header
+
+
+# --- the student edition's notebooks ------------------------------------------------------------
+
+SOLUTION_OPENING = re.compile(r"^\s*(?P<fence>`{3,}|~{3,}|:{3,})\{solution(?P<kind>-start|-end)?\}")
+"""The first line of a solution directive of sphinx-exercise: the gated pair
+``{solution-start}`` ... ``{solution-end}`` the book uses, or a plain ``{solution}`` block."""
+
+
+def _closes(line: str, fence: str) -> bool:
+    """Whether ``line`` closes a directive opened with ``fence`` (the same character, at least
+    as many times, nothing else)."""
+    stripped = line.strip()
+    return (len(stripped) >= len(fence) and set(stripped) == {fence[0]})
+
+
+def without_solutions(notebook: dict) -> tuple[dict, int]:
+    """The notebook as the student edition hands it out: every solution removed, with all that
+    stands between a ``{solution-start}`` and its ``{solution-end}`` (Markdown, code cells and
+    their outputs) and every plain ``{solution}`` block; the exercises stay.
+
+    Parameters
+    ----------
+    notebook
+        The notebook as JSON (``nbformat`` 4, as read with :func:`json.load`); not changed.
+
+    Returns
+    -------
+    dict
+        A new notebook, without the solutions; a Markdown cell left empty is dropped.
+    int
+        How many solutions were removed.
+
+    >>> cell = lambda kind, text: {"cell_type": kind, "metadata": {}, "source": text}
+    >>> book = {"cells": [cell("markdown", "```{exercise}\\nQ\\n```\\n```{solution-start}\\n```\\nA"),
+    ...                   cell("code", "answer = 42"),
+    ...                   cell("markdown", "more A\\n```{solution-end}\\n```\\nNext.")]}
+    >>> stripped, count = without_solutions(book)
+    >>> count, [c["source"] for c in stripped["cells"]]
+    (1, ['```{exercise}\\nQ\\n```\\n', 'Next.'])
+    """
+    import copy
+
+    cells, removed, solution_code = [], 0, []
+    state, fence = "out", ""  # out | gated (between the pair) | end (the end's own block) | plain
+    for cell in notebook.get("cells", []):
+        text = _source(cell)
+        if cell.get("cell_type") != "markdown":
+            if state == "out":
+                cells.append(copy.deepcopy(cell))
+            elif cell.get("cell_type") == "code":
+                solution_code.append(text)
+            continue
+        kept = []
+        for line in text.splitlines(keepends=True):
+            opening = SOLUTION_OPENING.match(line)
+            if state == "out":
+                if opening and opening["kind"] == "-start":
+                    state, removed = "gated", removed + 1
+                elif opening and opening["kind"] is None:
+                    state, fence, removed = "plain", opening["fence"], removed + 1
+                else:
+                    kept.append(line)
+            elif state == "gated":
+                if opening and opening["kind"] == "-end":
+                    state, fence = "end", opening["fence"]
+            elif _closes(line, fence):  # the end's own block, or a plain solution's, is over
+                state = "out"
+        if kept and "".join(kept).strip():
+            new = copy.deepcopy(cell)
+            new["source"] = "".join(kept)
+            cells.append(new)
+    stripped = {key: copy.deepcopy(value) for key, value in notebook.items() if key != "cells"}
+    stripped["cells"] = _without_checks_of(cells, solution_code)
+    return stripped, removed
+
+
+def _source(cell: dict) -> str:
+    source = cell.get("source", "")
+    return "".join(source) if isinstance(source, list) else str(source)
+
+
+def _names(code: str) -> tuple[set[str], set[str]]:
+    """The names a code cell binds and the names it reads (nothing for a cell that is not
+    Python, such as a cell magic)."""
+    import ast
+
+    try:
+        tree = ast.parse(code)
+    except SyntaxError:
+        return set(), set()
+    bound, read = set(), set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name):
+            (bound if isinstance(node.ctx, (ast.Store, ast.Del)) else read).add(node.id)
+        elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            bound.add(node.name)
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            bound.update((alias.asname or alias.name).split(".")[0] for alias in node.names)
+    return bound, read
+
+
+def _without_checks_of(cells: list[dict], solution_code: list[str]) -> list[dict]:
+    """``cells`` without the code cells that read a name only a removed solution's code binds
+    (the hidden checks of a solution's statements): run on their own, they would stop the
+    student's notebook with a NameError. Repeated until none is left, since a dropped cell's
+    own names go with it."""
+    cells = list(cells)
+    while True:
+        solution_names = set().union(*(_names(code)[0] for code in solution_code))
+        kept_names = set().union(*(_names(_source(c))[0] for c in cells
+                                   if c.get("cell_type") == "code"))
+        orphans = solution_names - kept_names
+        dropped = [c for c in cells if c.get("cell_type") == "code"
+                   and _names(_source(c))[1] & orphans]
+        if not dropped:
+            return cells
+        solution_code = solution_code + [_source(c) for c in dropped]
+        cells = [c for c in cells if not any(c is d for d in dropped)]

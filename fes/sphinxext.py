@@ -131,6 +131,18 @@ EDITION_VARIABLE = "FES_EDITION"
 solutions (``FES_EDITION=student jupyter-book build . --path-output _build/student``)."""
 
 
+STUDENT_BRANCH_VARIABLE = "FES_STUDENT_BRANCH"
+"""The branch (or tag) the student edition's launch and source buttons open: the book's sources
+without solutions, made from the full branch by ``python tools/student_branch.py`` (README,
+"Editions and downloads"). Default: :data:`STUDENT_BRANCH`."""
+STUDENT_BRANCH = "student"
+
+
+def student_branch() -> str:
+    """The branch the student edition's buttons open (:data:`STUDENT_BRANCH_VARIABLE`)."""
+    return os.environ.get(STUDENT_BRANCH_VARIABLE, "").strip() or STUDENT_BRANCH
+
+
 def student_edition() -> bool:
     """Whether this build is the student edition (:data:`EDITION_VARIABLE`)."""
     value = os.environ.get(EDITION_VARIABLE, "").strip().lower()
@@ -331,6 +343,9 @@ def _config_inited(app, config) -> None:
     if student_edition():
         options["announcement"] += (" &middot; <strong>student edition</strong>: exercises "
                                     "without their solutions")
+        # Colab, Binder and the source button open the branch without solutions, never the
+        # full sources; the notebooks the site itself offers are stripped (_write_downloads).
+        options["repository_branch"] = student_branch()
     config.html_theme_options = options
 
 
@@ -499,11 +514,67 @@ def _write_downloads(app, rig, ledger, document: dict) -> None:
                 for path in sorted((Path(scratch) / "bench-export").rglob("*")):
                     if path.is_file():
                         bundle.write(path, path.relative_to(scratch))
-    executed = Path(app.outdir).parent / "jupyter_execute"
-    for docname in sorted(app.env.found_docs):  # the book's own pages, nothing else in the tree
-        notebook = executed / f"{docname}.ipynb"
-        if notebook.is_file():
-            shutil.copyfile(notebook, folder / notebook.name)
+    _write_notebooks(app, folder)
+
+
+def book_notebooks(app) -> list[str]:
+    """The documents of the table of contents that are notebooks, in its order: only these are
+    offered for download (never another notebook Sphinx found in the tree, such as Jupyter
+    Book's own templates in a virtual environment inside the checkout)."""
+    return [docname for docname in _toc_order(app.env)
+            if docname in app.env.found_docs
+            and Path(app.env.doc2path(docname)).suffix == ".ipynb"]
+
+
+def executed_notebook(app, docname: str):
+    """The notebook of ``docname`` as the page shows it, outputs included: merged from the
+    executed-notebook cache the build read (myst-nb's ``cache`` mode leaves the source, without
+    outputs, in ``jupyter_execute``), else the copy myst-nb executed in ``jupyter_execute``.
+
+    Returns
+    -------
+    nbformat.NotebookNode or None
+        ``None`` if the build has no executed copy of it.
+    """
+    import nbformat
+
+    source = nbformat.read(app.env.doc2path(docname), as_version=4)
+    if app.config.nb_execution_mode == "cache" and app.config.nb_execution_cache_path:
+        from jupyter_cache import get_cache
+
+        try:
+            return get_cache(app.config.nb_execution_cache_path).merge_match_into_notebook(
+                source)[1]
+        except KeyError:
+            pass
+    executed = Path(app.outdir).parent / "jupyter_execute" / f"{docname}.ipynb"
+    return nbformat.read(executed, as_version=4) if executed.is_file() else None
+
+
+def _write_notebooks(app, folder: Path) -> None:
+    """Each notebook of the book into ``folder``, executed, outputs included; in the student
+    edition without solutions (:func:`fes.notebook.without_solutions`), and the theme's download
+    of the source (``_sources/``) replaced by the source without solutions."""
+    import nbformat
+
+    student = student_edition()
+    stale = {path.name for path in folder.glob("*.ipynb")}
+    for docname in book_notebooks(app):
+        executed = executed_notebook(app, docname)
+        name = Path(docname).name + ".ipynb"
+        if executed is None:
+            continue
+        if student:
+            executed = nbformat.from_dict(notebook.without_solutions(executed)[0])
+            offered = Path(app.outdir) / "_sources" / f"{docname}.ipynb"
+            if offered.is_file():
+                source = nbformat.read(app.env.doc2path(docname), as_version=4)
+                offered.write_text(nbformat.writes(nbformat.from_dict(
+                    notebook.without_solutions(source)[0])), encoding="utf-8")
+        (folder / name).write_text(nbformat.writes(executed), encoding="utf-8")
+        stale.discard(name)
+    for name in stale:  # a notebook of an earlier build that is no longer the book's
+        (folder / name).unlink()
 
 
 def _page_downloads(app, pagename: str, templatename: str, context: dict, doctree) -> None:
