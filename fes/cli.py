@@ -19,6 +19,12 @@ Commands
     identification with warnings unless ``--force``, and a folder it does not own.
 ``grade --truth FILE --answer FILE``
     A student's identification against a course rig's truth (:mod:`fes.course`).
+``class --students ROSTER.csv --out DIR``
+    A class: one sealed course rig per student of the roster, a zip of each to hand out, the
+    teacher's truth file (``DIR/teacher/truth.json``) and a README for the students.
+``grade --truth DIR/teacher/truth.json --answers FOLDER [--out GRADES]``
+    Every answer of a class (``FOLDER/<student's folder>.json``) against its rig's truth: a
+    gradebook CSV, one row per student, and a summary.
 ``cache info|clear``
     Show or empty the stage cache (``_build/.fes-cache``, or ``$FES_CACHE_DIR``).
 
@@ -107,10 +113,50 @@ def _parser() -> argparse.ArgumentParser:
                                                 "truth of a course rig")
     grading.add_argument("--truth", metavar="FILE", required=True,
                          help="the truth file written by python -m fes rig --truth")
-    grading.add_argument("--answer", metavar="FILE", required=True,
-                         help="the student's python -m fes identify --json (or report --json)")
+    handed_in = grading.add_mutually_exclusive_group(required=True)
+    handed_in.add_argument("--answer", metavar="FILE",
+                           help="the student's python -m fes identify --json (or report --json)")
+    handed_in.add_argument("--answers", metavar="FOLDER",
+                           help="a class's answers, FOLDER/<student's folder>.json each, graded "
+                                "against the class's truth file (python -m fes class)")
+    grading.add_argument("--out", metavar="GRADES",
+                         help="with --answers: the folder for gradebook.csv and summary.txt "
+                              "(default: grades/ beside FOLDER); only a new folder or one an "
+                              "earlier grading wrote")
     grading.add_argument("--tolerance", type=float, default=None, metavar="PCT",
-                         help="relative tolerance in per cent (default 3)")
+                         help="relative tolerance in per cent (default 3, or the class's)")
+
+    course_class = commands.add_parser(
+        "class", help="make a class: one sealed course rig per student of a roster",
+        description="One sealed course rig per student of the roster (DIR/rigs/<folder>/), a zip "
+                    "of each to hand out (DIR/handout/<folder>.zip), the teacher's truth file "
+                    "(DIR/teacher/truth.json, keep it) and a README for the students "
+                    "(DIR/README.md). Each rig's Kp and Tp1 are drawn at random within --spread "
+                    "of the recipe's. Grade with python -m fes grade --truth "
+                    "DIR/teacher/truth.json --answers FOLDER.")
+    course_class.add_argument("--students", metavar="ROSTER", required=True,
+                              help="a CSV file with a header row: a 'name' column, optionally "
+                                   "an 'id' column (the folder names come from the id, else "
+                                   "the name)")
+    course_class.add_argument("--out", metavar="DIR", required=True,
+                              help="the class folder: new, empty, or an earlier class "
+                                   "(with --overwrite)")
+    for option, default, text in (
+            ("--kp", truth.process_gain_rad_per_A_s, "centre of the rigs' Kp, rad/(A s)"),
+            ("--tp", truth.process_time_constant_s, "centre of the rigs' Tp1, s"),
+            ("--duration", rig.Excitation().duration_s, "length of each record, s")):
+        course_class.add_argument(option, type=float, default=None,
+                                  help=f"{text} (default {default:g})")
+    course_class.add_argument("--spread", type=float, default=None, metavar="PCT",
+                              help="Kp and Tp1 drawn uniformly within this many per cent of "
+                                   "the centre (default 20)")
+    course_class.add_argument("--tolerance", type=float, default=None, metavar="PCT",
+                              help="the tolerance grade uses for this class (default 3)")
+    course_class.add_argument("--experiments", action="store_true",
+                              help="also write chapter 5's experiment logs (much slower)")
+    course_class.add_argument("--overwrite", action="store_true",
+                              help="replace an earlier class in DIR (new rigs: hand them out "
+                                   "again)")
 
     stages = commands.add_parser("cache", help="show or empty the stage cache")
     stages.add_argument("action", choices=("info", "clear"),
@@ -297,11 +343,19 @@ def _make_rig(arguments: argparse.Namespace) -> int:
 def _grade(arguments: argparse.Namespace) -> int:
     from fes import course
 
-    tolerance = (course.DEFAULT_TOLERANCE_PCT if arguments.tolerance is None
-                 else float(arguments.tolerance))
-    if not (math.isfinite(tolerance) and tolerance >= 0):
-        print(f"fes: error: --tolerance {arguments.tolerance}: not a percentage (expected a "
-              "number of per cent, 0 or more)", file=sys.stderr)
+    if arguments.answers is not None:
+        try:
+            truth = course.read_json(arguments.truth)
+        except course.AnswerError as error:
+            print(f"fes: error: {arguments.truth}: {error}", file=sys.stderr)
+            return EXIT_BAD_DATA
+        return _grade_class(arguments, truth)
+    if arguments.out is not None:
+        print("fes: error: --out: only with --answers (a single --answer prints its verdict)",
+              file=sys.stderr)
+        return EXIT_BAD_DATA
+    tolerance = _percentage(arguments.tolerance, "--tolerance", course.DEFAULT_TOLERANCE_PCT)
+    if tolerance is None:
         return EXIT_BAD_DATA
     documents = []
     for path in (arguments.truth, arguments.answer):
@@ -323,6 +377,119 @@ def _grade(arguments: argparse.Namespace) -> int:
         return EXIT_BAD_DATA
     print(text)
     return 0 if passed else 1
+
+
+def _percentage(value: float | None, option: str, default: float) -> float | None:
+    """``value`` (or ``default``) if it is a finite percentage, 0 or more; else print the
+    fault and return ``None``."""
+    chosen = default if value is None else float(value)
+    if math.isfinite(chosen) and chosen >= 0:
+        return chosen
+    print(f"fes: error: {option} {value}: not a percentage (expected a number of per cent, 0 "
+          "or more)", file=sys.stderr)
+    return None
+
+
+def _make_class(arguments: argparse.Namespace) -> int:
+    """``python -m fes class``: the class folder of :func:`fes.course.class_files`."""
+    import time
+    from pathlib import Path
+
+    from fes import course
+    from fes import export as owned
+
+    for name in ("kp", "tp", "duration"):
+        value = getattr(arguments, name)
+        if value is not None and not (math.isfinite(value) and value > 0):
+            print(f"fes: error: class --{name} {value:g}: not a finite positive number",
+                  file=sys.stderr)
+            return EXIT_BAD_DATA
+    spread = _percentage(arguments.spread, "--spread", course.DEFAULT_SPREAD_PCT)
+    tolerance = _percentage(arguments.tolerance, "--tolerance", course.DEFAULT_TOLERANCE_PCT)
+    if spread is None or tolerance is None:
+        return EXIT_BAD_DATA
+    if spread >= 100:
+        print(f"fes: error: --spread {spread:g}: must stay below 100 % (Kp and Tp1 stay "
+              "positive)", file=sys.stderr)
+        return EXIT_BAD_DATA
+    students = course.read_roster(arguments.students)  # a fault: RigDataError, one line
+    try:  # refuse a folder fes class does not own before minutes of simulation, not after
+        root = Path(arguments.out).resolve()
+        if root.is_dir():
+            previous = owned.owned_files(root, arguments.out, course.CLASS_OWNER)
+            if previous and not arguments.overwrite:
+                raise owned.ExportRefused(f"{arguments.out}: already holds "
+                                          f"{course.CLASS_OWNER.thing}; pass --overwrite to "
+                                          "replace it")
+    except owned.ExportRefused as error:
+        print(f"fes: error: {error}", file=sys.stderr)
+        return EXIT_BAD_DATA
+    recipe = rig.recipe_with(0, kp=arguments.kp, tp=arguments.tp, duration=arguments.duration)
+    start = time.perf_counter()
+
+    def progress(number: int, student: "course.Student") -> None:
+        if sys.stderr.isatty():
+            print(f"fes: rig {number} of {len(students)} ({student.folder}) made, "
+                  f"{time.perf_counter() - start:.0f} s", file=sys.stderr, flush=True)
+
+    files = course.class_files(students, recipe, spread, arguments.experiments, tolerance,
+                               progress)
+    try:
+        owned.write_owned(files, arguments.out, course.CLASS_OWNER, arguments.overwrite)
+    except owned.ExportRefused as error:
+        print(f"fes: error: {error}", file=sys.stderr)
+        return EXIT_BAD_DATA
+    except OSError as error:
+        print(f"fes: error: {arguments.out}: not written: {error.strerror or error}",
+              file=sys.stderr)
+        return EXIT_BAD_DATA
+    out = arguments.out.rstrip("/")
+    print(f"{out}: a class of {len(students)} course rigs in {time.perf_counter() - start:.0f} s:"
+          f"\n  {out}/{course.HANDOUT_FOLDER}/<folder>.zip   one per student, to hand out"
+          f"\n  {out}/{course.RIGS_FOLDER}/<folder>/        the same rigs, unzipped"
+          f"\n  {out}/README.md                 for the students: what to do, what to hand in"
+          f"\n  {out}/{course.TRUTH_FILE}        the truth of every rig: for the teacher only"
+          f"\ngrade with: python -m fes grade --truth {out}/{course.TRUTH_FILE} --answers "
+          "FOLDER")
+    return 0
+
+
+def _grade_class(arguments: argparse.Namespace, truth: dict) -> int:
+    """``python -m fes grade --answers``: the gradebook and summary of a class."""
+    from pathlib import Path
+
+    from fes import course
+    from fes import export as owned
+
+    try:
+        course.check_class_truth(truth)
+    except course.AnswerError as error:
+        print(f"fes: error: {arguments.truth}: {error}", file=sys.stderr)
+        return EXIT_BAD_DATA
+    answers = Path(arguments.answers)
+    if not answers.is_dir():
+        print(f"fes: error: {arguments.answers}: not a folder (expected the folder of the "
+              "students' answers, <folder>.json each)", file=sys.stderr)
+        return EXIT_BAD_DATA
+    tolerance = _percentage(arguments.tolerance, "--tolerance",
+                            float(truth.get("tolerance_pct", course.DEFAULT_TOLERANCE_PCT)))
+    if tolerance is None:
+        return EXIT_BAD_DATA
+    out = arguments.out or str(answers.resolve().parent / "grades")
+    rows, unmatched = course.grade_class(truth, answers, tolerance)
+    summary = course.class_summary(rows, unmatched, tolerance)
+    try:
+        owned.write_owned({course.GRADEBOOK: course.gradebook_csv(rows, tolerance).encode(),
+                           course.SUMMARY: summary.encode()}, out, course.GRADES_OWNER,
+                          overwrite=True)
+    except owned.ExportRefused as error:
+        print(f"fes: error: {error}", file=sys.stderr)
+        return EXIT_BAD_DATA
+    except OSError as error:
+        print(f"fes: error: {out}: not written: {error.strerror or error}", file=sys.stderr)
+        return EXIT_BAD_DATA
+    print(summary + f"gradebook: {os.path.join(out, course.GRADEBOOK)}", end="\n")
+    return 0
 
 
 def _warn_in_one_line(message, category, filename, lineno, file=None, line=None) -> None:
@@ -414,6 +581,12 @@ def _main(argv: Sequence[str] | None) -> int:
             return EXIT_BAD_DATA
     if arguments.command == "grade":
         return _grade(arguments)
+    if arguments.command == "class":
+        try:
+            return _make_class(arguments)
+        except data.RigDataError as error:
+            print(f"fes: error: {error}", file=sys.stderr)
+            return EXIT_BAD_DATA
     if arguments.command == "init":
         from fes import lab, template
 

@@ -311,15 +311,11 @@ def write_truth(path: str | Path, recipe: virtual_rig.RigRecipe, folder: str | P
     """Write the truth document to ``path``, which must lie outside the student's ``folder``
     (:func:`check_truth_path`), with the SHA-256 of each identification log the folder holds
     (written before it) and the teacher's seed ``label``."""
-    from fes import data
-
     check_truth_path(path, folder)
-    written = data.load(folder)
-    logs = {log.name: written.file_digests[log.name] for log in written.identification}
+    document = folder_truth(recipe, folder, label)
     target = Path(path).resolve()
     target.parent.mkdir(parents=True, exist_ok=True)
-    target.write_text(json.dumps(truth_document(recipe, logs, label), indent=1) + "\n",
-                      encoding="utf-8")
+    target.write_text(json.dumps(document, indent=1) + "\n", encoding="utf-8")
     return target
 
 
@@ -351,3 +347,356 @@ def read_json(path: str | Path) -> Any:
     except RecursionError:
         raise AnswerError("not JSON that can be read: nested too deeply (expected the JSON of "
                           "python -m fes identify --json)") from None
+
+
+# --- a class: one sealed rig per student of a roster, graded together ------------------------------
+
+CLASS_TRUTH_FORMAT = "fes class truth 1"
+"""The format of the teacher's truth file of a class (:func:`class_files`)."""
+TRUTH_FILE = "teacher/truth.json"
+"""Where :func:`class_files` puts the teacher's truth file, in the class folder."""
+RIGS_FOLDER = "rigs"
+HANDOUT_FOLDER = "handout"
+GRADEBOOK = "gradebook.csv"
+SUMMARY = "summary.txt"
+DEFAULT_SPREAD_PCT = 20.0
+"""How far (per cent, either way, uniformly) a class's rigs' Kp and Tp1 are drawn around the
+recipe's: every student identifies another stage, so a friend's numbers do not pass."""
+
+
+def _ownership(command: str, thing: str, manifest: str):
+    from fes import export
+
+    return export.Ownership(command, thing, manifest, f"{command} manifest 1")
+
+
+CLASS_OWNER = _ownership("fes class", "a class", "fes-class.json")
+"""``fes class`` owns its folder through this manifest (:func:`fes.export.write_owned`)."""
+GRADES_OWNER = _ownership("fes grade", "a gradebook", "fes-grades.json")
+
+
+@dataclass(frozen=True)
+class Student:
+    """One row of a roster: the name, an optional id, and the folder (and zip) name of the
+    student's rig, made from the id or else the name."""
+
+    name: str
+    student_id: str
+    folder: str
+    line: int
+
+
+def _folder_name(text: str) -> str:
+    """A file name from a name or id: ASCII letters and digits, lower case, ``-`` between."""
+    import re
+    import unicodedata
+
+    ascii_text = unicodedata.normalize("NFKD", text).encode("ascii", "ignore").decode()
+    return re.sub(r"[^a-z0-9]+", "-", ascii_text.lower()).strip("-")[:60]
+
+
+def read_roster(path: str | Path) -> tuple[Student, ...]:
+    """The students of a roster CSV: a header row with a ``name`` column (and optionally an
+    ``id`` column), then one student per row; blank rows are skipped.
+
+    Raises
+    ------
+    fes.data.RigDataError
+        In one line naming the file, the line and the fault: a file that cannot be read or is
+        not UTF-8, no ``name`` column, a row with more fields than the header, an empty name,
+        a name or id (or the folder made from it) that an earlier row has, or no student.
+    """
+    import csv
+    import io
+
+    from fes.data import RigDataError
+
+    expected_header = "a header row with a 'name' column, and optionally an 'id' column"
+    try:
+        content = Path(path).read_bytes()
+    except OSError as error:
+        raise RigDataError(path, f"cannot be read: {error.strerror or error}") from None
+    try:
+        text = content.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        raise RigDataError(path, f"not UTF-8 text (byte {error.start})",
+                           expected="a CSV file saved as UTF-8") from None
+    reader = csv.reader(io.StringIO(text, newline=""), strict=True)
+    students: list[Student] = []
+    seen: dict[str, dict[str, int]] = {"name": {}, "id": {}, "folder": {}}
+    header: list[str] | None = None
+    try:
+        for row in reader:
+            line = reader.line_num
+            if not any(field.strip() for field in row):
+                continue
+            if header is None:
+                header = [field.strip().lower() for field in row]
+                if "name" not in header:
+                    raise RigDataError(path, "no 'name' column in the header row", line=line,
+                                       expected=expected_header)
+                continue
+            if len(row) > len(header):
+                raise RigDataError(path, f"{len(row)} fields, the header names {len(header)}",
+                                   line=line, expected="one field per column of the header")
+            values = dict(zip(header, (field.strip() for field in row)))
+            name = " ".join(values.get("name", "").split())
+            if not name:
+                raise RigDataError(path, "the name is empty", column="name", line=line,
+                                   expected="every student's name")
+            student_id = values.get("id", "")
+            folder = _folder_name(student_id or name) or f"student-{line}"
+            for kind, value in (("name", name.casefold()), ("id", student_id.casefold()),
+                                ("folder", folder)):
+                if value and value in seen[kind]:
+                    what = {"name": f"the name {name!r}", "id": f"the id {student_id!r}",
+                            "folder": f"the folder name {folder!r} (made from "
+                                      f"{student_id or name!r})"}[kind]
+                    raise RigDataError(path, f"{what} is also that of line {seen[kind][value]}",
+                                       column="name" if kind != "id" else "id", line=line,
+                                       expected="each student once, with names that differ "
+                                                "in more than case, spaces or punctuation")
+                if value:
+                    seen[kind][value] = line
+            students.append(Student(name, student_id, folder, line))
+    except csv.Error as error:
+        raise RigDataError(path, f"not a CSV file that can be read: {error}",
+                           line=reader.line_num, expected=expected_header) from None
+    if not students:
+        raise RigDataError(path, "no students", expected=f"{expected_header}, then one row per "
+                                                         "student")
+    return tuple(students)
+
+
+def student_readme(folder: str = "", rig_id: str = "") -> str:
+    """The README of a class for its students: what the rig is, what to do, what to hand in
+    (for one student's ``folder`` and ``rig_id``, or for the class)."""
+    own = folder or "<your folder>"
+    what = (f"This folder, `{folder}`, is your own virtual rig, rig id `{rig_id}`"
+            if folder else "Each of you gets an own virtual rig, a folder in a zip")
+    return "\n".join([
+        "# Your course rig", "",
+        f"{what}: the identification logs (random binary current, motor angle) of one "
+        "ball-screw stage of the FES thesis companion, made by its virtual bench. The stage's "
+        "true parameters are not in the folder; every student's stage differs.", "",
+        "1. Install the companion (its README), unzip your folder and check it:",
+        f"   `python -m fes check --data {own}`",
+        "2. Identify the stage as section 3.3 of the book does (Kp, Tp1, then B and J), in a "
+        "notebook of your own or with the companion's functions.",
+        "3. Hand in the identification of your own folder, as a file named after the folder:",
+        f"   `python -m fes identify --data {own} --json > {own}.json`", "",
+        "The answer names your rig id and the digests of the logs it was computed on: an answer "
+        "computed on another folder, or on edited logs, is refused. It is graded quantity by "
+        "quantity (Kp, Tp1, B, J) against the truth, within the tolerance your teacher sets.", ""])
+
+
+def _zip_bytes(files: Mapping[str, bytes]) -> bytes:
+    """A zip of ``files`` (archive name to content), the same bytes for the same files."""
+    import io
+    import zipfile
+
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as bundle:
+        for name, content in sorted(files.items()):
+            info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            bundle.writestr(info, content)
+    return buffer.getvalue()
+
+
+def folder_truth(recipe: virtual_rig.RigRecipe, folder: str | Path,
+                 label: int | None = None) -> dict[str, Any]:
+    """The truth document of the sealed rig written to ``folder``, with the SHA-256 of each
+    identification log as the folder holds it (:func:`truth_document`)."""
+    from fes import data
+
+    written = data.load(folder)
+    logs = {log.name: written.file_digests[log.name] for log in written.identification}
+    return truth_document(recipe, logs, label)
+
+
+def class_files(students: tuple[Student, ...], recipe: virtual_rig.RigRecipe,
+                spread_pct: float = DEFAULT_SPREAD_PCT, experiments: bool = False,
+                tolerance_pct: float = DEFAULT_TOLERANCE_PCT,
+                progress=None) -> dict[str, bytes]:
+    """Every file of a class folder, by relative path: for each student a sealed rig
+    (:func:`sealed`) under ``rigs/<folder>/`` with its README, the same as a zip under
+    ``handout/<folder>.zip``; the teacher's truth file :data:`TRUTH_FILE` (each rig's
+    :func:`truth_document`, with the student's name and id); the students' ``README.md``.
+
+    Each rig's Kp and Tp1 are drawn (:mod:`secrets`) uniformly within ``spread_pct`` per cent
+    of the recipe's; the rest of the truth and the excitation (its record length too) are the
+    recipe's. The logs are made by the virtual bench as ``python -m fes rig --truth`` makes
+    them (:func:`fes.lab.write_data_folder`); ``experiments`` adds chapter 5's.
+    """
+    import tempfile
+
+    from fes import lab
+
+    draw = secrets.SystemRandom()
+    truth = recipe.truth
+    entries, files = [], {}
+    with tempfile.TemporaryDirectory() as scratch:
+        for number, student in enumerate(students, start=1):
+            spread = spread_pct / 100.0
+            drawn = dataclasses.replace(truth, **{
+                "process_gain_rad_per_A_s": truth.process_gain_rad_per_A_s
+                * draw.uniform(1 - spread, 1 + spread),
+                "process_time_constant_s": truth.process_time_constant_s
+                * draw.uniform(1 - spread, 1 + spread)})
+            rig_recipe = sealed(dataclasses.replace(recipe, truth=drawn))
+            folder = Path(scratch) / student.folder
+            lab.write_data_folder(folder, rig_recipe, experiments=experiments, hide_truth=True)
+            (folder / "README.md").write_text(student_readme(student.folder, rig_recipe.rig_id),
+                                              encoding="utf-8")
+            document = folder_truth(rig_recipe, folder, label=number)
+            entries.append({"name": student.name, "id": student.student_id,
+                            "folder": student.folder, **document})
+            content = {path.relative_to(folder).as_posix(): path.read_bytes()
+                       for path in sorted(folder.rglob("*")) if path.is_file()}
+            for name, data_bytes in content.items():
+                files[f"{RIGS_FOLDER}/{student.folder}/{name}"] = data_bytes
+            files[f"{HANDOUT_FOLDER}/{student.folder}.zip"] = _zip_bytes(
+                {f"{student.folder}/{name}": data_bytes for name, data_bytes in content.items()})
+            if progress is not None:
+                progress(number, student)
+    class_truth = {"format": CLASS_TRUTH_FORMAT, "tolerance_pct": float(tolerance_pct),
+                   "spread_pct": float(spread_pct), "students": entries}
+    files[TRUTH_FILE] = (json.dumps(class_truth, indent=1) + "\n").encode()
+    files["README.md"] = student_readme().encode()
+    return files
+
+
+def check_class_truth(document: Any) -> None:
+    """Refuse a class truth file that :func:`class_files` did not write.
+
+    Raises
+    ------
+    AnswerError
+        If it is not such a document, or one of its rigs' truths is not (:func:`check_truth`).
+    """
+    if not isinstance(document, Mapping) or document.get("format") != CLASS_TRUTH_FORMAT:
+        raise AnswerError(f"not a class truth file of python -m fes class (expected "
+                          f"{TRUTH_FILE} of the class folder)")
+    students = document.get("students")
+    if not isinstance(students, list) or not students:
+        raise AnswerError("key students: missing or empty (expected one entry per student)")
+    for index, entry in enumerate(students):
+        try:
+            check_truth(entry)
+            if not isinstance(entry.get("folder"), str) or not entry["folder"]:
+                raise AnswerError("key folder: missing")
+        except AnswerError as error:
+            raise AnswerError(f"students[{index}]: {error}") from None
+
+
+@dataclass(frozen=True)
+class GradeRow:
+    """One student's line of the gradebook."""
+
+    name: str
+    student_id: str
+    folder: str
+    rig_id: str
+    result: str
+    """``pass`` (every quantity within tolerance), ``fail``, ``missing`` (no answer file) or
+    ``refused`` (an answer that cannot be graded: another rig's, another shape, not JSON)."""
+    verdicts: tuple[Verdict, ...] = ()
+    note: str = ""
+
+
+def grade_class(truth: Mapping[str, Any], answers: str | Path,
+                tolerance_pct: float | None = None) -> tuple[tuple[GradeRow, ...], tuple[str, ...]]:
+    """Grade the folder of answers of a class: ``<folder>.json`` for each student of the class
+    truth (:func:`check_class_truth`), with :func:`grade`.
+
+    Parameters
+    ----------
+    truth
+        The class truth document.
+    answers
+        The folder of answer files.
+    tolerance_pct
+        The relative tolerance; default the one the class was made with.
+
+    Returns
+    -------
+    tuple of GradeRow
+        One per student, in the roster's order.
+    tuple of str
+        The answer files that are no student's (not graded).
+    """
+    check_class_truth(truth)
+    tolerance = float(truth.get("tolerance_pct", DEFAULT_TOLERANCE_PCT)
+                      if tolerance_pct is None else tolerance_pct)
+    folder = Path(answers)
+    rows = []
+    for entry in truth["students"]:
+        path = folder / f"{entry['folder']}.json"
+        common = (str(entry.get("name", "")), str(entry.get("id", "")), entry["folder"],
+                  entry["rig_id"])
+        if not path.is_file():
+            rows.append(GradeRow(*common, "missing", note=f"no {path.name}"))
+            continue
+        try:
+            verdicts = grade(entry, read_json(path), tolerance)
+        except AnswerError as error:
+            rows.append(GradeRow(*common, "refused", note=f"{path.name}: {error}"))
+            continue
+        rows.append(GradeRow(*common, "pass" if all(v.passed for v in verdicts) else "fail",
+                             verdicts))
+    known = {f"{entry['folder']}.json" for entry in truth["students"]}
+    unmatched = tuple(sorted(p.name for p in folder.iterdir() if p.name not in known))
+    return tuple(rows), unmatched
+
+
+def gradebook_csv(rows: tuple[GradeRow, ...], tolerance_pct: float) -> str:
+    """The gradebook: one row per student, for each quantity of :data:`GRADED` its verdict
+    (``pass`` or ``fail`` within the tolerance) and the relative error in per cent."""
+    import csv
+    import io
+
+    columns = ["name", "id", "folder", "rig_id", "result"]
+    for _, symbol, _ in GRADED:
+        columns += [symbol, f"{symbol} error %"]
+    columns += ["tolerance %", "note"]
+    table = io.StringIO()
+    writer = csv.writer(table, lineterminator="\n")
+    writer.writerow(columns)
+    for row in rows:
+        cells = [row.name, row.student_id, row.folder, row.rig_id, row.result]
+        by_symbol = {verdict.symbol: verdict for verdict in row.verdicts}
+        for _, symbol, _ in GRADED:
+            verdict = by_symbol.get(symbol)
+            if verdict is None:
+                cells += ["", ""]
+            else:
+                error = verdict.error_pct
+                cells += ["pass" if verdict.passed else "fail",
+                          f"{error:.3f}" if math.isfinite(error) else "missing"]
+        cells += [f"{tolerance_pct:g}", row.note]
+        writer.writerow(cells)
+    return table.getvalue()
+
+
+def class_summary(rows: tuple[GradeRow, ...], unmatched: tuple[str, ...],
+                  tolerance_pct: float) -> str:
+    """A few lines: how many passed, failed, handed in nothing or an answer that was refused;
+    each quantity's passes; the refused and the unmatched files."""
+    counts = {result: sum(row.result == result for row in rows)
+              for result in ("pass", "fail", "missing", "refused")}
+    graded = [row for row in rows if row.verdicts]
+    lines = [f"{len(rows)} students: {counts['pass']} pass, {counts['fail']} fail, "
+             f"{counts['missing']} handed in nothing, {counts['refused']} refused "
+             f"(tolerance {tolerance_pct:g} %)"]
+    if graded:
+        lines.append("  within tolerance, of the " + f"{len(graded)} graded: " + ", ".join(
+            f"{symbol} {sum(v.passed for row in graded for v in row.verdicts if v.symbol == symbol)}"
+            for _, symbol, _ in GRADED))
+    for row in rows:
+        if row.result in ("refused", "missing"):
+            lines.append(f"  {row.result}: {row.name} ({row.folder}): {row.note}")
+    if unmatched:
+        lines.append("  not graded, no student's file: " + ", ".join(unmatched))
+    return "\n".join(lines) + "\n"
