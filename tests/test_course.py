@@ -222,3 +222,213 @@ def test_grade_refuses_a_truth_file_it_did_not_write(course_rig, tmp_path, capsy
         assert cli.main(["grade", "--truth", str(fake), "--answer", str(answer)]) == 2
         err = capsys.readouterr().err
         assert err.startswith(f"fes: error: {fake}: ") and len(err.strip().splitlines()) == 1
+
+
+# --- a class from two commands: python -m fes class, python -m fes grade --answers ----------------
+
+CLASS_SIZE = 30
+CLASS_RECORD_S = 2.0
+"""The class's records are 2 s long instead of 8 s: the same virtual bench and sealing, a quarter
+of the simulation (30 rigs of 8 s records take about 4 times as long), and the book's method still
+identifies them well within the tolerance (below 1 % on Kp and Tp1 here)."""
+
+
+def _roster(path: Path, size: int = CLASS_SIZE) -> Path:
+    rows = ["name,id"] + [f"Student {number:02d},s{number:03d}" for number in range(1, size + 1)]
+    path.write_text("\n".join(rows) + "\n", encoding="utf-8")
+    return path
+
+
+def _identify_answer(entry: dict, factor: float = 1.0) -> dict:
+    """An answer of the shape of python -m fes identify --json for a rig of the class, from its
+    truth (times ``factor`` on Kp, and so on B), naming the rig's id and logs."""
+    truth = entry["truth"]
+    return {"rig_id": entry["rig_id"],
+            "logs": [{"file": name, "sha256": digest} for name, digest in entry["logs"].items()],
+            "model": {"process_gain_rad_per_A_s": truth["process_gain_rad_per_A_s"] * factor,
+                      "process_time_constant_s": truth["process_time_constant_s"] * 1.004},
+            "damping_N_m_s": truth["damping_N_m_s"] / factor,
+            "inertia_kg_m2": truth["inertia_kg_m2"] * 1.004 / factor}
+
+
+@pytest.fixture(scope="module")
+def school(tmp_path_factory) -> dict:
+    """A class of 30 made by the command line, and how long it took."""
+    import time
+
+    root = tmp_path_factory.mktemp("class")
+    start = time.perf_counter()
+    status = cli.main(["class", "--students", str(_roster(root / "roster.csv")),
+                       "--out", str(root / "class"), "--duration", str(CLASS_RECORD_S)])
+    seconds = time.perf_counter() - start
+    assert status == 0
+    truth = json.loads((root / "class" / course.TRUTH_FILE).read_text(encoding="utf-8"))
+    return {"root": root, "out": root / "class", "truth": truth, "seconds": seconds}
+
+
+def test_a_class_is_one_sealed_rig_and_zip_per_student_and_one_truth(school):
+    import zipfile
+
+    out, truth = school["out"], school["truth"]
+    entries = truth["students"]
+    assert truth["format"] == course.CLASS_TRUTH_FORMAT and len(entries) == CLASS_SIZE
+    assert [entry["folder"] for entry in entries] == [f"s{n:03d}" for n in range(1, 31)]
+    assert len({entry["rig_id"] for entry in entries}) == CLASS_SIZE
+    assert len({entry["truth"]["process_gain_rad_per_A_s"] for entry in entries}) == CLASS_SIZE
+    assert "<your folder>.json" in (out / "README.md").read_text(encoding="utf-8")
+    for entry in entries:
+        folder = out / course.RIGS_FOLDER / entry["folder"]
+        files = {p.relative_to(folder).as_posix(): p.read_bytes()
+                 for p in folder.rglob("*") if p.is_file()}
+        with zipfile.ZipFile(out / course.HANDOUT_FOLDER / f"{entry['folder']}.zip") as bundle:
+            assert {name: bundle.read(name) for name in bundle.namelist()} == {
+                f"{entry['folder']}/{name}": content for name, content in files.items()}
+        text = b"".join(files.values()).decode("utf-8")
+        assert entry["rig_id"] in text and str(entry["seed"]) not in text and "--kp" not in text
+        assert f"{entry['folder']}.json" in files["README.md"].decode("utf-8")
+        assert sorted(entry["logs"]) == sorted(name for name in files if name.endswith(".csv"))
+        from fes import data
+
+        rig_data = data.load(folder)
+        assert rig_data.constants.rig_id == entry["rig_id"]
+        assert rig_data.identification[0].samples == int(CLASS_RECORD_S * 1000) + 1
+    # The truth sits outside every student's folder and zip.
+    assert not any(p.name == "truth.json" for p in (out / course.RIGS_FOLDER).rglob("*"))
+    print(f"\n30 course rigs of {CLASS_RECORD_S:g} s records made in {school['seconds']:.1f} s")
+
+
+def test_a_class_is_graded_into_a_gradebook_from_a_folder_of_answers(school, capsys):
+    import csv
+
+    from fes import data, pipeline
+
+    out, entries = school["out"], school["truth"]["students"]
+    answers = school["root"] / "answers"
+    answers.mkdir()
+    expected = {}
+    for number, entry in enumerate(entries, start=1):
+        path = answers / f"{entry['folder']}.json"
+        if number <= 3:  # identified on the rig's own folder, as a student does it
+            rig_data = data.load(out / course.RIGS_FOLDER / entry["folder"])
+            answer = cli._identification_document(rig_data, pipeline.identification(rig_data))
+            expected[entry["folder"]] = "pass"
+        elif number <= 23:
+            answer, expected[entry["folder"]] = _identify_answer(entry, 1.01), "pass"
+        elif number <= 28:
+            answer, expected[entry["folder"]] = _identify_answer(entry, 1.08), "fail"
+        elif number == 29:
+            expected[entry["folder"]] = "missing"
+            continue
+        else:  # a friend's honest answer, handed in under this student's name
+            answer = json.loads((answers / f"{entries[0]['folder']}.json").read_text())
+            expected[entry["folder"]] = "refused"
+        path.write_text(json.dumps(answer), encoding="utf-8")
+    (answers / "stray.json").write_text("{}", encoding="utf-8")
+    truth_path = out / course.TRUTH_FILE
+    capsys.readouterr()
+    assert cli.main(["grade", "--truth", str(truth_path), "--answers", str(answers)]) == 0
+    printed = capsys.readouterr().out
+    grades = school["root"] / "grades"
+    with open(grades / course.GRADEBOOK, encoding="utf-8", newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert [row["folder"] for row in rows] == [entry["folder"] for entry in entries]
+    assert {row["folder"]: row["result"] for row in rows} == expected
+    for row in rows:
+        assert row["tolerance %"] == "3"
+        if row["result"] == "fail":
+            assert (row["Kp"], row["B"], row["Tp1"], row["J"]) == ("fail", "fail", "pass", "pass")
+            assert abs(float(row["Kp error %"]) - 8.0) < 1e-6
+        elif row["result"] == "pass":
+            assert all(row[symbol] == "pass" for symbol in ("Kp", "Tp1", "B", "J"))
+            assert max(float(row[f"{s} error %"]) for s in ("Kp", "Tp1", "B", "J")) < 3
+        else:
+            assert row["Kp"] == "" and row["note"]
+    refused = next(row for row in rows if row["result"] == "refused")
+    assert f"computed on rig {entries[0]['rig_id']}" in refused["note"]
+    summary = (grades / course.SUMMARY).read_text(encoding="utf-8")
+    assert summary.startswith("30 students: 23 pass, 5 fail, 1 handed in nothing, 1 refused")
+    assert "Kp 23, Tp1 28, B 23, J 28" in summary and "stray.json" in summary
+    assert printed.startswith(summary)
+    # Grading again replaces its own gradebook; an edited one is the teacher's, and stays.
+    assert cli.main(["grade", "--truth", str(truth_path), "--answers", str(answers)]) == 0
+    (grades / course.GRADEBOOK).write_text("the teacher's own marks\n", encoding="utf-8")
+    capsys.readouterr()
+    assert cli.main(["grade", "--truth", str(truth_path), "--answers", str(answers)]) == 2
+    err = capsys.readouterr().err
+    assert "gradebook.csv was changed since fes grade wrote it" in err
+    assert (grades / course.GRADEBOOK).read_text(encoding="utf-8") == "the teacher's own marks\n"
+
+
+def test_a_class_never_overwrites_what_it_does_not_own(school, tmp_path, capsys):
+    roster = _roster(tmp_path / "roster.csv", size=2)
+    foreign = tmp_path / "foreign"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("mine")
+    assert cli.main(["class", "--students", str(roster), "--out", str(foreign)]) == 2
+    assert "holds files fes class did not write (notes.txt)" in capsys.readouterr().err
+    assert sorted(p.name for p in foreign.iterdir()) == ["notes.txt"]
+    before = (school["out"] / course.TRUTH_FILE).read_bytes()
+    assert cli.main(["class", "--students", str(roster), "--out", str(school["out"])]) == 2
+    assert "already holds a class; pass --overwrite" in capsys.readouterr().err
+    assert (school["out"] / course.TRUTH_FILE).read_bytes() == before
+    small = tmp_path / "small"
+    arguments = ["class", "--students", str(roster), "--out", str(small), "--duration", "1"]
+    assert cli.main(arguments) == 0
+    (small / "README.md").write_text("the teacher's own README")
+    assert cli.main(arguments + ["--overwrite"]) == 2
+    assert "README.md was changed since fes class wrote it" in capsys.readouterr().err
+    (small / "README.md").unlink()
+    assert cli.main(arguments + ["--overwrite"]) == 0
+    assert len(json.loads((small / course.TRUTH_FILE).read_text())["students"]) == 2
+
+
+ROSTER_FAULTS = {
+    "a duplicate name": ("name\nAnn Lee\nBo\nann  lee\n", "column 'name', line 4",
+                         "the name 'ann lee' is also that of line 2"),
+    "an empty name": ("name,id\nAnn,1\n,2\n", "column 'name', line 3", "the name is empty"),
+    "a duplicate id": ("name,id\nAnn,s1\nBo,S1\n", "column 'id', line 3", "also that of line 2"),
+    "names that make one folder": ("name\nAnn Lee\nAnn-Lee\n", "line 3",
+                                   "the folder name 'ann-lee'"),
+    "no name column": ("student,id\nAnn,1\n", "line 1", "no 'name' column"),
+    "too many fields": ("name\nAnn\nBo,extra\n", "line 3", "2 fields, the header names 1"),
+    "an unterminated quote": ('name\nAnn\n"Bo\n', "line 3", "not a CSV file that can be read"),
+    "not UTF-8": (b"name\nAnn\nC\xe9line\n", "", "not UTF-8 text"),
+    "no students": ("name,id\n\n", "", "no students"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(ROSTER_FAULTS))
+def test_a_bad_roster_is_one_line_naming_file_line_and_fault(case, tmp_path, capsys):
+    content, where, fault = ROSTER_FAULTS[case]
+    roster = tmp_path / "roster.csv"
+    (roster.write_bytes if isinstance(content, bytes) else roster.write_text)(content)
+    status = cli.main(["class", "--students", str(roster), "--out", str(tmp_path / "out")])
+    captured = capsys.readouterr()
+    assert status == cli.EXIT_BAD_DATA and captured.out == "" and "Traceback" not in captured.err
+    assert len(captured.err.strip().splitlines()) == 1, captured.err
+    assert captured.err.startswith(f"fes: error: {roster}") and fault in captured.err
+    assert where in captured.err
+    assert not (tmp_path / "out").exists()
+
+
+def test_grade_answers_refuses_a_single_rigs_truth_and_a_missing_folder(course_rig, tmp_path,
+                                                                        capsys):
+    folder, truth_path = course_rig
+    assert cli.main(["grade", "--truth", str(truth_path), "--answers", str(tmp_path)]) == 2
+    assert "not a class truth file of python -m fes class" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as stopped:
+        cli.main(["grade", "--truth", str(truth_path), "--answer", str(truth_path),
+                  "--answers", str(tmp_path)])
+    assert stopped.value.code == 2 and "not allowed with argument" in capsys.readouterr().err
+    assert cli.main(["grade", "--truth", str(truth_path), "--answers",
+                     str(tmp_path / "nowhere")]) == 2
+    assert "not a class truth file" in capsys.readouterr().err
+
+
+def test_the_class_commands_are_documented_in_help_and_readme(capsys):
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    assert "python -m fes class --students" in readme and "--answers" in readme
+    with pytest.raises(SystemExit):
+        cli.main(["class", "--help"])
+    text = capsys.readouterr().out
+    assert "--students ROSTER" in text and "teacher/truth.json" in text

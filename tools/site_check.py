@@ -246,7 +246,70 @@ ALT = re.compile(r'\balt="([^"]*)"')
 CHAPTER = re.compile(r"book/(?:ch\d+|app[A-Z])_[^/]*\.html$")
 
 
-def static_failures(html: Path, student: bool = False) -> list[str]:
+STUDENT_BRANCH = os.environ.get("FES_STUDENT_BRANCH", "").strip() or "student"
+"""The branch the student edition's buttons must open (``fes.sphinxext.student_branch``)."""
+SOLUTION_MARK = re.compile(r"\{solution(?:-start|-end)?\}")
+LAUNCH_BRANCH = {
+    "the Colab button": re.compile(r"colab\.research\.google\.com/github/[^/\"]+/[^/\"]+/blob/"
+                                   r"([^/\"]+)/"),
+    "the Binder button": re.compile(r"/v2/gh/[^/\"]+/[^/\"]+/([^/?\"]+)"),
+    "the source button": re.compile(r"github\.com/[^/\"]+/[^/\"]+/(?:blob|edit|tree)/([^/\"]+)/"),
+    "the JupyterHub button": re.compile(r"git-pull\?[^\"]*?branch=([^&\"]+)"),
+}
+"""Where each launch or source button's URL names the branch it opens."""
+
+
+def notebook_failures(html: Path, texts: dict[Path, str], student: bool,
+                      student_branch: str = STUDENT_BRANCH) -> list[str]:
+    """What the notebooks a reader can download or launch must hold:
+
+    * every notebook of ``downloads/`` is one of the book's pages (no stray notebook from the
+      tree, such as Jupyter Book's templates in a virtual environment);
+    * the executed notebook of a page carries its outputs: at least one, and no fewer code cells
+      with outputs than the page shows;
+    * in the student edition, no downloadable notebook or source (``downloads/``,
+      ``_sources/``) holds a solution, and every launch and source button opens
+      ``student_branch``, never the full sources.
+    """
+    problems = []
+    downloads = html / "downloads"
+    for path in sorted(downloads.glob("*.ipynb")):
+        page = html / "book" / f"{path.stem}.html"
+        if not page.is_file():
+            problems.append(f"downloads/{path.name} is not a notebook of the book (no page "
+                            f"book/{page.name})")
+            continue
+        try:
+            cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
+        except (OSError, ValueError, KeyError, TypeError):
+            problems.append(f"downloads/{path.name} is not a notebook that can be read")
+            continue
+        code = [cell for cell in cells if cell.get("cell_type") == "code"]
+        with_outputs = sum(1 for cell in code if cell.get("outputs"))
+        shown = texts.get(page, "").count('class="cell_output')
+        if code and (with_outputs == 0 or with_outputs < shown):
+            problems.append(f"downloads/{path.name}: {with_outputs} of {len(code)} code cells "
+                            f"carry outputs, its page shows {shown} (expected the executed "
+                            "notebook, with its outputs)")
+    if student:
+        offered = sorted(downloads.glob("*.ipynb")) + sorted(
+            p for p in (html / "_sources").rglob("*") if p.is_file())
+        for path in offered:
+            marks = len(SOLUTION_MARK.findall(path.read_text(encoding="utf-8", errors="replace")))
+            if marks:
+                problems.append(f"{path.relative_to(html)}: the student edition offers "
+                                f"{marks} solution marks in it")
+        for path, text in texts.items():
+            for button, pattern in LAUNCH_BRANCH.items():
+                for branch in sorted(set(pattern.findall(text))):
+                    if branch != student_branch:
+                        problems.append(f"{path.relative_to(html)}: {button} opens the branch "
+                                        f"{branch}, not the student branch {student_branch}")
+    return problems
+
+
+def static_failures(html: Path, student: bool = False,
+                    student_branch: str = STUDENT_BRANCH) -> list[str]:
     """What the HTML itself must hold, checked without a browser or the network:
 
     * every internal link and image source resolves to a file of the site, and every anchor
@@ -254,7 +317,8 @@ def static_failures(html: Path, student: bool = False) -> list[str]:
     * every image of a page's content has a text alternative (not a file name);
     * every chapter page has its launch buttons (Colab, Binder), the theme's download of the
       source and the download of the executed notebook; the ledger page its CSV and JSON;
-    * the student edition (``student``) has no solution in it, the full edition has them.
+    * the student edition (``student``) has no solution in it, the full edition has them;
+    * the downloads and launch buttons as :func:`notebook_failures` checks them.
     """
     problems = []
     texts = {path: path.read_text(encoding="utf-8") for path in html.rglob("*.html")}
@@ -298,7 +362,7 @@ def static_failures(html: Path, student: bool = False) -> list[str]:
         problems.append(f"the student edition holds {solutions} solution marks")
     if not student and not solutions:
         problems.append("the full edition holds no solution at all")
-    return problems
+    return problems + notebook_failures(html, texts, student, student_branch)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -306,14 +370,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--html", type=Path, default=ROOT / "_build" / "html")
     parser.add_argument("--chromium", default=shutil.which("chromium") or "/usr/bin/chromium")
     parser.add_argument("--student", action="store_true",
-                        help="the student edition: check only that it holds no solution (and the "
-                             "links, alt texts and buttons), without the browser")
+                        help="the student edition: check only that it holds no solution (pages, "
+                             "downloads, sources, launch buttons; and the links, alt texts and "
+                             "buttons), without the browser")
+    parser.add_argument("--student-branch", default=STUDENT_BRANCH,
+                        help="with --student: the branch every launch and source button must "
+                             f"open (default $FES_STUDENT_BRANCH, else {STUDENT_BRANCH})")
     arguments = parser.parse_args(argv)
-    static = static_failures(arguments.html, arguments.student)
+    static = static_failures(arguments.html, arguments.student, arguments.student_branch)
     for problem in static:
         print(f"FAIL {problem}")
     print(f"site check: {len(static)} problems in the HTML itself (links, anchors, alt texts, "
-          "buttons, solutions)")
+          "buttons, solutions, the downloads' outputs)")
     if arguments.student:
         return 1 if static else 0
     if not (arguments.html / "book" / "index.html").exists():
