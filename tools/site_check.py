@@ -12,7 +12,10 @@ and checks on each page that
 
 that the banner of ``fes.sphinxext`` names the data folder's fingerprint of the build
 (``_build/ledger.json``); and on the ledger page that the table lists every claim of the
-registry. Screenshots of the
+registry. Before the browser, without it (:func:`static_failures`): links, anchors, alt texts,
+the launch and download buttons, that every executed-notebook download carries its outputs and
+is one of the book's pages, and with ``--student`` that no page, download or source holds a
+solution and every launch button opens the student branch. Screenshots of the
 landing page and of one chapter are written under ``_build/screenshots/``. Usage::
 
     python tools/site_check.py [--html _build/html] [--chromium /usr/bin/chromium]

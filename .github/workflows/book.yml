@@ -98,8 +98,10 @@ jobs:
             texlive-fonts-recommended texlive-xetex fonts-freefont-otf
       - name: Build the site
         run: jupyter-book build . -W --keep-going
-      - name: Build the student edition (no solutions)
-        run: FES_EDITION=student jupyter-book build . -W --keep-going --path-output _build/student
+      - name: Build the student edition (no solutions; its buttons open the branch student)
+        run: |
+          FES_EDITION=student jupyter-book build . -W --keep-going --path-output _build/student
+          python tools/site_check.py --html _build/student/_build/html --student
       - name: Build the PDF edition
         run: jupyter-book build . --builder pdflatex
       - name: Assemble the site, the student edition and the PDF
