@@ -228,9 +228,10 @@ def test_grade_refuses_a_truth_file_it_did_not_write(course_rig, tmp_path, capsy
 
 CLASS_SIZE = 30
 CLASS_RECORD_S = 2.0
-"""The class's records are 2 s long instead of 8 s: the same virtual bench and sealing, a quarter
-of the simulation (30 rigs of 8 s records take about 4 times as long), and the book's method still
-identifies them well within the tolerance (below 1 % on Kp and Tp1 here)."""
+"""The class's records are 2 s long instead of 8 s (``--duration 2``): the same virtual bench and
+sealing, a quarter of the simulation, and the book's method still identifies them well within the
+tolerance (below 1 % on Kp and Tp1 here). Measured on 2 shared cores: making 30 rigs took 13 s of
+CPU (34 s with 8 s records); the whole module about 45 s of CPU."""
 
 
 def _roster(path: Path, size: int = CLASS_SIZE) -> Path:
@@ -336,7 +337,8 @@ def test_a_class_is_graded_into_a_gradebook_from_a_folder_of_answers(school, cap
     for row in rows:
         assert row["tolerance %"] == "3"
         if row["result"] == "fail":
-            assert (row["Kp"], row["B"], row["Tp1"], row["J"]) == ("fail", "fail", "pass", "pass")
+            # J = kt Tp1 / Kp and B = kt / Kp (eq. 3.22): a wrong Kp takes both with it.
+            assert (row["Kp"], row["B"], row["Tp1"], row["J"]) == ("fail", "fail", "pass", "fail")
             assert abs(float(row["Kp error %"]) - 8.0) < 1e-6
         elif row["result"] == "pass":
             assert all(row[symbol] == "pass" for symbol in ("Kp", "Tp1", "B", "J"))
@@ -347,7 +349,7 @@ def test_a_class_is_graded_into_a_gradebook_from_a_folder_of_answers(school, cap
     assert f"computed on rig {entries[0]['rig_id']}" in refused["note"]
     summary = (grades / course.SUMMARY).read_text(encoding="utf-8")
     assert summary.startswith("30 students: 23 pass, 5 fail, 1 handed in nothing, 1 refused")
-    assert "Kp 23, Tp1 28, B 23, J 28" in summary and "stray.json" in summary
+    assert "Kp 23, Tp1 28, B 23, J 23" in summary and "stray.json" in summary
     assert printed.startswith(summary)
     # Grading again replaces its own gradebook; an edited one is the teacher's, and stays.
     assert cli.main(["grade", "--truth", str(truth_path), "--answers", str(answers)]) == 0
