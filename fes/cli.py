@@ -144,14 +144,12 @@ def _parser() -> argparse.ArgumentParser:
     for option, default, text in (
             ("--kp", truth.process_gain_rad_per_A_s, "centre of the rigs' Kp, rad/(A s)"),
             ("--tp", truth.process_time_constant_s, "centre of the rigs' Tp1, s"),
-            ("--duration", rig.Excitation().duration_s, "length of each record, s")):
+            ("--duration", rig.Excitation().duration_s, "length of each record, s"),
+            ("--spread", 20.0, "Kp and Tp1 drawn uniformly within this many per cent of the "
+                               "centre"),
+            ("--tolerance", 3.0, "the tolerance in per cent that grade uses for this class")):
         course_class.add_argument(option, type=float, default=None,
                                   help=f"{text} (default {default:g})")
-    course_class.add_argument("--spread", type=float, default=None, metavar="PCT",
-                              help="Kp and Tp1 drawn uniformly within this many per cent of "
-                                   "the centre (default 20)")
-    course_class.add_argument("--tolerance", type=float, default=None, metavar="PCT",
-                              help="the tolerance grade uses for this class (default 3)")
     course_class.add_argument("--experiments", action="store_true",
                               help="also write chapter 5's experiment logs (much slower)")
     course_class.add_argument("--overwrite", action="store_true",
@@ -300,16 +298,24 @@ RIG_OPTIONS = ("kp", "tp", "kt", "friction", "spring", "lead", "rate", "level", 
 (friction may be 0)."""
 
 
-def _make_rig(arguments: argparse.Namespace) -> int:
-    from fes import lab
-
-    for name in RIG_OPTIONS:
+def _positive_options(arguments: argparse.Namespace, names: Sequence[str], command: str) -> bool:
+    """Whether every option of ``names`` that is given is a finite positive number (friction
+    may be 0); else print the first fault in one line."""
+    for name in names:
         value = getattr(arguments, name)
         if value is not None and not (math.isfinite(value) and (
                 value > 0 or (name == "friction" and value == 0))):
-            print(f"fes: error: rig --{name} {value:g}: not a finite positive number",
+            print(f"fes: error: {command} --{name} {value:g}: not a finite positive number",
                   file=sys.stderr)
-            return EXIT_BAD_DATA
+            return False
+    return True
+
+
+def _make_rig(arguments: argparse.Namespace) -> int:
+    from fes import lab
+
+    if not _positive_options(arguments, RIG_OPTIONS, "rig"):
+        return EXIT_BAD_DATA
 
     recipe = rig.recipe_with(arguments.seed, kp=arguments.kp, tp=arguments.tp, kt=arguments.kt,
                              friction=arguments.friction, spring=arguments.spring,
@@ -365,6 +371,17 @@ def _grade(arguments: argparse.Namespace) -> int:
             print(f"fes: error: {path}: {error}", file=sys.stderr)
             return EXIT_BAD_DATA
     truth, answer = documents
+    if isinstance(truth, dict) and truth.get("format") == course.CLASS_TRUTH_FORMAT:
+        try:  # one answer against a class's truth: the truth of the rig it names
+            course.check_class_truth(truth)
+        except course.AnswerError as error:
+            print(f"fes: error: {arguments.truth}: {error}", file=sys.stderr)
+            return EXIT_BAD_DATA
+        try:
+            truth = course.class_member(truth, answer)
+        except course.AnswerError as error:
+            print(f"fes: error: {arguments.answer}: {error}", file=sys.stderr)
+            return EXIT_BAD_DATA
     try:
         course.check_truth(truth)
     except course.AnswerError as error:
@@ -390,6 +407,22 @@ def _percentage(value: float | None, option: str, default: float) -> float | Non
     return None
 
 
+def _written(write, out: str) -> bool:
+    """Run ``write()``, a write of files a command owns (:func:`fes.export.write_owned`); on a
+    refusal or an error of the file system print one line and return ``False``."""
+    from fes import export as owned
+
+    try:
+        write()
+    except owned.ExportRefused as error:
+        print(f"fes: error: {error}", file=sys.stderr)
+        return False
+    except OSError as error:
+        print(f"fes: error: {out}: not written: {error.strerror or error}", file=sys.stderr)
+        return False
+    return True
+
+
 def _make_class(arguments: argparse.Namespace) -> int:
     """``python -m fes class``: the class folder of :func:`fes.course.class_files`."""
     import time
@@ -398,12 +431,8 @@ def _make_class(arguments: argparse.Namespace) -> int:
     from fes import course
     from fes import export as owned
 
-    for name in ("kp", "tp", "duration"):
-        value = getattr(arguments, name)
-        if value is not None and not (math.isfinite(value) and value > 0):
-            print(f"fes: error: class --{name} {value:g}: not a finite positive number",
-                  file=sys.stderr)
-            return EXIT_BAD_DATA
+    if not _positive_options(arguments, ("kp", "tp", "duration"), "class"):
+        return EXIT_BAD_DATA
     spread = _percentage(arguments.spread, "--spread", course.DEFAULT_SPREAD_PCT)
     tolerance = _percentage(arguments.tolerance, "--tolerance", course.DEFAULT_TOLERANCE_PCT)
     if spread is None or tolerance is None:
@@ -434,14 +463,8 @@ def _make_class(arguments: argparse.Namespace) -> int:
 
     files = course.class_files(students, recipe, spread, arguments.experiments, tolerance,
                                progress)
-    try:
-        owned.write_owned(files, arguments.out, course.CLASS_OWNER, arguments.overwrite)
-    except owned.ExportRefused as error:
-        print(f"fes: error: {error}", file=sys.stderr)
-        return EXIT_BAD_DATA
-    except OSError as error:
-        print(f"fes: error: {arguments.out}: not written: {error.strerror or error}",
-              file=sys.stderr)
+    if not _written(lambda: owned.write_owned(files, arguments.out, course.CLASS_OWNER,
+                                              arguments.overwrite), arguments.out):
         return EXIT_BAD_DATA
     out = arguments.out.rstrip("/")
     print(f"{out}: a class of {len(students)} course rigs in {time.perf_counter() - start:.0f} s:"
@@ -478,15 +501,10 @@ def _grade_class(arguments: argparse.Namespace, truth: dict) -> int:
     out = arguments.out or str(answers.resolve().parent / "grades")
     rows, unmatched = course.grade_class(truth, answers, tolerance)
     summary = course.class_summary(rows, unmatched, tolerance)
-    try:
-        owned.write_owned({course.GRADEBOOK: course.gradebook_csv(rows, tolerance).encode(),
-                           course.SUMMARY: summary.encode()}, out, course.GRADES_OWNER,
-                          overwrite=True)
-    except owned.ExportRefused as error:
-        print(f"fes: error: {error}", file=sys.stderr)
-        return EXIT_BAD_DATA
-    except OSError as error:
-        print(f"fes: error: {out}: not written: {error.strerror or error}", file=sys.stderr)
+    files = {course.GRADEBOOK: course.gradebook_csv(rows, tolerance).encode(),
+             course.SUMMARY: summary.encode()}
+    if not _written(lambda: owned.write_owned(files, out, course.GRADES_OWNER, overwrite=True),
+                    out):
         return EXIT_BAD_DATA
     print(summary + f"gradebook: {os.path.join(out, course.GRADEBOOK)}", end="\n")
     return 0
@@ -573,20 +591,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _main(argv: Sequence[str] | None) -> int:
     arguments = _parser().parse_args(argv)
-    if arguments.command == "rig":
+    if arguments.command in ("rig", "class"):
         try:
-            return _make_rig(arguments)
+            return (_make_rig if arguments.command == "rig" else _make_class)(arguments)
         except data.RigDataError as error:
             print(f"fes: error: {error}", file=sys.stderr)
             return EXIT_BAD_DATA
     if arguments.command == "grade":
         return _grade(arguments)
-    if arguments.command == "class":
-        try:
-            return _make_class(arguments)
-        except data.RigDataError as error:
-            print(f"fes: error: {error}", file=sys.stderr)
-            return EXIT_BAD_DATA
     if arguments.command == "init":
         from fes import lab, template
 

@@ -591,6 +591,24 @@ def check_class_truth(document: Any) -> None:
             raise AnswerError(f"students[{index}]: {error}") from None
 
 
+def class_member(truth: Mapping[str, Any], answer: Any) -> Mapping[str, Any]:
+    """The truth of the class's rig that ``answer`` names (its rig id).
+
+    Raises
+    ------
+    AnswerError
+        If the class truth is not one :func:`class_files` wrote, or no rig of the class has the
+        answer's rig id.
+    """
+    check_class_truth(truth)
+    rig_id = answer_rig_id(answer) if isinstance(answer, Mapping) else ""
+    for entry in truth["students"]:
+        if entry["rig_id"] == rig_id:
+            return entry
+    raise AnswerError(f"no rig of this class has the answer's rig id {rig_id or '(none)'} "
+                      "(expected python -m fes identify --json of a rig of the class)")
+
+
 @dataclass(frozen=True)
 class GradeRow:
     """One student's line of the gradebook."""

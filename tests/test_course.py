@@ -351,6 +351,13 @@ def test_a_class_is_graded_into_a_gradebook_from_a_folder_of_answers(school, cap
     assert summary.startswith("30 students: 23 pass, 5 fail, 1 handed in nothing, 1 refused")
     assert "Kp 23, Tp1 28, B 23, J 23" in summary and "stray.json" in summary
     assert printed.startswith(summary)
+    # One answer against the class's truth file: the rig it names is found in the class.
+    single = answers / f"{entries[4]['folder']}.json"
+    assert cli.main(["grade", "--truth", str(truth_path), "--answer", str(single)]) == 0
+    assert f"rig {entries[4]['rig_id']}" in capsys.readouterr().out
+    assert cli.main(["grade", "--truth", str(truth_path), "--answer",
+                     str(answers / "stray.json")]) == 2
+    assert "no rig of this class has the answer's rig id" in capsys.readouterr().err
     # Grading again replaces its own gradebook; an edited one is the teacher's, and stays.
     assert cli.main(["grade", "--truth", str(truth_path), "--answers", str(answers)]) == 0
     (grades / course.GRADEBOOK).write_text("the teacher's own marks\n", encoding="utf-8")

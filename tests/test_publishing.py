@@ -211,9 +211,9 @@ def test_the_published_data_zip_holds_exactly_what_the_fingerprint_covers(tmp_pa
 
 def _notebook(*cells) -> dict:
     return {"nbformat": 4, "nbformat_minor": 5, "metadata": {},
-            "cells": [{"cell_type": kind, "metadata": {}, "source": text,
+            "cells": [{"id": f"cell-{number}", "cell_type": kind, "metadata": {}, "source": text,
                        **({"outputs": [], "execution_count": None} if kind == "code" else {})}
-                      for kind, text in cells]}
+                      for number, (kind, text) in enumerate(cells)]}
 
 
 def test_the_site_check_counts_the_downloads_outputs_and_refuses_a_stray_notebook(tmp_path):
