@@ -19,7 +19,12 @@ pages of other inputs. This extension, loaded from ``_config.yml``:
 * shows on **every page** a banner with the data folder's name, its short fingerprint, whether it
   is synthetic or the thesis reference, and the ``fes`` version and commit;
 * writes ``ledger.json`` beside the HTML output (``_build/ledger.json``): the ledger of the data
-  folder the pages show, for ``tools/readme_ledger.py``;
+  folder the pages show, for ``tools/readme_ledger.py``; and the site's downloads
+  (:data:`DOWNLOADS_FOLDER`), among them every notebook of the table of contents as executed,
+  outputs included, from the executed-notebook cache;
+* builds the **student edition** (:data:`EDITION_VARIABLE`): no solution on its pages, in its
+  notebook downloads or in the theme's source downloads (:func:`fes.notebook.without_solutions`),
+  and its launch and source buttons open the student branch (:data:`STUDENT_BRANCH_VARIABLE`);
 * loads :mod:`fes.pdf`, which makes the PDF edition (``--builder pdflatex``) number, fold and
   print tables as the site does.
 
@@ -460,8 +465,9 @@ def _build_finished(app, exception) -> None:
 
 DOWNLOADS_FOLDER = "downloads"
 """The folder of the site (``_build/html/downloads``) with the files the pages offer: the ledger
-as CSV and JSON, the data folder the book was built on as a zip, and every chapter as an executed
-notebook, outputs included."""
+as CSV and JSON, the data folder the book was built on as a zip, and every chapter of the table
+of contents as an executed notebook, outputs included (without solutions in the student
+edition); a notebook an earlier build left there that is no page of the book is removed."""
 LEDGER_COLUMNS = ("id", "where", "quantity", "unit", "relation", "thesis", "ours", "tolerance",
                   "status", "basis", "assumes", "interval", "note")
 
