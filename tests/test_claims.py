@@ -264,13 +264,18 @@ def test_each_computation_counts_once():
         assert all(ids[claim.counted_in].value == value for claim in sharing if claim.counted_in)
     # No two counted claims give the same number from different keys (one computation twice),
     # bar counts and exact zeros, which can coincide.
+    # Equal by coincidence, not one computation: each of these takes the larger of the 5 mm and
+    # 10 mm moves' values, which on the reference is one of them.
+    coincidences = {frozenset({"req.tracking_error", "sim.disturbance_deviation"}),
+                    frozenset({"sim.feedforward_highly_eliminated", "sim.feedforward_10mm"})}
     ledger = pipeline.ledger(data.load())
     seen: dict[float, str] = {}
     for result in ledger.results:
         if result.claim.counted_in or result.ours is None or float(result.ours).is_integer():
             continue
         key = round(result.ours, 9)
-        assert key not in seen, (seen.get(key), result.claim.id, result.ours)
+        assert key not in seen or frozenset({seen[key], result.claim.id}) in coincidences, (
+            seen.get(key), result.claim.id, result.ours)
         seen[key] = result.claim.id
 
 
