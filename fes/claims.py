@@ -198,6 +198,11 @@ PRINTED_ARITHMETIC = ("arithmetic on the thesis's printed controller (eq. 4.29),
                       "(eq. 3.24) and weights (eqs. 4.26-4.30), with the recovered lead and "
                       "spring")
 """The basis note of every claim computed from the thesis's own design alone."""
+PRINTED_CONSTRUCTION_OURS_INDEPENDENT = {
+    "basis": {"printed": "construction", "ours": "independent"},
+    "basis_note": {"printed": PRINTED_ARITHMETIC, "ours": ""}}
+"""The bases of a claim made for both controllers whose agreement does not rest on the
+calibration: arithmetic on the thesis's design for the printed one, our own for ours."""
 RECOVERED_ONLY_NEAR = ("the value reads the lead and spring recovered from the printed controller "
                        "(appendix A), and its outcome changes over the leads the reconstruction "
                        "searched (4 to 6 mm)")
@@ -463,8 +468,7 @@ CLAIMS: tuple[Claim, ...] = (
                            status="reproduced",
                            note="robustly stable: the mu upper bound stays below 1, a margin "
                                 "above 100 % of the box",
-                           basis={"printed": "construction", "ours": "independent"},
-                           basis_note={"printed": PRINTED_ARITHMETIC, "ours": ""},
+                           **PRINTED_CONSTRUCTION_OURS_INDEPENDENT,
                            counted_in={"printed": "robust.printed.rs_margin_lower_pct",
                                        "ours": "robust.ours.rs_margin_lower_pct"}),
     Claim("robust.printed.rp_margin_pct", "section 4.7.3",
@@ -495,8 +499,7 @@ CLAIMS: tuple[Claim, ...] = (
                            note="the worst-case gain is flat near its peak, so its frequency "
                                 "moves with small changes of the plant; ours is placed by a "
                                 "parabola through the three largest samples of the refined grid",
-                           basis={"printed": "construction", "ours": "independent"},
-                           basis_note={"printed": PRINTED_ARITHMETIC, "ours": ""}),
+                           **PRINTED_CONSTRUCTION_OURS_INDEPENDENT),
     *_for_both_controllers("robust", "rp_achieved", "section 4.7.3",
                            "robust performance margin (the thesis: 'achieves performance "
                            "robustness to modeled uncertainty')", "%", "100",

@@ -214,6 +214,12 @@ class PrintedNumber:
         return self.half_unit / abs(self.value)
 
 
+LINEARISATION_RESERVE = 0.2
+"""The part of each printed margin's half unit that :func:`rounding_study`'s linear programme
+leaves unused, for the error of its linearisation: the corner it picks then still leaves a lead
+whose exact margins round to the printed ones, and the exact interval there uses the whole half
+unit."""
+
 PLANT_NUMBERS = ("kt", "Kp", "Tp1")
 """The printed numbers of the thesis's plant (eq. 3.24 and the datasheet's kt); B = kt / Kp and
 J = Tp1 kt / Kp follow from them by eq. (3.26)."""
@@ -403,8 +409,9 @@ def rounding_study(controller: control.StateSpace, numbers: tuple[PrintedNumber,
     constraints on ``d`` (log B = log kt - log Kp, log J = log Tp1 + log B). An end's
     sensitivity to a number comes from the active margin at that end: d(end)/d(d_i) =
     -(dm/dd_i) / (dm/dl), both by central differences of half a unit. The linear programme
-    (scipy's HiGHS) gives the corner that moves the end furthest out; the interval there is then
-    computed exactly, so the linearisation chooses the corner but sets no number.
+    (scipy's HiGHS) gives the corner that moves the end furthest out, with
+    :data:`LINEARISATION_RESERVE` of each margin's half unit left unused; the interval there is
+    then computed exactly, so the linearisation chooses the corner but sets no number.
     """
     import scipy.optimize
 
@@ -496,7 +503,10 @@ def rounding_study(controller: control.StateSpace, numbers: tuple[PrintedNumber,
         # each number by x[1:] (relative); the programme moves the lead as far out as it can.
         margin_rows = np.hstack([slope_lead[:, None], gradient])
         rows = fixed_rows + list(margin_rows) + list(-margin_rows)
-        limits = fixed_limits + list(printed + half - here) + list(here - printed + half)
+        # The programme keeps a part of each margin's half unit in reserve for the error of its
+        # linearisation, so that the exact margins at its corner still leave a lead.
+        usable = (1.0 - LINEARISATION_RESERVE) * half
+        limits = fixed_limits + list(printed + usable - here) + list(here - printed + usable)
         objective = np.zeros(len(every) + 1)
         objective[0] = direction / lead
         found = scipy.optimize.linprog(objective, A_ub=np.array(rows), b_ub=np.array(limits),
