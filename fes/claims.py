@@ -11,9 +11,11 @@ tolerance that the printed precision implies, which computed value (a dotted key
 ``consistent``
     ours does not, but the thesis value, read to its printed precision (the range a printed
     number stands for), meets the interval that the reconstruction leaves open: the claim's value
-    over the lead interval that the printed digits of the margins allow (appendix A.2; computed
-    at both ends, keys ``<value>@lead_min`` and ``<value>@lead_max``). Our data cannot tell such
-    a claim from a reproduction, nor confirm it;
+    over the leads and springs that every rounding of the thesis's printed numbers allows
+    (appendix A.2; computed at the two outermost corners, keys ``<value>@lead_min`` and
+    ``<value>@lead_max``, and at the rig file's own point, which lies on the reconstruction's
+    curve). Our data cannot tell such a claim from a reproduction, nor confirm it. The margins the
+    reconstruction reads are never consistent: they agree by calibration;
 ``pending``
     the computation belongs to a chapter not written yet; no value is made up meanwhile.
 
@@ -66,8 +68,9 @@ BASIS_RULE = (
 ledger page states it; ``tests/test_claims.py`` walks the graph and checks every claim)."""
 STATUSES = ("reproduced", "consistent", "differs", "pending")
 INTERVAL_ENDS = ("lead_min", "lead_max")
-"""The ends of the lead interval (:func:`fes.reconstruction.consistent_lead_interval`) at which
-a claim that depends on the reconstructed lead and spring is also computed."""
+"""The two outermost corners of the reconstruction over every rounding
+(:func:`fes.reconstruction.rounding_study`) at which a claim that depends on the reconstructed
+lead and spring is also computed."""
 OUTCOMES = STATUSES + ("n/a", "no data", "invalid")
 """What a comparison can give: an expected status, ``n/a`` on a folder that is not the thesis
 reference, ``no data`` where the folder lacks the logs the value needs, or ``invalid`` for a value
@@ -769,8 +772,8 @@ class ClaimResult:
     ours: float | None
     outcome: str
     interval: tuple[float, float] | None = None
-    """Our value's range over the lead interval (appendix A.2), for a claim that depends on the
-    reconstructed lead and spring; ``None`` for the others."""
+    """Our value's range over the reconstruction's interval (appendix A.2), for a claim that
+    depends on the reconstructed lead and spring; ``None`` for the others."""
 
     @property
     def ours_text(self) -> str:
