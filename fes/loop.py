@@ -34,6 +34,17 @@ class Margins:
         """20 log10 of the gain margin."""
         return 20.0 * math.log10(self.gain_margin) if math.isfinite(self.gain_margin) else math.inf
 
+    @property
+    def delay_margin_s(self) -> float:
+        """The delay the loop tolerates, PM / omega_c (phase margin in rad over the gain
+        crossover): a pure delay has unit gain, so it only removes phase omega theta at the
+        crossover (Skogestad and Postlethwaite, section 2.4.3). Exact for a loop with one gain
+        crossover; with several, the smallest PM_i / omega_ci decides, which this does not
+        search."""
+        if not (math.isfinite(self.phase_margin_deg) and self.gain_crossover_rad_s > 0):
+            return math.inf
+        return math.radians(self.phase_margin_deg) / self.gain_crossover_rad_s
+
 
 def _crossings(values: np.ndarray) -> np.ndarray:
     """Indices i where ``values`` changes sign between i and i + 1."""

@@ -205,6 +205,138 @@ def complex_d_scaling_bound(matrices: np.ndarray, block_sizes: tuple[int, ...],
     return np.minimum(balanced, np.linalg.svd(m, compute_uv=False)[:, 0])
 
 
+# --- rank-one mixed mu, exactly, and the D-G scalings that reach it ---------------------------
+
+def rank_one_mu(m: ArrayLike, real: ArrayLike) -> float:
+    """Exact mixed mu of a rank-one matrix for a structure of scalar blocks.
+
+    For ``M = a b^T`` and ``Delta = diag(delta)``, ``det(I - M Delta) = 1 - sum_i M_ii delta_i``,
+    so only the diagonal ``c = diag(M)`` matters. With real ``delta_i`` for ``real[i]`` and
+    complex ones elsewhere (Young, 1994; Chen, Fan and Nett, 1994),
+
+        mu = min over x in R of  sum_real |Re c_i + x Im c_i| + sqrt(1 + x^2) sum_complex |c_i|.
+
+    The function of ``x`` is convex; it is piecewise of the form ``s x + r + a sqrt(1 + x^2)``
+    between the kinks ``x = -Re c_i / Im c_i``, so the minimum is at a kink or at the one
+    stationary point of a piece, and both are found in closed form.
+
+    Parameters
+    ----------
+    m
+        A square rank-one matrix (the rank is checked to 1e-9 of the largest singular value).
+    real
+        One flag per scalar block: ``True`` for a real perturbation, ``False`` for a complex one.
+
+    Returns
+    -------
+    float
+        mu, the reciprocal of the smallest structured ``max |delta_i|`` that makes ``I - M Delta``
+        singular (0 if none does).
+
+    References
+    ----------
+    P. M. Young, "The rank one mixed mu problem and 'Kharitonov-type' analysis", Automatica 30
+    (1994) 1899-1911; thesis eq. 4.37-4.38 for the definition.
+    """
+    matrix = np.asarray(m, dtype=complex)
+    singular_values = np.linalg.svd(matrix, compute_uv=False)
+    if singular_values.size > 1 and singular_values[1] > 1e-9 * singular_values[0]:
+        raise ValueError("rank_one_mu needs a rank-one matrix")
+    c = np.diag(matrix)
+    is_real = np.asarray(real, dtype=bool)
+    complex_sum = float(np.sum(np.abs(c[~is_real])))
+    re, im = c[is_real].real, c[is_real].imag
+
+    def cost(x: float) -> float:
+        return float(np.sum(np.abs(re + x * im)) + math.sqrt(1.0 + x * x) * complex_sum)
+
+    kinks = np.sort(-re[im != 0] / im[im != 0])
+    candidates = [0.0, *kinks.tolist()]
+    edges = np.concatenate(([-np.inf], kinks, [np.inf]))
+    for low, high in zip(edges[:-1], edges[1:]):
+        inside = (0.0 if not (np.isfinite(low) or np.isfinite(high)) else
+                  high - 1.0 if not np.isfinite(low) else
+                  low + 1.0 if not np.isfinite(high) else 0.5 * (low + high))
+        slope = float(np.sum(np.sign(re + inside * im) * im))
+        if complex_sum > 0 and abs(slope) < complex_sum:
+            ratio = slope / complex_sum
+            stationary = -ratio / math.sqrt(1.0 - ratio * ratio)
+            if low <= stationary <= high:
+                candidates.append(stationary)
+    return min(cost(x) for x in candidates)
+
+
+@dataclass(frozen=True)
+class DGScaling:
+    """A D-G scaling of the mixed-mu upper bound of Fan, Tits and Doyle (1991) and what it
+    certifies: ``beta`` is the smallest value with
+    ``M^H D M + j (G M - M^H G) - beta^2 D <= 0``, so mu <= beta; ``d`` (positive) and ``g``
+    (real, zero on complex blocks) are the diagonals of D and G."""
+
+    d: np.ndarray
+    g: np.ndarray
+    beta: float
+
+
+def dg_lmi_largest_eigenvalue(m: ArrayLike, d: ArrayLike, g: ArrayLike, beta: float) -> float:
+    """The largest eigenvalue of ``M^H D M + j (G M - M^H G) - beta^2 D`` for diagonal D, G:
+    negative means that D and G certify mu(M) < beta (Fan, Tits and Doyle, 1991)."""
+    matrix = np.asarray(m, dtype=complex)
+    d_matrix, g_matrix = np.diag(np.asarray(d, dtype=float)), np.diag(np.asarray(g, dtype=float))
+    lmi = (matrix.conj().T @ d_matrix @ matrix + 1j * (g_matrix @ matrix - matrix.conj().T @ g_matrix)
+           - beta**2 * d_matrix)
+    return float(np.linalg.eigvalsh(0.5 * (lmi + lmi.conj().T))[-1])
+
+
+def dg_beta(m: ArrayLike, d: ArrayLike, g: ArrayLike) -> float:
+    """The bound that one pair D, G certifies: the smallest beta of
+    :func:`dg_lmi_largest_eigenvalue` <= 0, from the generalized eigenvalue of the pencil."""
+    matrix = np.asarray(m, dtype=complex)
+    d_vector = np.asarray(d, dtype=float)
+    g_matrix = np.diag(np.asarray(g, dtype=float))
+    d_half = np.diag(1.0 / np.sqrt(d_vector))
+    pencil = d_half @ (matrix.conj().T @ np.diag(d_vector) @ matrix
+                       + 1j * (g_matrix @ matrix - matrix.conj().T @ g_matrix)) @ d_half
+    return math.sqrt(max(float(np.linalg.eigvalsh(0.5 * (pencil + pencil.conj().T))[-1]), 0.0))
+
+
+def best_g_scaling(m: ArrayLike, real: ArrayLike, d: ArrayLike) -> DGScaling:
+    """For a fixed D, the G (on the real blocks) that makes :func:`dg_beta` smallest.
+
+    The bound is a quasi-convex function of G for fixed D, searched by Nelder-Mead from G = 0.
+
+    Parameters
+    ----------
+    m
+        The matrix, square.
+    real
+        One flag per scalar block, ``True`` for a real one (only those carry a G).
+    d
+        The diagonal of D, positive.
+
+    Returns
+    -------
+    DGScaling
+        D, the G found and the bound they certify.
+    """
+    import scipy.optimize
+
+    is_real = np.asarray(real, dtype=bool)
+    d_vector = np.asarray(d, dtype=float)
+
+    def full(g_real: np.ndarray) -> np.ndarray:
+        g = np.zeros(is_real.size)
+        g[is_real] = g_real
+        return g
+
+    if not is_real.any():
+        return DGScaling(d_vector, np.zeros(is_real.size), dg_beta(m, d_vector, full(np.zeros(0))))
+    found = scipy.optimize.minimize(lambda g_real: dg_beta(m, d_vector, full(g_real)),
+                                    np.zeros(int(is_real.sum())), method="Nelder-Mead",
+                                    options={"xatol": 1e-12, "fatol": 1e-14, "maxiter": 20000})
+    return DGScaling(d_vector, full(found.x), dg_beta(m, d_vector, full(found.x)))
+
+
 # --- lower bounds ----------------------------------------------------------------------------
 
 def _principal_minors(m: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -561,18 +693,30 @@ def delay_weight(delay_s: float, omega_rad_s: ArrayLike) -> control.TransferFunc
     return float(max(1.0, np.max(ratio))) * base
 
 
+def delay_relative_error(delay_s: float, omega_rad_s: ArrayLike) -> np.ndarray:
+    """The exact relative error of a delay theta, l_I(omega) = |exp(-j omega theta) - 1|
+    (Skogestad and Postlethwaite, section 7.4.3): the smallest magnitude a complex
+    multiplicative cover of the delay may have at each frequency, 2 |sin(omega theta / 2)|."""
+    omega = np.asarray(omega_rad_s, dtype=float)
+    return np.abs(np.exp(-1j * omega * float(delay_s)) - 1.0)
+
+
 def interconnection_with_input_uncertainty(p: ForcePlantParameters, uncertainty: Uncertainty,
                                            controller: control.LTI,
-                                           input_weight: control.LTI,
+                                           input_weight: control.LTI | ArrayLike,
                                            omega_rad_s: ArrayLike) -> np.ndarray:
     """M(j omega) for diag(delta_kt, delta_B, delta_k, delta_I), shape (frequencies, 4, 4): the
     parametric M = N11 of :func:`interconnection` with a complex multiplicative uncertainty at
     the plant's input, current = u (1 + W_I delta_I). Its own channel is z_I = u, w_I entering
-    through W_I, so M[3, 3] = -W_I T."""
+    through W_I, so M[3, 3] = -W_I T. ``input_weight`` is a system or its values on the grid
+    (mu is computed frequency by frequency, so a magnitude such as
+    :func:`delay_relative_error` serves as well as a rational weight: the complex delta_I
+    absorbs any phase)."""
     omega = np.asarray(omega_rad_s, dtype=float)
     g = freq.frequency_response(uncertain_plant(p, uncertainty), omega)
     k = freq.siso_response(controller, omega)
-    w_i = freq.siso_response(input_weight, omega)
+    w_i = (freq.siso_response(input_weight, omega) if isinstance(input_weight, control.LTI)
+           else np.broadcast_to(np.asarray(input_weight, dtype=complex), omega.shape))
     g_zw, g_zu, g_yw, g_yu = g[:, :3, :3], g[:, :3, 3], g[:, 3, :3], g[:, 3, 3]
     s = 1.0 / (1.0 + g_yu * k)
     u_w = -(s * k)[:, None] * g_yw
@@ -601,8 +745,10 @@ class DelayRobustness:
 
 
 def delay_robustness(p: ForcePlantParameters, uncertainty: Uncertainty, controller: control.LTI,
-                     input_weight: control.LTI, omega_rad_s: ArrayLike) -> DelayRobustness:
-    """:class:`DelayRobustness` of a controller on a grid."""
+                     input_weight: control.LTI | ArrayLike,
+                     omega_rad_s: ArrayLike) -> DelayRobustness:
+    """:class:`DelayRobustness` of a controller on a grid, for an input weight given as a system
+    (:func:`delay_weight`) or as its magnitude on the grid (:func:`delay_relative_error`)."""
     omega = np.asarray(omega_rad_s, dtype=float)
     m = interconnection_with_input_uncertainty(p, uncertainty, controller, input_weight, omega)
     parametric = mu_upper_bound(m[:, :3, :3], (1, 1, 1), (1, 1, 1), omega).mu

@@ -88,3 +88,15 @@ def test_margins_without_crossings_are_infinite():
     ours = loop.stability_margins(OMEGA, freq.siso_response(system, OMEGA))
     assert ours.gain_margin == np.inf and ours.phase_margin_deg == np.inf
     assert ours.gain_margin_dB == np.inf
+
+
+def test_delay_margin_is_the_phase_margin_over_the_crossover():
+    """A delay of PM / omega_c brings L e^{-j omega theta} through -1 at the gain crossover."""
+    omega = np.logspace(-1, 3, 20001)
+    response = 10.0 / (1j * omega * (1j * omega / 50.0 + 1.0))
+    margins = loop.stability_margins(omega, response)
+    theta = margins.delay_margin_s
+    delayed = response * np.exp(-1j * omega * theta)
+    at_crossover = delayed[np.argmin(np.abs(omega - margins.gain_crossover_rad_s))]
+    assert abs(at_crossover + 1.0) < 1e-3
+    assert loop.stability_margins(omega, response * np.exp(-1j * omega * 0.9 * theta)).phase_margin_deg > 0

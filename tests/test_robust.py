@@ -121,3 +121,80 @@ def test_pipeline_robustness_values():
         assert values[f"robust.{name}.rs_margin_lower_pct"] <= values[
             f"robust.{name}.rs_margin_upper_pct"]
         assert values[f"robust.{name}.rp_margin_pct"] <= values[f"robust.{name}.rp_margin_upper_pct"]
+
+
+def _brute_force_rank_one(c: np.ndarray, real: np.ndarray, radius: float,
+                          points: int = 801) -> float:
+    """mu of a rank-one M by search: the last block (complex) is solved for, the real ones run
+    over a grid of [-radius, radius]; the smallest max |delta| with sum c_i delta_i = 1 is
+    1 / mu. Every grid point is an actual perturbation, so the search can only fall short."""
+    grids = np.meshgrid(*[np.linspace(-radius, radius, points)] * int(real[:-1].sum()),
+                        indexing="ij")
+    deltas = np.stack([g.ravel() for g in grids], axis=1) if grids else np.zeros((1, 0))
+    rest = (1.0 - deltas @ c[:-1]) / c[-1]
+    return 1.0 / float(np.min(np.maximum(np.max(np.abs(deltas), axis=1, initial=0.0), np.abs(rest))))
+
+
+def test_rank_one_mu_matches_known_cases_and_brute_force():
+    """Young's closed form: all complex gives sum |c_i|, all real with real c gives sum |c_i|,
+    real deltas on complex c the 2 x 2 solve, and a mixed structure agrees with a search."""
+    for _ in range(5):
+        a, b = random_complex(3), random_complex(3)
+        m = np.outer(a, b)
+        c = np.diag(m)
+        assert robust.rank_one_mu(m, [False] * 3) == pytest.approx(np.sum(np.abs(c)), rel=1e-12)
+        real_m = np.outer(a.real, b.real)
+        assert robust.rank_one_mu(real_m, [True] * 3) == pytest.approx(
+            np.sum(np.abs(np.diag(real_m))), rel=1e-12)
+        two = np.outer(a[:2], b[:2])
+        c2 = np.diag(two)
+        delta = np.linalg.solve(np.array([c2.real, c2.imag]), np.array([1.0, 0.0]))
+        assert robust.rank_one_mu(two, [True, True]) == pytest.approx(
+            1.0 / np.max(np.abs(delta)), rel=1e-12)
+        mixed = robust.rank_one_mu(m, [True, True, False])
+        searched = _brute_force_rank_one(c, np.array([True, True, False]), 1.2 / mixed)
+        assert searched <= mixed * (1 + 1e-12) and searched == pytest.approx(mixed, rel=1e-2)
+        # The exact value lies between the real-only and the complex-only answers, and below
+        # the AB13MD bound.
+        assert robust.rank_one_mu(m, [True] * 3) <= mixed * (1 + 1e-12) <= np.sum(np.abs(c))
+        upper = robust.mu_upper_bound(m[None], (1, 1, 1), (1, 1, 2), np.array([1.0])).mu[0]
+        assert mixed <= upper * (1 + 1e-6)
+    with pytest.raises(ValueError):
+        robust.rank_one_mu(random_complex(3, 3), [True] * 3)
+
+
+def test_dg_scalings_reach_the_rank_one_mu_as_d_becomes_singular():
+    """For rank one the D-G bound equals mu as an infimum (Young, 1994): a D with one entry
+    going to zero and the best G for it certify bounds that fall to the exact value, and at
+    1 % above it the LMI is negative definite; AB13MD stops short of it."""
+    rng = np.random.default_rng(4)
+    u, v = rng.normal(size=2), rng.normal(size=2)
+    m = np.outer(u + 1j * rng.normal(size=2), v + 1j * rng.normal(size=2))
+    exact = robust.rank_one_mu(m, [True, True])
+    betas = [robust.best_g_scaling(m, [True, True], [eps, 1.0]).beta for eps in (1e-2, 1e-4, 1e-6)]
+    assert all(beta >= exact * (1 - 1e-9) for beta in betas)
+    assert betas[0] > betas[1] > betas[2] and betas[2] < exact * (1 + 1e-3)
+    certificate = robust.best_g_scaling(m, [True, True], [1e-4, 1.0])
+    assert robust.dg_lmi_largest_eigenvalue(m, certificate.d, certificate.g, 1.01 * exact) < 0
+    assert robust.dg_lmi_largest_eigenvalue(m, certificate.d, certificate.g,
+                                            certificate.beta) == pytest.approx(0.0, abs=1e-12)
+    ab13md = robust.mu_upper_bound(m[None], (1, 1), (1, 1), np.array([1.0])).mu[0]
+    assert ab13md > 1.01 * exact
+
+
+def test_exact_delay_cover_is_the_smallest_and_gives_the_larger_margin(setting):
+    """|exp(-j w theta) - 1| lies under the first-order cover everywhere, touching it only
+    where the cover's factor was fixed, and the delay's mu with it is smaller."""
+    p, uncertainty, controller, _ = setting
+    theta = 1.5e-3
+    omega = np.logspace(0, np.log10(np.pi / 1e-3), 300)
+    exact = robust.delay_relative_error(theta, omega)
+    cover = np.abs(freq.siso_response(robust.delay_weight(theta, omega), omega))
+    np.testing.assert_allclose(exact, 2 * np.abs(np.sin(omega * theta / 2)), atol=1e-14)
+    assert np.all(exact <= cover * (1 + 1e-12)) and np.min(cover / exact) < 1 + 1e-9
+    first_order = robust.delay_robustness(p, uncertainty, controller,
+                                          robust.delay_weight(theta, omega), omega)
+    exact_cover = robust.delay_robustness(p, uncertainty, controller, exact, omega)
+    np.testing.assert_allclose(exact_cover.mu_parametric, first_order.mu_parametric)
+    assert exact_cover.margin_pct("delay") > first_order.margin_pct("delay")
+    assert exact_cover.margin_pct("both") > first_order.margin_pct("both")
