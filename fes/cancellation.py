@@ -41,6 +41,13 @@ class CancelledPair:
     def closed_loop_gap(self) -> float:
         return abs(self.closed_loop_pole - self.plant_pole) / abs(self.plant_pole)
 
+    @property
+    def pinned_gap(self) -> float:
+        """Distance of the closed-loop pole from the controller zero, relative to the plant pole:
+        small when high loop gain holds the closed-loop mode at the controller's zeros (a root
+        locus ends at the open-loop zeros), whatever the plant's own pole does."""
+        return abs(self.closed_loop_pole - self.controller_zero) / abs(self.plant_pole)
+
 
 def _upper_resonant_pole(plant: control.LTI) -> complex:
     """The plant's least damped pole in the upper half-plane; for a plant without a complex
