@@ -11,8 +11,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import control
 import numpy as np
 from numpy.typing import ArrayLike
+
+from fes import freq
 
 
 @dataclass(frozen=True)
@@ -177,3 +180,24 @@ def gain_margin_text(margins: Margins, nyquist_rad_s: float) -> str:
     return (f"{margins.gain_margin_dB:.1f} dB, read at a phase crossover of "
             f"{margins.phase_crossover_rad_s:.0f} rad/s, "
             + ("below" if ratio < 1 else "above") + " the Nyquist frequency")
+
+
+def static_sensitivity_dB(plant: control.LTI, controller: control.LTI) -> float:
+    """|S(0)| in dB, read at zero frequency itself: ``1 / (1 + P(0) K(0))``.
+
+    A grid that starts at 0.01 rad/s reads a slightly different number for a loop without
+    integral action whose |S| is still rising there (thesis eq. 4.5).
+
+    Parameters
+    ----------
+    plant, controller
+        The two halves of the loop, continuous.
+
+    Returns
+    -------
+    float
+        20 log10 |S(0)|.
+    """
+    zero = np.array([0.0])
+    loop_at_zero = freq.siso_response(plant, zero)[0] * freq.siso_response(controller, zero)[0]
+    return float(20.0 * np.log10(abs(1.0 / (1.0 + loop_at_zero))))

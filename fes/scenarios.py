@@ -294,6 +294,25 @@ class Requirements:
     sweep_frequency_Hz: np.ndarray = field(repr=False)
     sweep_amplitude_ratio: np.ndarray = field(repr=False)
 
+    def amplitude_ratio_at(self, frequency_Hz: float) -> float:
+        """The swept amplitude ratio at one frequency, interpolated in log frequency: the
+        tracking response at the frequency a requirement names, a reading that stays
+        well-conditioned where the first 1/sqrt(2) crossing does not (a plateau near -3 dB,
+        chapter 4's bandwidth section).
+
+        Parameters
+        ----------
+        frequency_Hz
+            Inside the swept band.
+
+        Returns
+        -------
+        float
+            The force amplitude over the commanded amplitude.
+        """
+        return float(np.interp(math.log(frequency_Hz), np.log(self.sweep_frequency_Hz),
+                               self.sweep_amplitude_ratio))
+
 
 def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
                  nominal: StepMetrics, amplitude_N: float = 100.0) -> Requirements:
