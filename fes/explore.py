@@ -65,6 +65,16 @@ class Exploration:
     compute_ms: float = float("nan")
 
     @property
+    def sensitivity_bandwidth_Hz(self) -> float:
+        """omega_B, where |S| first rises to 1/sqrt(2): the book's bandwidth (chapter 4, the
+        bandwidths; Skogestad and Postlethwaite, section 2.4.5), ``nan`` without a controller.
+        ``bandwidth_Hz`` is the thesis's reading, the first -3 dB point of |F T|."""
+        if not self.feasible:
+            return float("nan")
+        return loop.bandwidths(self.omega_rad_s, self.loop_gain,
+                               np.ones_like(self.omega_rad_s)).sensitivity_Hz
+
+    @property
     def rs_margin_bracket_pct(self) -> tuple[float, float]:
         """Robust stability holds up to at least the first and fails by the second (% of the
         uncertainty of section 4.7.3)."""

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numbers
 import os
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -253,3 +255,64 @@ def export_header(settings, kind: str, column: str) -> str:
         The header as the logs write it.
     """
     return settings.source(kind, column).header
+
+
+READING_WORDS_PER_MIN = 50.0
+"""Study pace for the book's prose: technical text with equations and figures read to be
+understood, not skimmed (about a third of ordinary reading speed)."""
+
+MINUTES_PER_CODE_CELL = 2.0
+"""Running a visible code cell and reading what it prints or draws."""
+
+MINUTES_PER_EXERCISE = {"Basic": 20.0, "Intermediate": 40.0, "Advanced": 90.0}
+"""A student's time for an exercise of each level, solution unseen."""
+
+
+@dataclass(frozen=True)
+class StudyTime:
+    """The time a page asks of a student (hours), by the rule of the constants above: its
+    prose at :data:`READING_WORDS_PER_MIN`, its visible code cells, its exercises by level."""
+
+    reading_h: float
+    code_h: float
+    exercises_h: float
+    exercises: dict
+
+    @property
+    def total_h(self) -> float:
+        return self.reading_h + self.code_h + self.exercises_h
+
+
+def study_time(path) -> StudyTime:
+    """Estimate the study time of one notebook page (the teacher's page quotes these).
+
+    Parameters
+    ----------
+    path
+        The ``.ipynb`` file.
+
+    Returns
+    -------
+    StudyTime
+        Reading (words of the Markdown cells, glue names and directives aside), code cells that
+        a reader sees (not ``remove-cell`` or ``remove-input``), and exercises counted by the level
+        each states, "*(Basic", "*(Intermediate" or "*(Advanced".
+    """
+    import json
+    import re
+
+    cells = json.loads(Path(path).read_text(encoding="utf-8"))["cells"]
+    words, code = 0, 0
+    levels = dict.fromkeys(MINUTES_PER_EXERCISE, 0)
+    for cell in cells:
+        source = "".join(cell["source"])
+        if cell["cell_type"] == "markdown":
+            prose = re.sub(r"\{[a-z:]+\}`[^`]*`|```\{[^}]*\}|:[a-z]+:.*", " ", source)
+            words += len(re.findall(r"[A-Za-z]+", prose))
+            for level in re.findall(r"\*\((Basic|Intermediate|Advanced)", source):
+                levels[level] += 1
+        elif not {"remove-cell", "remove-input"} & set(cell.get("metadata", {}).get("tags", [])):
+            code += 1
+    return StudyTime(words / READING_WORDS_PER_MIN / 60.0, code * MINUTES_PER_CODE_CELL / 60.0,
+                     sum(MINUTES_PER_EXERCISE[k] * n for k, n in levels.items()) / 60.0,
+                     levels)

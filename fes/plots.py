@@ -352,7 +352,7 @@ def exploration(result, figure=None, *, live: bool = False):
         texts["mu"].set_text(f"Robust stability: {low:.0f} % to {high:.0f} %")
         texts["figure"].set_text(
             f"W1 x {t.w1_gain:.2g}, W2 x {t.w2_gain:.2g}, W3 x {t.w3_gain:.2g}, "
-            f"gamma = {t.gamma:.3g}: bandwidth {result.bandwidth_Hz:.1f} Hz, "
+            f"gamma = {t.gamma:.3g}: omega_B {result.sensitivity_bandwidth_Hz:.1f} Hz, "
             f"{'stable' if result.stable else 'UNSTABLE'} closed loop")
         texts["figure"].set_color("k")
     if figure.fes_background is not None:

@@ -24,6 +24,15 @@ def test_thesis_tuning_gives_the_chapter_4_design(arguments):
     assert result.margins.phase_margin_deg == pytest.approx(ours.margins.phase_margin_deg,
                                                             abs=0.02)
     assert result.bandwidth_Hz == pytest.approx(ours.bandwidth_Hz, abs=0.02)
+    design = pipeline.designs(data.load()).ours
+    from fes import freq, loop
+
+    omega = freq.frequency_grid(1e-1, 1e4, 8000)
+    omega_b = loop.bandwidths(omega, freq.siso_response(design.plant, omega)
+                              * freq.siso_response(design.controller, omega),
+                              np.ones_like(omega)).sensitivity_Hz
+    assert result.sensitivity_bandwidth_Hz == pytest.approx(omega_b, rel=1e-3)
+    assert np.isnan(explore.explore(*arguments, explore.Tuning(gamma=0.3)).sensitivity_bandwidth_Hz)
 
 
 def test_mu_bracket_contains_the_full_analysis(arguments):

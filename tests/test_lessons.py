@@ -162,3 +162,61 @@ def test_the_observer_changes_the_loop_at_the_plant_input(reference):
     assert abs(without.phase_margin_deg - 31.98) < 0.1 and abs(without.gain_margin_dB - 7.38) < 0.05
     assert with_observer.gain_crossover_rad_s < 0.7 * without.gain_crossover_rad_s
     assert abs(with_observer.phase_margin_deg - 44.6) < 0.2
+
+
+def test_a_detuned_cancellation_keeps_the_models_damping(reference):
+    """With B halved the closed-loop pair sits at the controller's zeros (high loop gain), not at
+    the lighter true plant pole, and keeps about the model's damping (chapter 4, B / 2)."""
+    rig, designs, plants = reference
+    lighter = model.force_plant_tf(dataclasses.replace(
+        plants.ours, damping_N_m_s=0.5 * plants.ours.damping_N_m_s))
+    pair = cancellation.cancelled_pair(lighter, designs.ours.controller)
+
+    def zeta(pole: complex) -> float:
+        return -pole.real / abs(pole)
+
+    assert pair.pinned_gap < 0.2 * pair.closed_loop_gap
+    assert zeta(pair.closed_loop_pole) == pytest.approx(zeta(pair.controller_zero), rel=0.15)
+    assert zeta(pair.closed_loop_pole) > 1.5 * zeta(pair.plant_pole)
+
+
+def test_the_delay_margin_and_the_sampled_loop_agree(reference):
+    """PM / omega_c of the continuous loop lies between the total delays (hold included) at which
+    the sampled loop is still stable and first unstable: two and three samples of computation."""
+    rig, designs, _ = reference
+    ours = designs.ours
+    sample_time = rig.constants.sample_time_s
+    discrete = synthesis.discretize(
+        synthesis.reduce_controller(ours.controller, ours.controller.nstates - 1), sample_time)
+    largest = [float(np.max(np.abs(sampled.closed_loop_poles(ours.plant, discrete, d))))
+               for d in range(4)]
+    assert largest[2] < 1.0 < largest[3]
+    margin_samples = ours.analysis.margins.delay_margin_s / sample_time
+    assert 2.5 < margin_samples < 3.5
+
+
+def test_the_teachers_times_are_those_of_the_pages():
+    """The teacher's page quotes, for each chapter, a range that holds the study time
+    fes.notebook.study_time computes from the page as it is (10 % of slack either way)."""
+    import re
+    from pathlib import Path
+
+    from fes.notebook import study_time
+
+    book = Path(__file__).resolve().parents[1] / "book"
+    pages = {"1": "ch01_introduction", "2": "ch02_background", "3.1-3.2 (model)": "ch03_model",
+             "3.3 (identification)": "ch03_identification", "4.1-4.6, 4.8 (design)": "ch04_design",
+             "4.7 (robustness)": "ch04_robustness", "4.9 (explore)": "ch04_explore",
+             "5.1 (simulation)": "ch05_simulation", "5.2 (experiments)": "ch05_experiments",
+             "6": "ch06_conclusions", "Appendix A": "appA_reconstruction",
+             "Appendix B": "appB_own_rig"}
+    rows = {}
+    for line in (book / "teaching.md").read_text(encoding="utf-8").splitlines():
+        cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
+        if len(cells) == 6 and cells[0] in pages:
+            low, high = re.fullmatch(r"([\d.]+)-([\d.]+) h", cells[-1]).groups()
+            rows[cells[0]] = (float(low), float(high))
+    assert set(rows) == set(pages)
+    for label, (low, high) in rows.items():
+        total = study_time(book / f"{pages[label]}.ipynb").total_h
+        assert 0.9 * low <= total <= 1.1 * high, (label, total, low, high)
