@@ -277,20 +277,23 @@ CLAIMS: tuple[Claim, ...] = (
                "(section 3.3, 'Could the virtual rig be as hard to model as the bench?')",
           basis="synthetic bench"),
     Claim("ident.validation", "section 3.3.2",
-          "VAF on the validation record below the VAF on the first estimation record", "%",
-          "1", "ident.validation_vaf_drop_pct", relation="<=", status="reproduced",
+          "VAF of our model on the validation record, a record it was not fitted to", "%",
+          "97.3", "ident.validation_vaf_pct", relation=">=", status="reproduced",
           note="the thesis: 'the obtained model is verified and validated with other sets of "
                "data'; ours is our model (with friction) on our synthetic validation record",
-          reading="'validated': the model explains a record it was not fitted to within one "
-                  "percentage point of the VAF on its own",
+          reading="'validated': the model explains another record at least as well as the "
+                  "thesis's model explained its own (97.3 %)",
           basis="synthetic bench"),
     Claim("ident.damping_spread", "section 4.7.3",
-          "spread of B over the identification records: the largest relative difference of one "
-          "record's B from the joint estimate", "%", "15", "ident.damping_spread_pct",
-          status="differs",
+          "largest B of one identification record against the joint estimate (or the joint "
+          "against it), in per cent of the smaller", "%", "115",
+          "ident.damping_record_ratio_pct", status="differs",
           note="the thesis takes 15 % for B 'from different system identification results'; "
                "our synthetic records come from one truth with little noise, so their estimates "
-               "of B agree far more closely", basis="synthetic bench"),
+               "of B agree far more closely",
+          reading="'15 % from different identification results': one record's B up to 115 % "
+                  "of another's",
+          basis="synthetic bench"),
     Claim("ident.damping", "eq. 3.26", "viscous damping B = kt / Kp", "N m s", "0.0015",
           "ident.linear.damping_N_m_s", status="differs",
           note="B = kt / Kp (eq. 3.26) with the thesis's model structure: friction pulls its Kp "
@@ -336,20 +339,15 @@ CLAIMS: tuple[Claim, ...] = (
                "Our inference (a finding, not a thesis claim): 0.9807 is the bound at which the "
                "central controller was computed (appendix A.3)", basis="construction",
           basis_note=PRINTED_ARITHMETIC),
-    Claim("design.printed.controller", "eq. 4.29",
-          "largest relative distance from a pole of the printed controller to the nearest pole "
-          "of the central H-infinity controller at the thesis's 0.9807 on the thesis's plant",
-          "", "0.0005", "design.printed.central_at_thesis_bound_pole_mismatch", relation="<=",
-          status="differs",
-          note="the thesis prints eq. 4.29 as the result of its synthesis; ours recomputes the "
-               "central controller (SLICOT SB10AD) for the thesis's plant and weights at 0.9807 "
-               "read as the bound (appendix A.3). Its poles match the printed ones to a few "
-               "tenths of a per cent, closer than any other reading of the controller gives, but "
-               "not to the four printed digits: the bound that matches best lies a little off "
-               "0.9807 (finding.central_controller), and the plant's recovered constants are "
-               "themselves rounded",
-          reading="'the controller': agreement to the four significant digits it is printed with "
-                  "(a relative 5e-4)",
+    Claim("design.printed.controller", "eq. 4.29, section 4.6",
+          "the bound gamma at which the central H-infinity controller for the thesis's plant and "
+          "weights is the printed one (its poles matched best), against the thesis's gamma value",
+          "", "0.9807", "design.printed.gamma_bound", status="differs",
+          note="the thesis prints eq. 4.29 as the result of its synthesis and 0.9807 as its gamma "
+               "value. Ours: the bound whose central controller (SLICOT SB10AD) has poles "
+               "closest to the printed ones (appendix A.3). It lies within a per cent of 0.9807, "
+               "not within its printed digits: the plant it is computed on carries the recovered "
+               "lead and spring, themselves rounded (appendix A.2)",
           basis="construction", basis_note=PRINTED_ARITHMETIC),
     Claim("design.printed.gain_margin_dB", "Figure 4.13",
           "gain margin of L = P K (the thesis's printed controller, eq. 4.29)", "dB", "10.3",

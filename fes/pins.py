@@ -108,34 +108,16 @@ NUMERICS: Mapping[str, Numerics] = {n.name: n for n in (
              "the logs are the same bytes on every machine, and only the order of floating-point "
              "sums can differ between SIMD kernels; but a deviation of 40 N is read off forces of "
              "1000 N, which multiplies a relative change of the samples by about 25"),
-    Numerics("difference", 1e-3, 1e-12,
-             "a small difference of two computed numbers, taken relative to itself: the spread "
-             "of B over the identification records (a fraction of a per cent of B), the VAF the "
-             "model loses on the validation record (a few 1e-5 points of VAFs near 100 %), the "
-             "distance between the printed controller's poles and a central controller's",
-             "each number's relative error is divided by the difference's smallness: a 1e-7 "
-             "change of Kp moves a 0.4 % spread by 3e-5 of itself, so 1e-3 keeps a margin of "
-             "about ten above the largest seen"),
-    Numerics("peak", 1e-3, 1e-9,
-             "the frequency of a flat peak of mu's upper bound, placed by a parabola through the "
-             "largest samples of a refined grid",
-             "near a flat peak the curve's height, known to the mu numerics' few 1e-6, fixes its "
-             "place only to about the square root of that over the curvature: the place moved "
-             "3e-5 relative when the inputs moved at the level of rounding"),
 )}
 """The kinds of computation behind the pinned values."""
 
 NUMERICS_OF_CLAIM: tuple[tuple[str, str], ...] = (
-    ("ident.damping_spread", "difference"),
-    ("ident.validation", "difference"),
     ("ident.", "fitted"),
     ("req.", "simulation"),
-    ("design.printed.controller", "difference"),
+    ("design.printed.controller", "fitted"),
     ("design.printed.", "direct"),
     ("design.prefilter_", "direct"),
     ("design.ours.", "fitted"),
-    ("robust.printed.rs_mu_peak_frequency", "peak"),
-    ("robust.ours.rs_mu_peak_frequency", "peak"),
     ("robust.", "mu"),
     ("ff.constant", "fitted"),
     ("ff.", "direct"),
@@ -144,8 +126,8 @@ NUMERICS_OF_CLAIM: tuple[tuple[str, str], ...] = (
     ("exp.", "log"),
 )
 """Which numerics compute a claim's value, by the start of the claim's id (first match). The
-printed controller's design values rest on the thesis's inputs alone (``direct``), bar its
-poles' distance to a central controller's (a small difference); ours rest on
+printed controller's design values rest on the thesis's inputs alone (``direct``), bar the
+bound at which a central controller matches it (a bounded scalar search, like a fit); ours rest on
 the identification (``fitted``), and so does the constant feedforward, whose band starts at our
 closed-loop bandwidth; every robustness value goes through the mu solvers, for either controller
 (``mu``)."""

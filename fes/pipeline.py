@@ -145,9 +145,6 @@ class Designs:
     feedforward_gain: float | None
     feedforward_band_Hz: tuple[float, float]
     identification_warnings: tuple[str, ...] = ()
-    printed_at_thesis_bound_mismatch: float = float("nan")
-    """The largest relative distance from a pole of the printed controller to the nearest pole
-    of the central controller at the thesis's 0.9807 on the thesis's plant (eq. 4.29)."""
 
     def by_name(self, name: str) -> "synthesis.Design":
         """``printed``, ``ours`` or ``optimal``."""
@@ -253,16 +250,8 @@ def designs(rig: RigData) -> Designs:
             raise _no_design(rig, f"central controller: {str(error).strip().splitlines()[-1]}")
         if not ours.analysis.internally_stable:
             raise _no_design(rig, "the central controller does not stabilize the plant")
-        generalized = synthesis.generalized_plant(printed.plant, printed.weights)
-        gamma, mismatch = reconstruction.matching_gamma(printed.controller, generalized)
-        # Eq. (4.29) against the central controller at the thesis's own 0.9807 on its plant.
-        thesis_bound = claims.claims_by_id()["design.printed.closed_loop_hinf_norm"].thesis
-        try:
-            at_bound = float(np.max(reconstruction.pole_match(
-                printed.controller.poles(),
-                synthesis.central_controller(generalized, thesis_bound).poles())))
-        except failures:
-            at_bound = float("nan")
+        gamma, mismatch = reconstruction.matching_gamma(
+            printed.controller, synthesis.generalized_plant(printed.plant, printed.weights))
         filters = [feedforward.FeedforwardFilter(
             q.process_gain_rad_per_A_s, q.process_time_constant_s,
             c.position_process_gain_rad_per_A_s, c.position_process_time_constant_s)
@@ -279,7 +268,7 @@ def designs(rig: RigData) -> Designs:
         return Designs(printed, ours, optimal, gamma, mismatch, filters[0], filters[1],
                        thesis_constant, step, chosen, rule, ours_constant, used,
                        (float(band[0]), float(band[1])),
-                       () if found is None else tuple(found.warnings), at_bound)
+                       () if found is None else tuple(found.warnings))
 
     return _stage("designs", rig, compute)
 
@@ -709,7 +698,7 @@ STAGE_GRAPH: Mapping[str, Node] = MappingProxyType({
 VALUE_NODES: tuple[tuple[str, str], ...] = (
     # (value key prefix, node): the first prefix that matches
     ("ident.linear.vaf", "record fit"), ("ident.validation", "record fit"),
-    ("ident.damping_spread", "record fit"), ("ident.", "identified model"),
+    ("ident.damping_record", "record fit"), ("ident.", "identified model"),
     ("design.printed.", "printed design"), ("design.prefilter", "printed design"),
     ("design.ours.", "our design"),
     ("robust.printed.", "printed robustness"), ("robust.ours.", "our robustness"),

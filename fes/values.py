@@ -51,12 +51,13 @@ def identification_values(result: "Identification") -> ValueMap:
     if result.validation:
         values["ident.validation_vaf_pct"] = result.validation[0].vaf_pct
         values["ident.validation_fit_pct"] = result.validation[0].fit_pct
-        values["ident.validation_vaf_drop_pct"] = (model_fit.records[0].vaf_pct
-                                                   - result.validation[0].vaf_pct)
     if len(result.per_record) > 1:
-        # B = kt / Kp of each estimation record alone, against the joint fit's (eq. 3.26).
-        values["ident.damping_spread_pct"] = 100.0 * max(
-            abs(model_fit.process_gain_rad_per_A_s / record.process_gain_rad_per_A_s - 1.0)
+        # B = kt / Kp of each estimation record alone, against the joint fit's (eq. 3.26): the
+        # largest of B_i / B and B / B_i, in per cent (a ratio, which the fits' last digits
+        # leave well defined, unlike the small difference from 1).
+        joint = model_fit.process_gain_rad_per_A_s
+        values["ident.damping_record_ratio_pct"] = 100.0 * max(
+            max(joint / record.process_gain_rad_per_A_s, record.process_gain_rad_per_A_s / joint)
             for record in result.per_record)
     return values
 
@@ -231,8 +232,6 @@ def design_values(designs: "Designs") -> ValueMap:
     values.update({
         "design.printed.gamma_bound": designs.printed_gamma_bound,
         "design.printed.gamma_bound_pole_mismatch": designs.printed_gamma_bound_mismatch,
-        "design.printed.central_at_thesis_bound_pole_mismatch":
-            designs.printed_at_thesis_bound_mismatch,
         "design.prefilter_rate_N_per_s": designs.prefilter_step.largest_rate_N_per_s,
         "design.prefilter_jump_N": designs.prefilter_step.initial_jump_N,
         "ff.numerator_s2": thesis_filter.numerator[0],
@@ -265,7 +264,7 @@ def robustness_values(name: str, result: "ControllerRobustness") -> ValueMap:
         f"robust.{name}.rs_margin_lower_pct": stability.margin_lower_pct,
         f"robust.{name}.rs_margin_upper_pct": stability.margin_upper_pct,
         f"robust.{name}.rs_critical_frequency_rad_s": stability.critical_frequency_rad_s,
-        f"robust.{name}.rs_mu_peak_frequency_rad_s": freq.interpolated_peak_frequency(
+        f"robust.{name}.rs_mu_peak_frequency_rad_s": freq.fitted_peak_frequency(
             stability.omega_rad_s, stability.mu_upper),
         f"robust.{name}.rp_margin_pct": performance.margin_lower_pct,
         f"robust.{name}.rp_margin_upper_pct": performance.margin_upper_pct,
