@@ -37,10 +37,13 @@ import sys
 import warnings
 from typing import TYPE_CHECKING, Sequence
 
-from fes import cache, claims, data, pipeline, rig
+from fes import cache, pipeline
+from fes.bench import virtual_rig as rig
+from fes.folder import data
+from fes.ledger import claims
 
 if TYPE_CHECKING:
-    from fes import ident
+    from fes.modelling import ident
 
 EXIT_BAD_DATA = 2
 
@@ -132,7 +135,7 @@ def _check(rig: data.RigData) -> str:
         lines.append("  no identification logs: the nominal process model of rig.toml is used")
     if not summary["experiments"]:
         lines.append("  no experiment logs: chapter 5.2 and its claims read 'no data'")
-    from fes.params import assumed_keys
+    from fes.folder.params import assumed_keys
 
     if rig.constants.assumed:
         lines.append("  assumed, not measured: " + ", ".join(assumed_keys(rig.constants)))
@@ -255,7 +258,7 @@ RIG_OPTIONS = ("kp", "tp", "kt", "friction", "spring", "lead", "rate", "level", 
 
 
 def _make_rig(arguments: argparse.Namespace) -> int:
-    from fes import lab
+    from fes.bench import lab
 
     for name in RIG_OPTIONS:
         value = getattr(arguments, name)
@@ -269,7 +272,7 @@ def _make_rig(arguments: argparse.Namespace) -> int:
                              friction=arguments.friction, spring=arguments.spring,
                              lead=arguments.lead, rate=arguments.rate,
                              level=arguments.level, duration=arguments.duration)
-    from fes import course
+    from fes.bench import course
 
     if arguments.truth:
         try:
@@ -295,7 +298,7 @@ def _make_rig(arguments: argparse.Namespace) -> int:
 
 
 def _grade(arguments: argparse.Namespace) -> int:
-    from fes import course
+    from fes.bench import course
 
     tolerance = (course.DEFAULT_TOLERANCE_PCT if arguments.tolerance is None
                  else float(arguments.tolerance))
@@ -415,7 +418,7 @@ def _main(argv: Sequence[str] | None) -> int:
     if arguments.command == "grade":
         return _grade(arguments)
     if arguments.command == "init":
-        from fes import lab, template
+        from fes.bench import lab, template
 
         try:
             template.write_blank_folder(arguments.folder, arguments.name, arguments.overwrite)
@@ -454,7 +457,7 @@ def _main(argv: Sequence[str] | None) -> int:
             print(json.dumps(document, indent=2) if arguments.json
                   else _identification_text(document))
         elif arguments.command == "export":
-            from fes import export as bench_export
+            from fes.bench import export as bench_export
 
             try:
                 exported = bench_export.bench_export(rig_data)
@@ -485,7 +488,7 @@ def _main(argv: Sequence[str] | None) -> int:
                 print(pipeline.designs(rig_data).statement())
                 for result in pipeline.requirement_results(rig_data):
                     print(result.line())
-                from fes import prose
+                from fes.book import prose
 
                 computed = pipeline.compute_values(rig_data)
                 print(prose.sampled_loop_sentence(computed))

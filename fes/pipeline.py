@@ -22,16 +22,19 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, Callable, Mapping, TypeVar
 
-from fes import cache, claims
-from fes.data import RigData, RigDataError
+from fes import cache
+from fes.ledger import claims
+from fes.folder.data import RigData, RigDataError
 
 import numpy as np
 
 if TYPE_CHECKING:
-    from fes.choices import DesignChoices
-    from fes import feedforward, ident, reconstruction, robust, scenarios, simulate, synthesis
-    from fes import weights
-    from fes.params import ForcePlantParameters
+    from fes.folder.choices import DesignChoices
+    from fes.design import feedforward, reconstruction, robust, synthesis
+    from fes.modelling import ident
+    from fes.sim import scenarios, simulate
+    from fes.lti import weights
+    from fes.folder.params import ForcePlantParameters
 
 T = TypeVar("T")
 
@@ -62,7 +65,7 @@ def compute_seconds(rig: RigData, stage: str, **parameters: Any) -> float:
 def identification(rig: RigData) -> "ident.Identification | None":
     """Section 3.3 for the folder, or ``None`` if it lists no identification logs."""
     def compute():
-        from fes import ident
+        from fes.modelling import ident
 
         return ident.identify(rig) if rig.identification else None
 
@@ -89,7 +92,8 @@ class Plants:
 def plants(rig: RigData) -> Plants:
     """The plants of :class:`Plants` for a data folder."""
     def compute() -> Plants:
-        from fes import params, robust
+        from fes.design import robust
+        from fes.folder import params
 
         c = rig.constants
         found = identification(rig)
@@ -160,7 +164,7 @@ class Designs:
     def statement(self) -> str:
         """One line on what this rig's design can and cannot meet, for the pages and
         ``python -m fes report`` (:func:`fes.synthesis.weights_statement`)."""
-        from fes import synthesis
+        from fes.design import synthesis
 
         text = synthesis.weights_statement(self.optimal.gamma, self.ours.gamma,
                                            self.ours.analysis.closed_loop_hinf_norm,
@@ -187,7 +191,9 @@ def _no_design(rig: RigData, cause: str) -> RigDataError:
 def thesis_optimal_gamma() -> float:
     """The optimal gamma of the thesis's plant (eq. 3.24, the reference folder's nominal process
     model) for the thesis's weights: the denominator of the ``thesis_ratio`` gamma rule."""
-    from fes import choices, data, model, params, synthesis
+    from fes.design import synthesis
+    from fes.folder import choices, data, params
+    from fes.modelling import model
 
     constants, _ = data.read_constants(data.DEFAULT_DATA_DIR / data.RIG_FILE)
     plant = model.force_plant_tf(params.nominal_force_plant_parameters(constants))
@@ -200,7 +206,8 @@ def _central_by_rule(plant, chosen_weights, policy, optimal_gamma: float,
     (``bound``, ``fallback`` where the bound lies below the optimum, ``factor``, or
     ``thesis_ratio``: the thesis's bound over ``thesis_optimal_gamma``, the optimum of the
     thesis's plant and weights, times this rig's optimum)."""
-    from fes import choices, synthesis
+    from fes.design import synthesis
+    from fes.folder import choices
 
     if policy.rule == choices.THESIS_RATIO:
         bound = policy.value / thesis_optimal_gamma * optimal_gamma
@@ -226,7 +233,11 @@ def designs(rig: RigData) -> Designs:
     def compute() -> Designs:
         import slycot
 
-        from fes import choices, feedforward, model, reconstruction, scenarios, synthesis, weights
+        from fes.design import feedforward, reconstruction, synthesis
+        from fes.folder import choices
+        from fes.lti import weights
+        from fes.modelling import model
+        from fes.sim import scenarios
 
         p = plants(rig)
         c = rig.constants
@@ -286,7 +297,7 @@ def _robustness_of(label: str, parameters: "ForcePlantParameters",
                    uncertainty: "robust.Uncertainty", design: "synthesis.Design"
                    ) -> ControllerRobustness:
     """Section 4.7 for one design on one plant."""
-    from fes import robust
+    from fes.design import robust
 
     return ControllerRobustness(
         label,
@@ -337,7 +348,10 @@ def lead_interval_designs(rig: RigData) -> LeadIntervalDesigns | None:
         return None
 
     def compute() -> LeadIntervalDesigns:
-        from fes import choices, freq, model, reconstruction, synthesis
+        from fes.design import reconstruction, synthesis
+        from fes.folder import choices
+        from fes.lti import freq
+        from fes.modelling import model
 
         p = plants(rig)
         chosen = designs(rig)
@@ -392,7 +406,7 @@ def lead_interval_robustness(rig: RigData) -> Mapping[str, tuple[ControllerRobus
 def setup(rig: RigData) -> "scenarios.Setup":
     """Our controller on our plant, discretized for the sampled loops of chapter 5."""
     def compute():
-        from fes import scenarios
+        from fes.sim import scenarios
 
         chosen = designs(rig)
         p = plants(rig)
@@ -409,7 +423,7 @@ def simulations(rig: RigData, samples: int | None = None,
     ``samples`` and ``seed`` of the Monte Carlo batch default to
     :data:`fes.scenarios.MONTE_CARLO_SAMPLES` and :data:`fes.scenarios.MONTE_CARLO_SEED`.
     """
-    from fes import scenarios
+    from fes.sim import scenarios
 
     samples = scenarios.MONTE_CARLO_SAMPLES if samples is None else int(samples)
     seed = scenarios.MONTE_CARLO_SEED if seed is None else int(seed)
@@ -427,7 +441,7 @@ def experiments(rig: RigData) -> "scenarios.Experiments":
     """Section 5.2 read off the folder's experiment logs, each on its own time base (empty
     without logs); the rig's sampled prefilter recovers the sine's commanded amplitude."""
     def compute():
-        from fes import scenarios
+        from fes.sim import scenarios
 
         if not rig.experiments:
             return scenarios.experiments({}, None, rig.constants.sample_time_s)
@@ -441,7 +455,7 @@ def experiment_twins(rig: RigData) -> Mapping[str, "simulate.Run"]:
     """Each experiment log's twin: the simulation of section 5.1 on the log's own references
     and time base (:func:`fes.scenarios.simulate_log`), by scenario."""
     def compute():
-        from fes import scenarios
+        from fes.sim import scenarios
 
         sampled = setup(rig)
         return MappingProxyType({
@@ -458,7 +472,7 @@ def observer(rig: RigData) -> "scenarios.ObserverStudy":
     linear model leaves out), or :data:`fes.observer.DEFAULT_PROCESS_NOISE_A` without logs.
     """
     def compute():
-        from fes import observer as kalman, scenarios
+        from fes.sim import observer as kalman, scenarios
 
         result = simulations(rig)
         found = identification(rig)
@@ -478,7 +492,7 @@ VALUE_GROUPS = ("model", "design", "robust", "sim", "exp", "observer")
 
 
 def _group_values(rig: RigData, group: str) -> dict[str, float]:
-    from fes import values
+    from fes.ledger import values
 
     if group == "model":
         found = identification(rig)
@@ -545,7 +559,7 @@ def ledger(rig: RigData, groups: tuple[str, ...] | None = None) -> claims.Ledger
 def requirement_results(rig: RigData) -> list:
     """The folder's requirements (``[requirements]``, section 3.1.2 by default) against our
     simulated values: :func:`fes.requirements.check`."""
-    from fes import requirements
+    from fes.folder import requirements
 
     return requirements.check(rig.requirements, values(rig, "sim"))
 

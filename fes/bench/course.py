@@ -28,8 +28,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-from fes import rig as virtual_rig
-from fes.choices import finite_float, shown
+from fes.bench import virtual_rig
+from fes.folder.choices import finite_float, shown
 
 TRUTH_FORMAT = "fes course truth 2"
 """The format :func:`write_truth` writes; :func:`grade` also reads version 1 (rig ids from the
@@ -311,7 +311,7 @@ def write_truth(path: str | Path, recipe: virtual_rig.RigRecipe, folder: str | P
     """Write the truth document to ``path``, which must lie outside the student's ``folder``
     (:func:`check_truth_path`), with the SHA-256 of each identification log the folder holds
     (written before it) and the teacher's seed ``label``."""
-    from fes import data
+    from fes.folder import data
 
     check_truth_path(path, folder)
     written = data.load(folder)

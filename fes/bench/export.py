@@ -141,7 +141,8 @@ def _block(name: str, controller, input_: str, output: str, description: str) ->
 
 def bench_export(rig) -> BenchExport:
     """The export of a data folder's designs (:class:`BenchExport`)."""
-    from fes import pipeline, sampled, synthesis
+    from fes import pipeline
+    from fes.design import sampled, synthesis
 
     setup = pipeline.setup(rig)
     design = pipeline.designs(rig).ours
@@ -215,7 +216,7 @@ def check_sampled_loop(plant, controller, margins: Mapping[str, Mapping[str, flo
     ExportRefused
         In one line naming the loop and what is wrong with it.
     """
-    from fes import sampled
+    from fes.design import sampled
 
     for label, delay in (("without_delay", 0), ("with_one_sample_delay", 1)):
         poles = sampled.closed_loop_poles(plant, controller, delay)
@@ -584,7 +585,7 @@ def step_response_N(export: BenchExport, plant, step_N: float = 1000.0, steps: i
     zero-order-hold ``plant``) after a step of ``step_N`` at sample ``start``, with the blocks
     computed in ``dtype`` (``numpy.float32`` for a single-precision target), the plant in double.
     The current limit applies as on the bench."""
-    from fes import sampled
+    from fes.design import sampled
 
     held = sampled.zoh_plant(plant, export.sample_time_s)
     a, b, c = (np.asarray(m, dtype=float) for m in (held.A, held.B, held.C))

@@ -19,11 +19,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fes import data, pipeline, rig, scenarios
-from fes.params import TWO_PI
+from fes import pipeline
+from fes.bench import virtual_rig as rig
+from fes.folder import data
+from fes.sim import scenarios
+from fes.folder.params import TWO_PI
 
 if TYPE_CHECKING:
-    from fes import ident
+    from fes.modelling import ident
 
 
 EXPERIMENTS = {
@@ -189,7 +192,7 @@ def fit_recipe(recipe: rig.RigRecipe) -> tuple["ident.ProcessModelFit", "ident.P
     """Both fits of section 3.3 (the thesis's linear model, ours with friction) on a recipe's
     estimation records, made in memory: for experiments with the identification itself (the
     excitation's band or length, an imperfection), without writing a data folder."""
-    from fes import ident
+    from fes.modelling import ident
 
     step = 1.0 / recipe.sample_rate_Hz
     logs = [data.Log(record.file_name, "identification", record.role,

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from fes import choices
-from fes.data import EXPERIMENT_SCENARIOS, PLACEHOLDER
-from fes.params import RIG_KEYS
+from fes.folder import choices
+from fes.folder.data import EXPERIMENT_SCENARIOS, PLACEHOLDER
+from fes.folder.params import RIG_KEYS
 
 HOW_TO_MEASURE: dict[str, str] = {
     "sample_rate_Hz": "the rate of the real-time target's loop, the rate of every log",
@@ -149,7 +149,7 @@ def write_blank_folder(out: str | Path, name: str | None = None,
                        overwrite: bool = False) -> list[Path]:
     """Write the blank folder to ``out`` (refusing one with a ``rig.toml`` unless
     ``overwrite``); returns the files and folders written."""
-    from fes.lab import OutputExists
+    from fes.bench.lab import OutputExists
 
     root = Path(out)
     if (root / "rig.toml").exists() and not overwrite:

@@ -33,9 +33,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fes import choices
-from fes.params import TWO_PI
-from fes.signals import random_binary_sequence
+from fes.folder import choices
+from fes.folder.params import TWO_PI
+from fes.lti.signals import random_binary_sequence
 
 SAMPLE_RATE_HZ = 1000.0
 """The thesis's sample rate (section 5.1), the virtual rig's default."""

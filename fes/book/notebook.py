@@ -79,7 +79,7 @@ def _method_number(designs, row: dict) -> str:
 
 def assumed_text(constants) -> str:
     """The line that names the rig constants ``rig.toml`` marks as assumed (empty if none)."""
-    from fes.params import assumed_keys
+    from fes.folder.params import assumed_keys
 
     if not constants.assumed:
         return ""
@@ -142,7 +142,7 @@ class Checks:
         ids : iterable of str, optional
             The claims to check (default: all).
         """
-        from fes import claims
+        from fes.ledger import claims
 
         self.failures += claims.problems(ledger, ids)
 
@@ -227,7 +227,7 @@ def export_format(directory) -> "data.ImportSettings":
     import tomllib
     from pathlib import Path
 
-    from fes import data
+    from fes.folder import data
 
     rig_toml = Path(directory) / data.RIG_FILE
     return data.read_import_settings(tomllib.loads(rig_toml.read_text(encoding="utf-8")),

@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fes.freq import magnitude_dB, phase_deg
+from fes.lti.freq import magnitude_dB, phase_deg
 
 STYLE = {
     "figure.figsize": (7.0, 4.2),

@@ -16,8 +16,8 @@ from __future__ import annotations
 import math
 from typing import Iterable, Mapping
 
-from fes.params import RigConstants
-from fes.requirements import RequirementResult
+from fes.folder.params import RigConstants
+from fes.folder.requirements import RequirementResult
 
 ROOM = 0.05
 """A requirement met by more than this fraction of its bound is met "with room to spare"."""

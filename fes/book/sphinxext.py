@@ -52,7 +52,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from fes import __version__, cache, data, notebook
+from fes import __version__, cache
+from fes.book import notebook
+from fes.folder import data
 
 NOTEBOOKS_FOLDER = "notebooks"
 DURATIONS_FILE = "durations.json"
@@ -426,7 +428,8 @@ def _build_finished(app, exception) -> None:
     """Write the ledger of the pages' data folder beside the output (``_build/ledger.json``)."""
     if exception is not None or app.builder.format != "html":
         return
-    from fes import claims, pipeline
+    from fes import pipeline
+    from fes.ledger import claims
 
     rig = data.load()
     ledger = pipeline.ledger(rig)
@@ -463,7 +466,7 @@ def _write_downloads(app, rig, ledger, document: dict) -> None:
     table = io.StringIO()
     writer = csv.DictWriter(table, fieldnames=LEDGER_COLUMNS, extrasaction="ignore")
     writer.writeheader()
-    from fes import pins
+    from fes.ledger import pins
 
     for record in ledger.records():
         # Our values with the digits they hold on any machine (fes.pins); the JSON has both.
@@ -482,7 +485,7 @@ def _write_downloads(app, rig, ledger, document: dict) -> None:
             source = (rig.directory / name).resolve()
             if source.is_relative_to(root) and source.is_file():
                 bundle.write(source, Path(rig.directory.name) / name)
-    from fes import export as bench
+    from fes.bench import export as bench
 
     try:
         exported = bench.bench_export(rig)

@@ -19,8 +19,9 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fes import freq, synthesis
-from fes.weights import Weights
+from fes.design import synthesis
+from fes.lti import freq
+from fes.lti.weights import Weights
 
 
 @dataclass(frozen=True)

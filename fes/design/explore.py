@@ -21,10 +21,11 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from fes import freq, loop, robust, synthesis
-from fes.choices import thesis_choices
-from fes.params import ForcePlantParameters
-from fes.weights import Weights
+from fes.design import robust, synthesis
+from fes.lti import freq, loop
+from fes.folder.choices import thesis_choices
+from fes.folder.params import ForcePlantParameters
+from fes.lti.weights import Weights
 
 
 @dataclass(frozen=True)
@@ -170,7 +171,7 @@ def panel(plant: ForcePlantParameters, plant_tf: control.TransferFunction,
     """
     import ipywidgets as widgets
 
-    from fes import plots
+    from fes.book import plots
 
     def log_slider(description: str, value: float) -> widgets.FloatLogSlider:
         return widgets.FloatLogSlider(value=value, base=10, min=-1, max=1, step=0.02,

@@ -15,8 +15,8 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fes import freq, loop
-from fes.params import TWO_PI
+from fes.lti import freq, loop
+from fes.folder.params import TWO_PI
 
 
 def lightly_damped_zero(controller: control.LTI) -> complex:
@@ -89,7 +89,7 @@ def matching_gamma(controller: control.LTI, generalized: control.StateSpace,
     """
     import scipy.optimize
 
-    from fes.synthesis import central_controller
+    from fes.design.synthesis import central_controller
 
     target = np.asarray(control.ss(controller).poles())
 

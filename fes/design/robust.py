@@ -41,9 +41,9 @@ import numpy as np
 import slycot
 from numpy.typing import ArrayLike
 
-from fes import freq
-from fes.params import ForcePlantParameters
-from fes.weights import Weights
+from fes.lti import freq
+from fes.folder.params import ForcePlantParameters
+from fes.lti.weights import Weights
 
 PARAMETERS = ("kt", "B", "k")
 

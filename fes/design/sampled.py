@@ -17,7 +17,8 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fes import loop, synthesis
+from fes.design import synthesis
+from fes.lti import loop
 
 
 @dataclass(frozen=True)

@@ -27,10 +27,10 @@ import numpy as np
 import slycot
 from numpy.typing import ArrayLike
 
-from fes import freq, lft, loop
-from fes.weights import Weights
+from fes.lti import freq, lft, loop
+from fes.lti.weights import Weights
 
-PRINTED_CONTROLLER_FILE = Path(__file__).with_name("printed_controller.json")
+PRINTED_CONTROLLER_FILE = Path(__file__).parents[1] / "printed_controller.json"
 
 
 def generalized_plant(plant: control.LTI, weights: Weights) -> control.StateSpace:

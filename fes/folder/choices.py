@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from fes.weights import Weights
+    from fes.lti.weights import Weights
 
 GAMMA_RULES = ("bound", "factor")
 """``bound``: the central controller at a fixed bound, or ``fallback_factor`` times the rig's
@@ -126,7 +126,7 @@ class DesignChoices:
     def weights(self) -> "Weights":
         """The weights and prefilter as :class:`fes.weights.Weights` (imports python-control,
         which reading a data folder does not need)."""
-        from fes.weights import Weights
+        from fes.lti.weights import Weights
 
         return Weights(self.W1.transfer_function(), self.W2.transfer_function(),
                        self.W3.transfer_function(), self.prefilter.transfer_function())

@@ -29,16 +29,16 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from fes import choices, requirements
-from fes.requirements import Requirements
-from fes.choices import DesignChoices, finite_float, shown
-from fes.params import MOVED_KEYS, RIG_KEYS, KeySpec, RigConstants
+from fes.folder import choices, requirements
+from fes.folder.requirements import Requirements
+from fes.folder.choices import DesignChoices, finite_float, shown
+from fes.folder.params import MOVED_KEYS, RIG_KEYS, KeySpec, RigConstants
 
 RIG_FILE = "rig.toml"
 ENVIRONMENT_VARIABLE = "FES_DATA"
-REPOSITORY_ROOT = Path(__file__).resolve().parents[1]
+REPOSITORY_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_DATA_DIR = REPOSITORY_ROOT / "data"
-REFERENCE_FILE = Path(__file__).with_name("reference.json")
+REFERENCE_FILE = Path(__file__).parents[1] / "reference.json"
 
 IDENTIFICATION_COLUMNS: tuple[str, ...] = ("time_s", "current_cmd_A", "motor_angle_rad")
 """Columns of an identification log (section 3.3): RBS current command in, motor angle out."""

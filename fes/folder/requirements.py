@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any, Callable, Mapping
 
-from fes.choices import finite_float, shown
+from fes.folder.choices import finite_float, shown
 
 
 @dataclass(frozen=True)
@@ -94,7 +94,7 @@ def _number(raw: Any, key: str, fault: Callable[..., Exception]) -> tuple[float,
 
 def read_requirements(table: Any, fault: Callable[..., Exception]) -> Requirements:
     """The requirements of a ``[requirements]`` table (``None``: the thesis's)."""
-    from fes.choices import check_keys
+    from fes.folder.choices import check_keys
 
     chosen = thesis_requirements()
     if table is None:

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 from decimal import Decimal
 from typing import Iterable, Mapping
 
-from fes import pins
+from fes.ledger import pins
 
 RELATIONS = ("=", "<=", ">=", "<", ">")
 BASES = ("independent", "calibrated", "construction", "requirement")

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
-PINNED_FILE = Path(__file__).with_name("pinned_values.json")
+PINNED_FILE = Path(__file__).parents[1] / "pinned_values.json"
 """Our value of every claim on the reference data, with its numerics and tolerance;
 ``python tools/pin_values.py`` rewrites it after a deliberate change."""
 

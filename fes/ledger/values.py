@@ -12,14 +12,15 @@ from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
 
-from fes import model, scenarios, simulate
+from fes.modelling import model
+from fes.sim import scenarios, simulate
 
 if TYPE_CHECKING:
     import control
 
-    from fes.ident import Identification
-    from fes.params import ForcePlantParameters
-    from fes import synthesis
+    from fes.modelling.ident import Identification
+    from fes.folder.params import ForcePlantParameters
+    from fes.design import synthesis
     from fes.pipeline import ControllerRobustness, Designs, LeadIntervalDesigns
 
 ValueMap = dict[str, float]
@@ -96,7 +97,7 @@ def single_design_values(name: str, design: "synthesis.Design") -> ValueMap:
 def map_values(printed: "synthesis.Design") -> ValueMap:
     """The low-frequency gain range of three loop maps of the printed controller (section 4.6,
     Figures 4.19, 4.21, 4.23)."""
-    from fes import synthesis
+    from fes.design import synthesis
 
     values: ValueMap = {}
     for output, source in (("e", "d"), ("y", "d"), ("u", "n")):
@@ -213,7 +214,7 @@ def sampled_loop_values(plant: "control.LTI", controller: "control.StateSpace") 
     """
     import math
 
-    from fes import sampled
+    from fes.design import sampled
 
     found: ValueMap = {}
     for name, delay in SAMPLED_LOOPS:

@@ -38,9 +38,9 @@ import scipy.optimize
 import scipy.signal
 import scipy.stats
 
-from fes.data import Log, RigData, RigDataError
-from fes.params import inertia_and_damping
-from fes.signals import switching_count
+from fes.folder.data import Log, RigData, RigDataError
+from fes.folder.params import inertia_and_damping
+from fes.lti.signals import switching_count
 
 MIN_DURATION_S = 2.0
 """Shortest record that can identify a model with Tp1 of tens of milliseconds."""

@@ -16,7 +16,7 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fes.params import TWO_PI, ForcePlantParameters
+from fes.folder.params import TWO_PI, ForcePlantParameters
 
 
 def nut_position_m(screw_angle_rad: ArrayLike, lead_m: float) -> np.ndarray:

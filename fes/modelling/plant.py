@@ -27,7 +27,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike
 
-from fes.params import TWO_PI
+from fes.folder.params import TWO_PI
 
 
 @dataclass(frozen=True)

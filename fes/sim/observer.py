@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from fes.params import TWO_PI
-from fes.plant import CoupledRig, zero_order_hold
+from fes.folder.params import TWO_PI
+from fes.modelling.plant import CoupledRig, zero_order_hold
 
 DEFAULT_PROCESS_NOISE_A = 0.01
 """The process noise when a data folder has no logs to identify the friction current from."""

@@ -18,10 +18,12 @@ from typing import Any, Mapping
 import control
 import numpy as np
 
-from fes import plant, robust, simulate, synthesis
-from fes.feedforward import FeedforwardFilter
-from fes.choices import DesignChoices
-from fes.params import TWO_PI, ForcePlantParameters, RigConstants
+from fes.design import robust, synthesis
+from fes.modelling import plant
+from fes.sim import simulate
+from fes.design.feedforward import FeedforwardFilter
+from fes.folder.choices import DesignChoices
+from fes.folder.params import TWO_PI, ForcePlantParameters, RigConstants
 
 DURATION_S = 3.0
 STEP_TIME_S = 1.0

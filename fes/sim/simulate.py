@@ -15,7 +15,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fes.plant import CoupledRig, force_row, rig_matrices, zero_order_hold
+from fes.modelling.plant import CoupledRig, force_row, rig_matrices, zero_order_hold
 
 
 class ForceEstimator(Protocol):
