@@ -52,7 +52,7 @@ MOVED = {
     "synthesis": "fes.design.synthesis", "feedforward": "fes.design.feedforward",
     "reconstruction": "fes.design.reconstruction", "cancellation": "fes.design.cancellation",
     "robust": "fes.design.robust", "sampled": "fes.design.sampled",
-    "explore": "fes.design.explore",
+    "explore": "fes.book.explore_panel",
     "simulate": "fes.sim.simulate", "scenarios": "fes.sim.scenarios",
     "observer": "fes.sim.observer",
     "pins": "fes.ledger.pins", "claims": "fes.ledger.claims", "verdicts": "fes.ledger.verdicts",
