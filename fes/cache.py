@@ -60,14 +60,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping
 
+from fes import settings
+
 import numpy as np
 
 REPOSITORY_ROOT = Path(__file__).resolve().parents[1]
 PACKAGE_DIR = Path(__file__).resolve().parent
 DEFAULT_DIR = REPOSITORY_ROOT / "_build" / ".fes-cache"
-DIR_VARIABLE = "FES_CACHE_DIR"
-SWITCH_VARIABLE = "FES_CACHE"
-RUN_VARIABLE = "FES_RUN_ID"
+DIR_VARIABLE = settings.CACHE_DIR.name
+SWITCH_VARIABLE = settings.CACHE.name
+RUN_VARIABLE = settings.RUN_ID.name
 """Tags the journal's lines: the test suite sets it to check that no stage ran twice."""
 FORMAT = 1
 """Version of the entry layout; part of every key."""
@@ -90,12 +92,12 @@ class CacheFormatError(ValueError):
 
 def enabled() -> bool:
     """False when ``FES_CACHE`` is ``off`` (or ``0``, ``false``, ``no``)."""
-    return os.environ.get(SWITCH_VARIABLE, "").strip().lower() not in {"off", "0", "false", "no"}
+    return settings.read(settings.CACHE).lower() not in {"off", "0", "false", "no"}
 
 
 def cache_dir() -> Path:
     """The cache folder: ``$FES_CACHE_DIR`` (relative to the repository root), else the default."""
-    chosen = os.environ.get(DIR_VARIABLE, "").strip()
+    chosen = settings.read(settings.CACHE_DIR)
     if not chosen:
         return DEFAULT_DIR
     path = Path(chosen).expanduser()
@@ -629,7 +631,7 @@ def _journal(root: Path, stage: str, key: str, data_name: str, seconds: float) -
     """Append one line per computation: the test suite checks that nothing ran twice."""
     line = json.dumps({"stage": stage, "key": key, "data": data_name, "seconds": seconds,
                        "pid": os.getpid(), "time": time.time(),
-                       "run": os.environ.get(RUN_VARIABLE, "")})
+                       "run": settings.read(settings.RUN_ID)})
     with contextlib.suppress(OSError):
         with open(root / JOURNAL, "a", encoding="utf-8") as handle:
             handle.write(line + "\n")

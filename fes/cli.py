@@ -37,7 +37,7 @@ import sys
 import warnings
 from typing import TYPE_CHECKING, Sequence
 
-from fes import cache, pipeline
+from fes import cache, pipeline, settings
 from fes.bench import virtual_rig as rig
 from fes.folder import data
 from fes.ledger import claims
@@ -382,7 +382,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     signs it lacks (:data:`ASCII_FALLBACKS`); a reader that closes the pipe early (``| head``)
     ends the output quietly, with status 0."""
     previous = cache.progress
-    if sys.stderr.isatty() or os.environ.get("FES_PROGRESS", "") not in ("", "0"):
+    if sys.stderr.isatty() or settings.read(settings.PROGRESS) not in ("", "0"):
         cache.progress = _progress
     for stream in (sys.stdout, sys.stderr):
         _encodable(stream)

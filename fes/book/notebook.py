@@ -8,9 +8,10 @@ which fails a ``-W`` build.
 from __future__ import annotations
 
 import numbers
-import os
 
 import numpy as np
+
+from fes import settings
 
 
 def plain(value):
@@ -100,7 +101,7 @@ def assumptions_note(constants):
 
 # --- the hidden checks of a page ---------------------------------------------------------------
 
-CHECKS_VARIABLE = "FES_CHECKS"
+CHECKS_VARIABLE = settings.CHECKS.name
 """How a page's hidden checks fail. ``raise`` (the default: Jupyter, nbmake, a script) raises an
 ``AssertionError`` that names every failed check. ``warn`` (what ``fes.sphinxext`` sets for a book
 build) shows a warning box on the page instead, one line per failed check, and the build prints
@@ -182,7 +183,7 @@ class Checks:
         """
         if not self.failures:
             return None
-        mode = os.environ.get(CHECKS_VARIABLE, "raise").strip().lower()
+        mode = (settings.read(settings.CHECKS) or "raise").lower()
         if mode != "warn":
             raise AssertionError(f"{self.topic}: " + "; ".join(self.failures))
         return CheckFailures(self.topic, tuple(self.failures))

@@ -52,7 +52,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from fes import __version__, cache
+from fes import __version__, cache, settings
 from fes.book import notebook
 from fes.folder import data
 
@@ -118,8 +118,8 @@ def build_inputs() -> BuildInputs:
     (:func:`fes.data.resolve_data_dir`), so that the kernels, which run in ``book/``, read the
     same folder.
     """
-    if os.environ.get(data.ENVIRONMENT_VARIABLE, "").strip():
-        os.environ[data.ENVIRONMENT_VARIABLE] = str(data.resolve_data_dir())
+    if settings.read(settings.DATA):
+        settings.export(settings.DATA, str(data.resolve_data_dir()))
     rig = data.load()
     return BuildInputs(rig.directory, rig.constants.name, rig.fingerprint, rig.content_digest,
                        rig.synthetic, rig.is_reference, __version__, git_commit(),
@@ -128,14 +128,14 @@ def build_inputs() -> BuildInputs:
 
 # --- the events --------------------------------------------------------------------------------
 
-EDITION_VARIABLE = "FES_EDITION"
+EDITION_VARIABLE = settings.EDITION.name
 """``FES_EDITION=student`` builds the student edition: the same book without the exercises'
 solutions (``FES_EDITION=student jupyter-book build . --path-output _build/student``)."""
 
 
 def student_edition() -> bool:
     """Whether this build is the student edition (:data:`EDITION_VARIABLE`)."""
-    value = os.environ.get(EDITION_VARIABLE, "").strip().lower()
+    value = settings.read(settings.EDITION).lower()
     if value not in ("", "full", "student"):
         from sphinx.errors import ConfigError
 
@@ -255,26 +255,26 @@ def _alt_text(app, doctree) -> None:
                         else "Figure")
 
 
-REPOSITORY_VARIABLE = "FES_REPOSITORY_URL"
+REPOSITORY_VARIABLE = settings.REPOSITORY_URL.name
 """The repository the site links to (its repository, issue and launch buttons); the CI workflow
 sets it from the repository it runs in, so a fork publishes its own site without editing a file.
 Default: ``_config.yml``'s ``repository.url``."""
-BRANCH_VARIABLE = "FES_REPOSITORY_BRANCH"
+BRANCH_VARIABLE = settings.REPOSITORY_BRANCH.name
 """The branch or tag the launch and source buttons open (a release build sets its tag)."""
-HUB_VARIABLE = "FES_JUPYTERHUB_URL"
+HUB_VARIABLE = settings.JUPYTERHUB_URL.name
 """A lab's own JupyterHub for the launch buttons (empty: none)."""
 
 
 def _publishing_options(options: dict) -> None:
     """Point the theme's repository and launch buttons at :data:`REPOSITORY_VARIABLE` and
     :data:`HUB_VARIABLE` where they are set."""
-    repository = os.environ.get(REPOSITORY_VARIABLE, "").strip()
+    repository = settings.read(settings.REPOSITORY_URL)
     if repository:
         options["repository_url"] = repository
-    branch = os.environ.get(BRANCH_VARIABLE, "").strip()
+    branch = settings.read(settings.REPOSITORY_BRANCH)
     if branch:
         options["repository_branch"] = branch
-    hub = os.environ.get(HUB_VARIABLE, "").strip()
+    hub = settings.read(settings.JUPYTERHUB_URL)
     if hub:
         launch = dict(options.get("launch_buttons") or {})
         launch["jupyterhub_url"] = hub
@@ -316,7 +316,7 @@ def _config_inited(app, config) -> None:
     config.fes_inputs_stamp = inputs.stamp
     # A failed hidden check shows on its page and becomes a warning here (_report_failed_checks),
     # instead of stopping the reader's build; -W makes the warnings errors.
-    os.environ.setdefault(notebook.CHECKS_VARIABLE, "warn")
+    settings.export(settings.CHECKS, "warn", replace=False)
     if not cache.enabled():
         # FES_CACHE=off: nothing is kept, so every notebook that is read executes, one by one.
         config.nb_execution_mode = "force"
@@ -345,7 +345,7 @@ def _prune(notebooks: Path, keep: int) -> None:
 
 
 def _jobs(config) -> int:
-    chosen = os.environ.get("FES_JOBS", "").strip() or config.fes_execution_jobs
+    chosen = settings.read(settings.JOBS) or config.fes_execution_jobs
     jobs = int(chosen or 0)
     return jobs if jobs > 0 else (os.cpu_count() or 1) + 1
 

@@ -29,13 +29,14 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from fes import settings
 from fes.folder import choices, requirements
 from fes.folder.requirements import Requirements
 from fes.folder.choices import DesignChoices, finite_float, shown
 from fes.folder.params import MOVED_KEYS, RIG_KEYS, KeySpec, RigConstants
 
 RIG_FILE = "rig.toml"
-ENVIRONMENT_VARIABLE = "FES_DATA"
+ENVIRONMENT_VARIABLE = settings.DATA.name
 REPOSITORY_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_DATA_DIR = REPOSITORY_ROOT / "data"
 REFERENCE_FILE = Path(__file__).parents[1] / "reference.json"
@@ -431,7 +432,7 @@ def resolve_data_dir(explicit: str | os.PathLike | None = None) -> Path:
     """
     if explicit is not None:
         return Path(explicit).expanduser().resolve()
-    from_environment = os.environ.get(ENVIRONMENT_VARIABLE, "").strip()
+    from_environment = settings.read(settings.DATA)
     if from_environment:
         path = Path(from_environment).expanduser()
         if path.is_absolute() or path.is_dir():
