@@ -7,7 +7,7 @@ imports only the layers below it (``tests/test_architecture.py`` checks this)::
 
     fes.settings   every FES_* environment variable, read in one place
     fes.lti        frequency grids, LFTs, loop margins, signals, weights (no fes imports)
-    fes.folder     the data folder: constants, design choices, requirements, logs -> RigData
+    fes.folder     the data folder: constants, design choices, requirements, logs -> DataFolder
     fes.modelling  force plant, coupled plant, identification of section 3.3      -> Identification
     fes.design     H-infinity design of chapter 4, mu analysis of section 4.7     -> Design
     fes.sim        sampled closed loop and the simulations of chapter 5           -> Simulations

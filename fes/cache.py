@@ -7,7 +7,7 @@ share one computation.
 
 Key
     SHA-256 over the stage's name and parameters, the data folder's content digest
-    (:attr:`fes.data.RigData.content_digest`, every file of the folder), the digest of the ``fes``
+    (:attr:`fes.data.DataFolder.content_digest`, every file of the folder), the digest of the ``fes``
     sources (:func:`source_digest`) and the versions of Python, numpy, scipy, python-control and
     slycot (:func:`library_versions`). A change to any of them is a miss; the folder's path is not
     part of the key, so a copy of a folder shares its entries.

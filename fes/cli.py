@@ -121,7 +121,7 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _check(rig: data.RigData) -> str:
+def _check(rig: data.DataFolder) -> str:
     summary = rig.summary()
     lines = [f"{summary['directory']}: {summary['name']}",
              f"  sample rate {summary['sample_rate_Hz']:g} Hz; "
@@ -162,7 +162,7 @@ def _table(ledger: claims.Ledger) -> str:
     return "\n".join(lines)
 
 
-def _identification_document(rig_data: data.RigData, result: "ident.Identification") -> dict:
+def _identification_document(rig_data: data.DataFolder, result: "ident.Identification") -> dict:
     def fit_summary(fit: "ident.ProcessModelFit") -> dict:
         errors = fit.standard_errors
         summary = {

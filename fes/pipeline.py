@@ -1,6 +1,6 @@
 """The stages of the companion wired together for one data folder.
 
-Each stage is a pure function of the data folder (:class:`fes.data.RigData`), its own parameters
+Each stage is a pure function of the data folder (:class:`fes.data.DataFolder`), its own parameters
 and the stages before it, and returns a frozen result: frozen dataclasses, read-only arrays,
 read-only mappings. Every stage goes through the content-addressed cache of :mod:`fes.cache`, so
 the notebooks of a build, the tests and the command line compute each stage once per input::
@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any, Callable, Mapping, TypeVar
 
 from fes import cache
 from fes.ledger import claims
-from fes.folder.data import RigData, RigDataError
+from fes.folder.data import DataFolder, RigDataError
 
 import numpy as np
 
@@ -39,7 +39,7 @@ if TYPE_CHECKING:
 T = TypeVar("T")
 
 
-def _stage(name: str, rig: RigData, compute: Callable[[], T], **parameters: Any) -> T:
+def _stage(name: str, rig: DataFolder, compute: Callable[[], T], **parameters: Any) -> T:
     """Run ``compute`` through the stage cache for this folder, stage and parameters."""
     root = cache.cache_dir()
     if cache.enabled() and root.resolve().is_relative_to(rig.directory.resolve()):
@@ -53,7 +53,7 @@ def _stage(name: str, rig: RigData, compute: Callable[[], T], **parameters: Any)
                         data_name=rig.constants.name or rig.directory.name)
 
 
-def compute_seconds(rig: RigData, stage: str, **parameters: Any) -> float:
+def compute_seconds(rig: DataFolder, stage: str, **parameters: Any) -> float:
     """How long a stage of this folder took when it was computed (its own time, without the
     stages before it); call the stage first. The pages quote it: a result read from the cache
     took almost no time to read."""
@@ -62,7 +62,7 @@ def compute_seconds(rig: RigData, stage: str, **parameters: Any) -> float:
 
 # --- chapter 3 ---------------------------------------------------------------------------------
 
-def identification(rig: RigData) -> "ident.Identification | None":
+def identification(rig: DataFolder) -> "ident.Identification | None":
     """Section 3.3 for the folder, or ``None`` if it lists no identification logs."""
     def compute():
         from fes.modelling import ident
@@ -89,7 +89,7 @@ class Plants:
     uncertainty: "robust.Uncertainty"
 
 
-def plants(rig: RigData) -> Plants:
+def plants(rig: DataFolder) -> Plants:
     """The plants of :class:`Plants` for a data folder."""
     def compute() -> Plants:
         from fes.design import robust
@@ -180,7 +180,7 @@ class Designs:
 DESIGNS = ("printed", "ours", "optimal")
 
 
-def _no_design(rig: RigData, cause: str) -> RigDataError:
+def _no_design(rig: DataFolder, cause: str) -> RigDataError:
     return RigDataError(str(rig.directory / "rig.toml"), f"no stabilizing H-infinity controller "
                         f"exists for this rig and these weights ({cause})",
                         key="[design] W1, W2, W3",
@@ -221,7 +221,7 @@ def _central_by_rule(plant, chosen_weights, policy, optimal_gamma: float,
     return synthesis.design_central(plant, chosen_weights, policy.bound(optimal_gamma)), "factor"
 
 
-def designs(rig: RigData) -> Designs:
+def designs(rig: DataFolder) -> Designs:
     """The designs of :class:`Designs` for a data folder.
 
     Raises
@@ -305,7 +305,7 @@ def _robustness_of(label: str, parameters: "ForcePlantParameters",
         robust.robust_performance(parameters, uncertainty, design.controller, design.weights))
 
 
-def robustness(rig: RigData, controller: str = "ours") -> ControllerRobustness:
+def robustness(rig: DataFolder, controller: str = "ours") -> ControllerRobustness:
     """Robust stability and performance (section 4.7) of a controller of :func:`designs`.
 
     ``printed`` is analysed on the thesis's plant, ``ours`` and ``optimal`` on ours, each with the
@@ -341,7 +341,7 @@ def _end_parameters(parameters: "ForcePlantParameters", lead_m: float, spring_N_
     return dataclasses.replace(parameters, lead_m=lead_m, spring_constant_N_per_m=spring_N_per_m)
 
 
-def lead_interval_designs(rig: RigData) -> LeadIntervalDesigns | None:
+def lead_interval_designs(rig: DataFolder) -> LeadIntervalDesigns | None:
     """:class:`LeadIntervalDesigns` on the thesis reference folder, ``None`` on any other (its
     claims are not compared with the thesis, so no interval is needed)."""
     if not rig.is_reference:
@@ -379,7 +379,7 @@ def lead_interval_designs(rig: RigData) -> LeadIntervalDesigns | None:
     return _stage("lead_interval_designs", rig, compute)
 
 
-def lead_interval_robustness(rig: RigData) -> Mapping[str, tuple[ControllerRobustness, ...]] | None:
+def lead_interval_robustness(rig: DataFolder) -> Mapping[str, tuple[ControllerRobustness, ...]] | None:
     """Section 4.7 for the printed controller and ours at each end of the lead interval
     (:func:`lead_interval_designs`), by end name; ``None`` on a folder that is not the
     reference."""
@@ -403,7 +403,7 @@ def lead_interval_robustness(rig: RigData) -> Mapping[str, tuple[ControllerRobus
 
 # --- chapter 5 and 6.2 -------------------------------------------------------------------------
 
-def setup(rig: RigData) -> "scenarios.Setup":
+def setup(rig: DataFolder) -> "scenarios.Setup":
     """Our controller on our plant, discretized for the sampled loops of chapter 5."""
     def compute():
         from fes.sim import scenarios
@@ -416,7 +416,7 @@ def setup(rig: RigData) -> "scenarios.Setup":
     return _stage("setup", rig, compute)
 
 
-def simulations(rig: RigData, samples: int | None = None,
+def simulations(rig: DataFolder, samples: int | None = None,
                 seed: int | None = None) -> "scenarios.Simulations":
     """Every scenario of section 5.1 (:func:`fes.scenarios.simulations`) for our controller.
 
@@ -437,7 +437,7 @@ def simulations(rig: RigData, samples: int | None = None,
     return _stage("simulations", rig, compute, samples=samples, seed=seed)
 
 
-def experiments(rig: RigData) -> "scenarios.Experiments":
+def experiments(rig: DataFolder) -> "scenarios.Experiments":
     """Section 5.2 read off the folder's experiment logs, each on its own time base (empty
     without logs); the rig's sampled prefilter recovers the sine's commanded amplitude."""
     def compute():
@@ -451,7 +451,7 @@ def experiments(rig: RigData) -> "scenarios.Experiments":
     return _stage("experiments", rig, compute)
 
 
-def experiment_twins(rig: RigData) -> Mapping[str, "simulate.Run"]:
+def experiment_twins(rig: DataFolder) -> Mapping[str, "simulate.Run"]:
     """Each experiment log's twin: the simulation of section 5.1 on the log's own references
     and time base (:func:`fes.scenarios.simulate_log`), by scenario."""
     def compute():
@@ -465,7 +465,7 @@ def experiment_twins(rig: RigData) -> Mapping[str, "simulate.Run"]:
     return _stage("experiment_twins", rig, compute)
 
 
-def observer(rig: RigData) -> "scenarios.ObserverStudy":
+def observer(rig: DataFolder) -> "scenarios.ObserverStudy":
     """The Kalman force observer of chapter 6.2 in the loop of section 5.1.
 
     Its process noise is the friction current identified in section 3.3 (the largest torque the
@@ -491,7 +491,7 @@ VALUE_GROUPS = ("model", "design", "robust", "sim", "exp", "observer")
 """The groups of values in pipeline order; a notebook computes only the groups it needs."""
 
 
-def _group_values(rig: RigData, group: str) -> dict[str, float]:
+def _group_values(rig: DataFolder, group: str) -> dict[str, float]:
     from fes.ledger import values
 
     if group == "model":
@@ -520,7 +520,7 @@ def _group_values(rig: RigData, group: str) -> dict[str, float]:
     raise KeyError(f"no value group {group!r}; choose from {VALUE_GROUPS}")
 
 
-def values(rig: RigData, group: str) -> Mapping[str, float]:
+def values(rig: DataFolder, group: str) -> Mapping[str, float]:
     """The key numbers of one group of :data:`VALUE_GROUPS`, as plain floats by dotted name."""
     if group not in VALUE_GROUPS:
         raise KeyError(f"no value group {group!r}; choose from {VALUE_GROUPS}")
@@ -528,7 +528,7 @@ def values(rig: RigData, group: str) -> Mapping[str, float]:
                                           _group_values(rig, group).items()}, group=group)
 
 
-def compute_values(rig: RigData, groups: tuple[str, ...] | None = None) -> Mapping[str, float]:
+def compute_values(rig: DataFolder, groups: tuple[str, ...] | None = None) -> Mapping[str, float]:
     """The key numbers of the chosen groups (all by default), merged, by dotted name.
 
     Claims whose values belong to a group not computed read ``pending``.
@@ -539,14 +539,14 @@ def compute_values(rig: RigData, groups: tuple[str, ...] | None = None) -> Mappi
     return MappingProxyType(merged)
 
 
-def no_data(rig: RigData) -> tuple[str, ...]:
+def no_data(rig: DataFolder) -> tuple[str, ...]:
     """The value prefixes whose logs the folder lacks: ``exp.`` without experiment logs,
     ``ident.`` without identification logs (their claims read ``no data``)."""
     return (("exp.",) if not rig.experiments else ()) + (
         ("ident.",) if not rig.identification else ())
 
 
-def ledger(rig: RigData, groups: tuple[str, ...] | None = None) -> claims.Ledger:
+def ledger(rig: DataFolder, groups: tuple[str, ...] | None = None) -> claims.Ledger:
     """The claims registry compared with our values for this data folder (all groups, or the
     chosen ones: the claims of the others then read ``pending``)."""
     if groups is not None:
@@ -556,7 +556,7 @@ def ledger(rig: RigData, groups: tuple[str, ...] | None = None) -> claims.Ledger
                                                          no_data=no_data(rig)))
 
 
-def requirement_results(rig: RigData) -> list:
+def requirement_results(rig: DataFolder) -> list:
     """The folder's requirements (``[requirements]``, section 3.1.2 by default) against our
     simulated values: :func:`fes.requirements.check`."""
     from fes.folder import requirements
@@ -578,7 +578,7 @@ def _identified_models(values: Mapping[str, float]) -> list[dict[str, Any]]:
              "process_time_constant_s": values["ident.linear.process_time_constant_s"]}]
 
 
-def report(rig: RigData) -> dict[str, Any]:
+def report(rig: DataFolder) -> dict[str, Any]:
     """The document ``python -m fes report --json`` prints: data, claims and values."""
     import math
 

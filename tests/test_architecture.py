@@ -197,3 +197,14 @@ def test_an_unknown_name_is_still_an_attribute_error():
         fes.no_such_module  # noqa: B018
     with pytest.raises(ModuleNotFoundError):
         importlib.import_module("fes.no_such_module")
+
+
+def test_a_class_name_means_one_thing():
+    """No two classes of fes share a name (``Requirements`` and ``Verdict`` once meant two things
+    each); the old names that remain are aliases of one class, kept for code written before."""
+    seen: dict[str, list[str]] = {}
+    for name, path in modules().items():
+        for node in ast.parse(path.read_text(encoding="utf-8")).body:
+            if isinstance(node, ast.ClassDef):
+                seen.setdefault(node.name, []).append(name)
+    assert not {n: m for n, m in seen.items() if len(m) > 1}

@@ -217,7 +217,7 @@ def check_truth(truth: Any) -> None:
 
 
 @dataclass(frozen=True)
-class Verdict:
+class Grade:
     """One graded quantity: the student's value, the truth, the relative error, the tolerance."""
 
     symbol: str
@@ -244,8 +244,13 @@ class Verdict:
                 f"{self.tolerance_pct:g} %: {'pass' if self.passed else 'fail'}")
 
 
+Verdict = Grade
+"""The old name of :class:`Grade`, which :class:`fes.ledger.verdicts.Verdict` (a verdict on a
+thesis conclusion) also had; kept for code written before."""
+
+
 def grade(truth: Mapping[str, Any], answer: Mapping[str, Any],
-          tolerance_pct: float = DEFAULT_TOLERANCE_PCT) -> tuple[Verdict, ...]:
+          tolerance_pct: float = DEFAULT_TOLERANCE_PCT) -> tuple[Grade, ...]:
     """Each quantity of :data:`GRADED` of the answer against the truth document.
 
     Raises
@@ -276,7 +281,7 @@ def grade(truth: Mapping[str, Any], answer: Mapping[str, Any],
         if foreign:
             raise AnswerError(f"the answer was computed on {foreign[0]}, which is not a log of "
                               f"rig {truth['rig_id']} (its content differs)")
-    return tuple(Verdict(symbol, unit, values[key], float(truth["truth"][key]),
+    return tuple(Grade(symbol, unit, values[key], float(truth["truth"][key]),
                          float(tolerance_pct))
                  for key, symbol, unit in GRADED)
 

@@ -123,17 +123,17 @@ def folder_files(recipe: rig.RigRecipe, experiments: bool = True,
     files = {record.file_name: rig.log_text(record, recipe, total, hide_truth)
              for record in records}
     if not experiments:
-        return {"rig.toml": rig.rig_toml_text(recipe, records, hide_truth=hide_truth), **files}
+        return {"rig.toml": rig.synthetic_rig_toml(recipe, records, hide_truth=hide_truth), **files}
     with tempfile.TemporaryDirectory() as scratch:
         root = Path(scratch)
-        (root / "rig.toml").write_text(rig.rig_toml_text(recipe, records, hide_truth=hide_truth),
+        (root / "rig.toml").write_text(rig.synthetic_rig_toml(recipe, records, hide_truth=hide_truth),
                                        encoding="utf-8")
         for name, text in files.items():
             (root / name).parent.mkdir(parents=True, exist_ok=True)
             (root / name).write_text(text, encoding="utf-8")
         experiments = experiment_texts(root, recipe, hide_truth)
     listing = {name.split("/")[-1][:-4]: name for name in experiments}
-    return {"rig.toml": rig.rig_toml_text(recipe, records, listing, hide_truth), **files,
+    return {"rig.toml": rig.synthetic_rig_toml(recipe, records, listing, hide_truth), **files,
             **experiments}
 
 

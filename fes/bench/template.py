@@ -40,7 +40,7 @@ HOW_TO_MEASURE: dict[str, str] = {
 """How a lab finds each constant, for the template's comments and its README."""
 
 
-def rig_toml_text(name: str) -> str:
+def template_rig_toml(name: str) -> str:
     """The blank ``rig.toml``: every key, a placeholder for each required value."""
     lines = [
         f"# Rig constants of {name}. Written by python -m fes init; fill in every FILL IN.",
@@ -159,7 +159,7 @@ def write_blank_folder(out: str | Path, name: str | None = None,
     for folder in ("identification", "experiments"):
         (root / folder).mkdir(parents=True, exist_ok=True)
         written.append(root / folder)
-    for file_name, text in (("rig.toml", rig_toml_text(title)),
+    for file_name, text in (("rig.toml", template_rig_toml(title)),
                             ("README.md", readme_text(title))):
         (root / file_name).write_text(text, encoding="utf-8")
         written.append(root / file_name)

@@ -327,7 +327,7 @@ def _entry(value: float, source: str) -> str:
     return f'{{ value = {value!r}, source = "{source}" }}'
 
 
-def rig_toml_text(recipe: RigRecipe, records: tuple[Record, ...],
+def synthetic_rig_toml(recipe: RigRecipe, records: tuple[Record, ...],
                   experiments: dict[str, str] | None = None, hide_truth: bool = False) -> str:
     """The ``rig.toml`` of a virtual rig's data folder, every value with its source; with
     ``hide_truth`` (a course rig) the rig id stands in for the command, and ``[rig] rig_id``
@@ -470,7 +470,7 @@ def coupled_experiment(rig_model, force_controller, position_controller, force_r
                        feedforward_filter=None) -> dict[str, np.ndarray]:
     """One experiment on the nonlinear coupled rig, logged as the data contract's columns.
 
-    ``rig_model`` is a one-sample :class:`fes.plant.CoupledRig`; the controllers are
+    ``rig_model`` is a one-sample :class:`fes.plant.CoupledPlant`; the controllers are
     :class:`fes.simulate.DiscreteController`, and so is ``feedforward_filter`` (Fs of eq. 4.44,
     in place of the constant ``feedforward_gain``). The plant is integrated at ``SUBSTEPS`` per
     sample (semi-implicit Euler with friction that sticks at standstill).

@@ -1,7 +1,7 @@
 """Load and validate a data folder: ``rig.toml`` and the CSV logs it lists.
 
 The data contract is documented in ``data/README.md``. This module reads a folder, checks every
-constant and every cell, and returns a frozen :class:`RigData`. Any fault raises
+constant and every cell, and returns a frozen :class:`DataFolder`. Any fault raises
 :class:`RigDataError`, whose message is one line naming the file, the key or column, the line where
 it applies, what is wrong and what was expected. Nothing here, nor anywhere in ``fes``, writes into
 a data folder.
@@ -333,7 +333,7 @@ class Log:
 
 
 @dataclass(frozen=True, eq=False)
-class RigData:
+class DataFolder:
     """A validated data folder.
 
     Attributes
@@ -377,7 +377,7 @@ class RigData:
 
     def __eq__(self, other: object) -> bool:
         """Two loads are equal when they read the same folder with the same content."""
-        return isinstance(other, RigData) and (self.directory, self.fingerprint) == (
+        return isinstance(other, DataFolder) and (self.directory, self.fingerprint) == (
             other.directory, other.fingerprint)
 
     def __hash__(self) -> int:
@@ -420,6 +420,11 @@ class RigData:
             "experiments": [{"file": log.name, "scenario": log.role, "samples": log.samples}
                             for log in self.experiments.values()],
         }
+
+
+RigData = DataFolder
+"""The name of :class:`DataFolder` before "rig" came to mean the test rig only; kept for code
+written before."""
 
 
 def resolve_data_dir(explicit: str | os.PathLike | None = None) -> Path:
@@ -1069,7 +1074,7 @@ def file_digest(path: Path) -> str:
 
 def fingerprint(directory: str | os.PathLike) -> str:
     """SHA-256 over ``rig.toml`` and the logs it lists, with their names: the folder's
-    :attr:`RigData.fingerprint`.
+    :attr:`DataFolder.fingerprint`.
 
     It decides whether a folder is the thesis reference data. Files the folder does not list
     (notes, other CSVs) and hidden files are not part of it. Line endings are normalised so that
@@ -1097,7 +1102,7 @@ def reference_fingerprint() -> str:
     return json.loads(REFERENCE_FILE.read_text(encoding="utf-8"))["fingerprint"]
 
 
-def load(directory: str | os.PathLike | None = None) -> RigData:
+def load(directory: str | os.PathLike | None = None) -> DataFolder:
     """Load and validate a data folder (see :func:`resolve_data_dir` for which one).
 
     Raises
@@ -1164,7 +1169,7 @@ def load(directory: str | os.PathLike | None = None) -> RigData:
     is_reference = folder_fingerprint == reference_fingerprint()
     if not is_reference:
         design = choices.by_thesis_method(design)
-    return RigData(directory=root, constants=constants, design=design, requirements=wanted,
+    return DataFolder(directory=root, constants=constants, design=design, requirements=wanted,
                    identification=tuple(identification),
                    experiments=MappingProxyType(experiments), fingerprint=folder_fingerprint,
                    is_reference=is_reference, content_digest=_combine(digests),

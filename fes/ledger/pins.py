@@ -274,7 +274,7 @@ def perturbed_rig(rig, relative: float = PERTURBATION, seed: int = 0):
 
     Parameters
     ----------
-    rig : fes.data.RigData
+    rig : fes.data.DataFolder
         The folder to perturb (the thesis reference, in the tests).
     relative
         The relative size of the perturbation.
@@ -283,7 +283,7 @@ def perturbed_rig(rig, relative: float = PERTURBATION, seed: int = 0):
 
     Returns
     -------
-    fes.data.RigData
+    fes.data.DataFolder
         The perturbed folder, in memory only.
     """
     import dataclasses

@@ -6,7 +6,7 @@ high frequency); eq. (4.26)-(4.28). The prefilter ``F`` of eq. (4.30) shapes the
 so that the actuator is not asked for an infinite rate. Each weight bounds a closed-loop map once a
 controller exists: ``|S| < gamma / |W1|``, ``|KS| < gamma / |W2|``, ``|T| < gamma / |W3|``.
 The thesis's weights are a design choice like any other: :func:`fes.choices.thesis_weights`, or a
-data folder's ``RigData.design.weights()``.
+data folder's ``DataFolder.design.weights()``.
 """
 
 from __future__ import annotations

@@ -38,7 +38,7 @@ import scipy.optimize
 import scipy.signal
 import scipy.stats
 
-from fes.folder.data import Log, RigData, RigDataError
+from fes.folder.data import Log, DataFolder, RigDataError
 from fes.folder.params import inertia_and_damping
 from fes.lti.signals import switching_count
 
@@ -619,7 +619,7 @@ def disagreement_warnings(model: ProcessModelFit,
     return warnings
 
 
-def identify(rig: RigData) -> Identification:
+def identify(rig: DataFolder) -> Identification:
     """Section 3.3 for a data folder: check the records, fit, validate, and derive J and B.
 
     Raises

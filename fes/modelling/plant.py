@@ -31,7 +31,7 @@ from fes.folder.params import TWO_PI
 
 
 @dataclass(frozen=True)
-class CoupledRig:
+class CoupledPlant:
     """Parameters of the coupled linear rig, each an array over parameter samples (or scalars).
 
     Attributes are SI: the force motor's torque constant kt, the force part's J, B, spring
@@ -54,11 +54,16 @@ class CoupledRig:
         return int(np.size(np.asarray(self.torque_constant_Nm_per_A)))
 
 
+CoupledRig = CoupledPlant
+"""The name of :class:`CoupledPlant` before "rig" came to mean the test rig only; kept for code
+written before."""
+
+
 def coupled_rig(torque_constant_Nm_per_A: ArrayLike, inertia_kg_m2: ArrayLike,
                 damping_N_m_s: ArrayLike, spring_constant_N_per_m: ArrayLike, lead_m: float,
                 position_gain_rad_per_A_s: float, position_time_constant_s: float,
                 position_lead_m: float,
-                position_torque_constant_Nm_per_A: float | None = None) -> CoupledRig:
+                position_torque_constant_Nm_per_A: float | None = None) -> CoupledPlant:
     """A coupled rig from the force part's parameters and the position part's P2 (eq. 4.43).
 
     ``B_p = kt_p / K2`` and ``J_p = T2 B_p`` invert eq. (3.22) for the position part, with its
@@ -82,7 +87,7 @@ def coupled_rig(torque_constant_Nm_per_A: ArrayLike, inertia_kg_m2: ArrayLike,
 
     kt = kt.copy()
     kt.flags.writeable = False
-    return CoupledRig(
+    return CoupledPlant(
         torque_constant_Nm_per_A=kt, inertia_kg_m2=per_sample(inertia_kg_m2),
         damping_N_m_s=per_sample(damping_N_m_s),
         spring_constant_N_per_m=per_sample(spring_constant_N_per_m),
@@ -91,7 +96,7 @@ def coupled_rig(torque_constant_Nm_per_A: ArrayLike, inertia_kg_m2: ArrayLike,
         position_torque_constant_Nm_per_A=kt_p)
 
 
-def rig_matrices(rig: CoupledRig) -> tuple[np.ndarray, np.ndarray]:
+def rig_matrices(rig: CoupledPlant) -> tuple[np.ndarray, np.ndarray]:
     """Continuous A (S, 4, 4) and B (S, 4, 2) of the coupled rig, states
     ``[theta_f, omega_f, theta_p, omega_p]``, inputs ``[i_f, i_p]``."""
     kt = rig.torque_constant_Nm_per_A
@@ -114,7 +119,7 @@ def rig_matrices(rig: CoupledRig) -> tuple[np.ndarray, np.ndarray]:
     return a, bm
 
 
-def force_row(rig: CoupledRig) -> np.ndarray:
+def force_row(rig: CoupledPlant) -> np.ndarray:
     """The spring force as a row of the state, F = k (c_f theta_f - c_p theta_p): (S, 4)."""
     c_f, c_p = rig.lead_m / TWO_PI, rig.position_lead_m / TWO_PI
     k = np.asarray(rig.spring_constant_N_per_m, dtype=float).reshape(-1)
@@ -124,7 +129,7 @@ def force_row(rig: CoupledRig) -> np.ndarray:
     return row
 
 
-def spring_force_N(rig: CoupledRig, states: np.ndarray) -> np.ndarray:
+def spring_force_N(rig: CoupledPlant, states: np.ndarray) -> np.ndarray:
     """F = k (x_f - x_p) for states (..., S, 4)."""
     c_f, c_p = rig.lead_m / TWO_PI, rig.position_lead_m / TWO_PI
     return rig.spring_constant_N_per_m * (c_f * states[..., 0] - c_p * states[..., 2])

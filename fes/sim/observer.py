@@ -31,7 +31,7 @@ import numpy as np
 import scipy.linalg
 
 from fes.folder.params import TWO_PI
-from fes.modelling.plant import CoupledRig, zero_order_hold
+from fes.modelling.plant import CoupledPlant, zero_order_hold
 
 DEFAULT_PROCESS_NOISE_A = 0.01
 """The process noise when a data folder has no logs to identify the friction current from."""
@@ -75,7 +75,7 @@ class ForceObserver:
                      / self.measurement_noise_std_N)
 
 
-def stretch_model(rig: CoupledRig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def stretch_model(rig: CoupledPlant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Continuous A (3, 3), B (3, 2) and the force row C (3,) of the observable part of the
     nominal coupled rig (its first parameter sample)."""
     kt = float(np.atleast_1d(rig.torque_constant_Nm_per_A)[0])
@@ -92,7 +92,7 @@ def stretch_model(rig: CoupledRig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return a, bm, np.array([k, 0.0, 0.0])
 
 
-def kalman_force_observer(rig: CoupledRig, sample_time_s: float, measurement_noise_std_N: float,
+def kalman_force_observer(rig: CoupledPlant, sample_time_s: float, measurement_noise_std_N: float,
                           process_noise_std_A: float) -> ForceObserver:
     """The steady-state Kalman filter for the force, on the ZOH-sampled :func:`stretch_model`.
 

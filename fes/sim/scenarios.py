@@ -67,7 +67,7 @@ class Setup:
     filter Fs of eq. (4.44)."""
     force_current_limit_A: float = math.inf
 
-    def rig(self, delta: np.ndarray | None = None) -> plant.CoupledRig:
+    def rig(self, delta: np.ndarray | None = None) -> plant.CoupledPlant:
         """The coupled rig, nominal or for perturbations ``delta`` (S, 3)."""
         p = self.plant
         if delta is None:
@@ -286,7 +286,7 @@ def fit_sine(time_s: np.ndarray, signal: np.ndarray, frequency_Hz: float) -> tup
 
 
 @dataclass(frozen=True)
-class Requirements:
+class RequirementTests:
     """Section 3.1.2 tested in simulation (nominal plant, feedforward on)."""
 
     force_at_max_speed_N: float
@@ -297,8 +297,13 @@ class Requirements:
     sweep_amplitude_ratio: np.ndarray = field(repr=False)
 
 
+Requirements = RequirementTests
+"""The old name of :class:`RequirementTests`, which :class:`fes.folder.requirements.Requirements`
+(the rig's requirements, not their tests) also had; kept for code written before."""
+
+
 def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
-                 nominal: StepMetrics, amplitude_N: float = 100.0) -> Requirements:
+                 nominal: StepMetrics, amplitude_N: float = 100.0) -> RequirementTests:
     """Each requirement of section 3.1.2 with the scenario that tests it.
 
     * Force at speed: 1000 N held while the position part moves at the largest speed of
@@ -358,7 +363,7 @@ def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
         bandwidth = math.exp(x0 + (1.0 / math.sqrt(2.0) - y0) * (x1 - x0) / (y1 - y0))
     else:
         bandwidth = math.inf if not below.size else float(frequencies[0])
-    return Requirements(force_at_speed, max_error, bandwidth, nominal.steady_state_error_N,
+    return RequirementTests(force_at_speed, max_error, bandwidth, nominal.steady_state_error_N,
                         frequencies, ratios)
 
 
@@ -636,7 +641,7 @@ class Simulations:
     metrics: Mapping[str, StepMetrics]
     monte_carlo_delta: np.ndarray
     monte_carlo_seed: int
-    requirements: Requirements
+    requirements: RequirementTests
     monte_carlo_spectral_radius: np.ndarray = field(repr=False)
     """Of each Monte Carlo plant's sampled closed loop (:func:`fes.simulate.closed_loop_matrix`):
     below 1 for a stable loop. The batches with and without noise share their plants."""

@@ -15,7 +15,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fes.modelling.plant import CoupledRig, force_row, rig_matrices, zero_order_hold
+from fes.modelling.plant import CoupledPlant, force_row, rig_matrices, zero_order_hold
 
 
 class ForceEstimator(Protocol):
@@ -226,7 +226,7 @@ def _observer_matrices(observer: ForceEstimator) -> dict[str, np.ndarray]:
     }
 
 
-def closed_loop_matrix(rig: CoupledRig, force_controller: DiscreteController,
+def closed_loop_matrix(rig: CoupledPlant, force_controller: DiscreteController,
                        position_controller: DiscreteController, sample_time_s: float, *,
                        feedforward_gain: float = 0.0,
                        feedforward_filter: DiscreteController | None = None,
@@ -242,7 +242,7 @@ def closed_loop_matrix(rig: CoupledRig, force_controller: DiscreteController,
                         feedforward_gain, feedforward_filter, force_observer)[0]
 
 
-def plant_input_loop(rig: CoupledRig, force_controller: DiscreteController,
+def plant_input_loop(rig: CoupledPlant, force_controller: DiscreteController,
                      position_controller: DiscreteController, sample_time_s: float,
                      omega_rad_s: np.ndarray, *,
                      force_observer: ForceEstimator | None = None) -> np.ndarray:
@@ -267,7 +267,7 @@ def plant_input_loop(rig: CoupledRig, force_controller: DiscreteController,
     return -(resolvents[:, :, 0] @ current_f)
 
 
-def _closed_loop(rig: CoupledRig, force_controller: DiscreteController,
+def _closed_loop(rig: CoupledPlant, force_controller: DiscreteController,
                  position_controller: DiscreteController, sample_time_s: float,
                  feedforward_gain: float, feedforward_filter: DiscreteController | None,
                  force_observer: ForceEstimator | None):
@@ -385,7 +385,7 @@ def _augmented(controller: DiscreteController) -> tuple[np.ndarray, np.ndarray]:
             np.append(controller.C, controller.D))
 
 
-def simulate(rig: CoupledRig, force_controller: DiscreteController,
+def simulate(rig: CoupledPlant, force_controller: DiscreteController,
              position_controller: DiscreteController, force_ref_N: ArrayLike,
              position_ref_m: ArrayLike, sample_time_s: float, *,
              noise_std_N: float = 0.0, rng: np.random.Generator | int | None = None,
