@@ -61,7 +61,7 @@ def test_linear_loop_matches_python_control(setup):
 
 def test_a_positive_position_move_with_the_force_part_held_lowers_the_force(setup):
     _, _, coupled, _ = setup
-    force = plant.spring_force_N(coupled, np.array([[0.0, 0.0, 1.0, 0.0]]))
+    force = plant.force_row(coupled) @ np.array([0.0, 0.0, 1.0, 0.0])
     assert force[0] < 0
     a, b = plant.rig_matrices(coupled)
     # A compressed spring (F > 0) pushes the position part forward and the force part back.
@@ -180,3 +180,24 @@ def test_the_closed_loop_matrix_is_the_simulated_loop(setup):
     assert simulate.unstable_runs(np.array(list(radius.values()))) == sum(
         r >= 1.0 for r in radius.values())
     assert simulate.unstable_runs(np.array([0.5, np.inf, np.nan])) == 2
+
+
+def test_a_configuration_runs_as_its_keywords_and_refuses_two_feedforwards(setup):
+    """``simulate`` takes a frozen :class:`SimulationConfig`; a bare sample time with keywords
+    builds the same one. A feedforward gain and a feedforward filter at once are refused."""
+    _, discrete, coupled, position = setup
+    force_ref, position_ref = np.full(300, 100.0), np.zeros(300)
+    options = dict(noise_std_N=0.5, force_current_limit_A=5.0, feedforward_gain=0.1)
+    by_keywords = simulate.simulate(coupled, discrete, position, force_ref, position_ref,
+                                    SAMPLE_TIME, rng=3, **options)
+    config = simulate.SimulationConfig(SAMPLE_TIME, **options)
+    by_config = simulate.simulate(coupled, discrete, position, force_ref, position_ref, config,
+                                  rng=3)
+    np.testing.assert_array_equal(by_keywords.force_N, by_config.force_N)
+    with pytest.raises(ValueError, match="feedforward gain and a feedforward filter"):
+        simulate.SimulationConfig(SAMPLE_TIME, feedforward_gain=0.1, feedforward_filter=discrete)
+    with pytest.raises(TypeError, match="beside a SimulationConfig"):
+        simulate.simulate(coupled, discrete, position, force_ref, position_ref, config,
+                          noise_std_N=1.0)
+    with pytest.raises(ValueError, match="unknown signals"):
+        simulate.SimulationConfig(SAMPLE_TIME, record=("torque",))

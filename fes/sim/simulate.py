@@ -385,16 +385,44 @@ def _augmented(controller: DiscreteController) -> tuple[np.ndarray, np.ndarray]:
             np.append(controller.C, controller.D))
 
 
+@dataclass(frozen=True)
+class SimulationConfig:
+    """How the sampled loops of :func:`simulate` run, apart from the rig, controllers and
+    references: the sample time, the load cell's noise, the current limits, the feedforward
+    (a constant gain, eq. 4.45, or a filter, eq. 4.44, never both), an optional force observer
+    and the signals to keep.
+
+    Raises
+    ------
+    ValueError
+        For both a feedforward gain and a feedforward filter, a signal not in :data:`SIGNALS`,
+        or a sample time that is not positive.
+    """
+
+    sample_time_s: float
+    noise_std_N: float = 0.0
+    force_current_limit_A: float = math.inf
+    position_current_limit_A: float = math.inf
+    feedforward_gain: float = 0.0
+    feedforward_filter: DiscreteController | None = None
+    force_observer: ForceEstimator | None = None
+    record: tuple[str, ...] = SIGNALS
+
+    def __post_init__(self) -> None:
+        if not self.sample_time_s > 0:
+            raise ValueError(f"sample_time_s = {self.sample_time_s!r}: expected a positive time")
+        if self.feedforward_gain and self.feedforward_filter is not None:
+            raise ValueError("a feedforward gain and a feedforward filter at once: choose one "
+                             "(eq. 4.45 or eq. 4.44)")
+        unknown = set(self.record) - set(SIGNALS)
+        if unknown:
+            raise ValueError(f"unknown signals {sorted(unknown)}; choose from {SIGNALS}")
+
+
 def simulate(rig: CoupledPlant, force_controller: DiscreteController,
              position_controller: DiscreteController, force_ref_N: ArrayLike,
-             position_ref_m: ArrayLike, sample_time_s: float, *,
-             noise_std_N: float = 0.0, rng: np.random.Generator | int | None = None,
-             force_current_limit_A: float = math.inf,
-             position_current_limit_A: float = math.inf,
-             feedforward_gain: float = 0.0,
-             feedforward_filter: DiscreteController | None = None,
-             force_observer: ForceEstimator | None = None,
-             record: tuple[str, ...] = SIGNALS) -> Run:
+             position_ref_m: ArrayLike, config: SimulationConfig | float, *,
+             rng: np.random.Generator | int | None = None, **options) -> Run:
     """Run the sampled closed loops of both parts on the coupled rig, for every parameter sample.
 
     Each sample: the load cell reads F plus Gaussian noise; the force controller acts on the
@@ -408,16 +436,47 @@ def simulate(rig: CoupledPlant, force_controller: DiscreteController,
     the estimate is corrected with the reading of the same sample, then predicted to the next
     sample with both applied currents; the observer runs on its own (nominal) model for every
     parameter sample. ``record`` names the signals of :data:`SIGNALS` to keep.
+
+    Parameters
+    ----------
+    rig : CoupledPlant
+        The coupled plant, one or more parameter samples (:func:`fes.modelling.plant.coupled_rig`).
+    force_controller, position_controller : DiscreteController
+        The two loops' discrete controllers.
+    force_ref_N, position_ref_m : array_like
+        The references, (T,) or (S, T).
+    config : SimulationConfig or float
+        How the loops run; a bare sample time (in s) with ``options`` builds one.
+    rng : numpy.random.Generator or int or None, optional
+        The load cell noise's random stream (or its seed).
+    **options
+        The fields of :class:`SimulationConfig` besides the sample time, when ``config`` is a
+        sample time (the keyword form of before).
+
+    Returns
+    -------
+    Run
+        The recorded signals, read-only, (S, T) each.
+
+    Raises
+    ------
+    ValueError
+        For options that :class:`SimulationConfig` rejects.
+    TypeError
+        For ``options`` beside a :class:`SimulationConfig`.
     """
-    unknown = set(record) - set(SIGNALS)
-    if unknown:
-        raise ValueError(f"unknown signals {sorted(unknown)}; choose from {SIGNALS}")
+    if isinstance(config, SimulationConfig):
+        if options:
+            raise TypeError(f"options {sorted(options)} beside a SimulationConfig: put them in it")
+    else:
+        config = SimulationConfig(float(config), **options)
+    c = config
     count = rig.samples
     force_ref = _per_sample(force_ref_N, count)
     steps = force_ref.shape[0]
     position_ref = _per_sample(position_ref_m, count, steps)
     a, b = rig_matrices(rig)
-    ad, bd = zero_order_hold(a, b, sample_time_s)
+    ad, bd = zero_order_hold(a, b, c.sample_time_s)
     # Samples last inside the loop, and every dynamic part's input kept as the last rows of its
     # state: each update is then one product over all samples. The plant advances as
     # x' = [Ad Bd] [x; u], a controller gives u = [C D] [x; e] and advances as x' = [A B] [x; e].
@@ -425,10 +484,10 @@ def simulate(rig: CoupledPlant, force_controller: DiscreteController,
     row = force_row(rig)
     force_f, force_p = np.ascontiguousarray(row[:, 0]), np.ascontiguousarray(row[:, 2])
     generator = np.random.default_rng(rng)
-    noise = noise_std_N * generator.standard_normal((steps, count)) if noise_std_N else None
+    noise = c.noise_std_N * generator.standard_normal((steps, count)) if c.noise_std_N else None
     c_p = rig.position_lead_m / (2.0 * math.pi)
     angle_ref = position_ref / c_p
-    fc, pc, ffc = force_controller, position_controller, feedforward_filter
+    fc, pc, ffc = force_controller, position_controller, c.feedforward_filter
     fc_step, fc_out = _augmented(fc)
     pc_step, pc_out = _augmented(pc)
     plant = np.zeros((6, count))
@@ -437,10 +496,10 @@ def simulate(rig: CoupledPlant, force_controller: DiscreteController,
     if ffc is not None:
         ffc_step, ffc_out = _augmented(ffc)
         zff = np.zeros((ffc.order + 1, count))
-    xo = np.zeros((count, force_observer.order)) if force_observer is not None else None
-    limit_f = math.isfinite(force_current_limit_A)
-    limit_p = math.isfinite(position_current_limit_A)
-    out = {name: np.empty((steps, count)) for name in record}
+    xo = np.zeros((count, c.force_observer.order)) if c.force_observer is not None else None
+    limit_f = math.isfinite(c.force_current_limit_A)
+    limit_p = math.isfinite(c.position_current_limit_A)
+    out = {name: np.empty((steps, count)) for name in c.record}
     kept = [name for name in ("force", "measured", "feedback", "current", "position_current")
             if name in out]
     for t in range(steps):
@@ -448,21 +507,21 @@ def simulate(rig: CoupledPlant, force_controller: DiscreteController,
         measured = force if noise is None else force + noise[t]
         feedback = measured
         if xo is not None:
-            xo, feedback = force_observer.correct(xo, measured)
+            xo, feedback = c.force_observer.correct(xo, measured)
         zf[-1] = force_ref[t] - feedback
         zp[-1] = angle_ref[t] - plant[2]
         current_p = pc_out @ zp
         if limit_p:
-            current_p = np.clip(current_p, -position_current_limit_A, position_current_limit_A)
+            current_p = np.clip(current_p, -c.position_current_limit_A, c.position_current_limit_A)
         current_f = fc_out @ zf
-        if feedforward_gain:
-            current_f = current_f + feedforward_gain * current_p
+        if c.feedforward_gain:
+            current_f = current_f + c.feedforward_gain * current_p
         if ffc is not None:
             zff[-1] = current_p
             current_f = current_f + ffc_out @ zff
             zff[:-1] = ffc_step @ zff
         if limit_f:
-            current_f = np.clip(current_f, -force_current_limit_A, force_current_limit_A)
+            current_f = np.clip(current_f, -c.force_current_limit_A, c.force_current_limit_A)
         values = {"force": force, "measured": measured, "feedback": feedback,
                   "current": current_f, "position_current": current_p}
         for name in kept:
@@ -472,10 +531,16 @@ def simulate(rig: CoupledPlant, force_controller: DiscreteController,
         plant[4] = current_f
         plant[5] = current_p
         if xo is not None:
-            xo = force_observer.predict(xo, plant[4:].T)
+            xo = c.force_observer.predict(xo, plant[4:].T)
         plant[:4] = np.einsum("ijs,js->is", plant_step, plant)
         zf[:-1] = fc_step @ zf
         zp[:-1] = pc_step @ zp
+    return _finished(steps, c.sample_time_s, out, force_ref, position_ref)
+
+
+def _finished(steps: int, sample_time_s: float, out: dict[str, np.ndarray], force_ref: np.ndarray,
+              position_ref: np.ndarray) -> Run:
+    """The loop's recorded arrays as a :class:`Run`, every array read-only."""
     time = np.arange(steps) * sample_time_s
 
     def signal(name: str) -> np.ndarray | None:
