@@ -48,7 +48,7 @@ def test_the_input_disturbance_keeps_the_resonance_and_the_remedy_damps_it(refer
 def test_the_sampled_loop_loses_margin_to_the_hold_and_the_delay(reference):
     rig, designs, _ = reference
     ours = designs.ours
-    reduced = synthesis.reduce_controller(ours.controller, ours.controller.nstates - 1)
+    reduced = synthesis.without_fast_state(ours.controller)
     discrete = synthesis.discretize(reduced, rig.constants.sample_time_s)
     continuous = sampled.continuous_margins(synthesis.analyse(ours.plant, reduced, ours.weights))
     held = sampled.sampled_margins(ours.plant, discrete, 0)

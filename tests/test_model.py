@@ -55,10 +55,6 @@ def test_screw_conversions():
     assert model.nut_position_m(2 * math.pi, 5e-3) == pytest.approx(5e-3)
     assert model.screw_torque_Nm(1000.0, 5e-3) == pytest.approx(1000 * 5e-3 / (2 * math.pi))
     assert model.reflected_inertia_kg_m2(2.0, 4e-3) == pytest.approx(2.0 * (4e-3 / (2 * math.pi)) ** 2)
-    assert model.total_inertia_kg_m2(1e-5, 2e-6) == pytest.approx(1.2e-5)
-    assert model.spring_force_N(1e-3, 0.25e-3, 3.2e5) == pytest.approx(240.0)
-    # eq. 3.10: one turn of the screw with the far end held compresses the spring by one lead.
-    assert model.force_from_angle_N(2 * math.pi, 3.2e5, 5e-3) == pytest.approx(1600.0)
     np.testing.assert_allclose(model.nut_position_m(np.array([0, math.pi]), 4e-3), [0, 2e-3])
 
 

@@ -96,9 +96,10 @@ def test_bandwidth_of_a_first_order_lag():
 
 
 def test_discrete_controller_follows_the_continuous_one_below_100_Hz(central):
-    reduced = synthesis.reduce_controller(central, central.nstates - 1)
-    assert np.all(reduced.poles().real > -1e5)
-    discrete = synthesis.discretize(reduced, 1e-3)
+    reduced = synthesis.without_fast_state(central)
+    assert reduced.nstates == central.nstates - 1 and np.all(reduced.poles().real > -1e5)
+    discrete = synthesis.sampled_controller(central, 1e-3)
+    assert np.allclose(discrete.A, synthesis.discretize(reduced, 1e-3).A)
     omega = 2 * np.pi * np.logspace(-1, 2, 300)
     error = np.abs(synthesis.discrete_response(discrete, omega)
                    / freq.siso_response(central, omega) - 1)

@@ -33,11 +33,6 @@ class SampledLoop:
     phase_crossover_rad_s: float
     peak_sensitivity: float
 
-    @property
-    def modulus_margin(self) -> float:
-        """1 / Ms: the smallest distance of the Nyquist curve from -1."""
-        return 1.0 / self.peak_sensitivity
-
 
 def zoh_plant(plant: control.LTI, sample_time_s: float) -> control.StateSpace:
     """The plant as the controller sees it: driven by a zero-order hold, sampled."""

@@ -312,6 +312,42 @@ def discretize(controller: control.StateSpace, sample_time_s: float,
     return control.c2d(control.ss(controller), sample_time_s, method=method)
 
 
+def without_fast_state(controller: control.LTI) -> control.StateSpace:
+    """The controller with its fastest state removed (:func:`reduce_controller` by one state):
+    the pole W3 leaves at -1.5e6 rad/s, which no sampled controller can realise (section 4.6).
+
+    Parameters
+    ----------
+    controller : control.LTI
+        A continuous controller, such as :attr:`Design.controller`.
+
+    Returns
+    -------
+    control.StateSpace
+        The controller with one state fewer, its DC gain kept.
+    """
+    controller = control.ss(controller)
+    return reduce_controller(controller, controller.nstates - 1)
+
+
+def sampled_controller(controller: control.LTI, sample_time_s: float) -> control.StateSpace:
+    """The controller the rig runs: its fast state removed, then Tustin at ``sample_time_s``.
+
+    Parameters
+    ----------
+    controller : control.LTI
+        A continuous controller, such as :attr:`Design.controller`.
+    sample_time_s : float
+        The rig's sample time.
+
+    Returns
+    -------
+    control.StateSpace
+        The discrete controller (:func:`without_fast_state`, then :func:`discretize`).
+    """
+    return discretize(without_fast_state(controller), sample_time_s)
+
+
 def discrete_response(system: control.StateSpace, omega_rad_s: ArrayLike) -> np.ndarray:
     """G(e^{j omega Ts}) of a discrete SISO system on a grid of rad/s."""
     omega = np.asarray(omega_rad_s, dtype=float)

@@ -34,26 +34,6 @@ def reflected_inertia_kg_m2(load_mass_kg: ArrayLike, lead_m: float) -> np.ndarra
     return np.asarray(load_mass_kg, dtype=float) * (lead_m / TWO_PI) ** 2
 
 
-def total_inertia_kg_m2(screw_and_rotor_kg_m2: ArrayLike,
-                        reflected_kg_m2: ArrayLike) -> np.ndarray:
-    """Total inertia on the motor shaft, J_T = J_s + J_L (eq. 3.6)."""
-    return np.asarray(screw_and_rotor_kg_m2, dtype=float) + np.asarray(reflected_kg_m2, float)
-
-
-def spring_force_N(force_part_position_m: ArrayLike, position_part_position_m: ArrayLike,
-                   spring_constant_N_per_m: float) -> np.ndarray:
-    """Force in the series spring, F = k (x_f - x_p) (eq. 3.8)."""
-    x_f = np.asarray(force_part_position_m, dtype=float)
-    x_p = np.asarray(position_part_position_m, dtype=float)
-    return spring_constant_N_per_m * (x_f - x_p)
-
-
-def force_from_angle_N(screw_angle_rad: ArrayLike, spring_constant_N_per_m: float,
-                       lead_m: float) -> np.ndarray:
-    """Spring force from the force part's screw angle with the other end held, eq. (3.10)."""
-    return spring_constant_N_per_m * nut_position_m(screw_angle_rad, lead_m)
-
-
 def force_plant_matrices(p: ForcePlantParameters) -> tuple[np.ndarray, ...]:
     """The matrices A, B, C, D of the force plant, eq. (3.16).
 

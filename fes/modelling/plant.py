@@ -129,12 +129,6 @@ def force_row(rig: CoupledPlant) -> np.ndarray:
     return row
 
 
-def spring_force_N(rig: CoupledPlant, states: np.ndarray) -> np.ndarray:
-    """F = k (x_f - x_p) for states (..., S, 4)."""
-    c_f, c_p = rig.lead_m / TWO_PI, rig.position_lead_m / TWO_PI
-    return rig.spring_constant_N_per_m * (c_f * states[..., 0] - c_p * states[..., 2])
-
-
 def zero_order_hold(a: np.ndarray, b: np.ndarray,
                     sample_time_s: float) -> tuple[np.ndarray, np.ndarray]:
     """Exact ZOH discretization of stacked systems: expm of [[A, B], [0, 0]] Ts, batched."""

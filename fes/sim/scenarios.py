@@ -88,8 +88,8 @@ def make_setup(constants: RigConstants, design: DesignChoices,
     feedforward (``feedforward_gain``, or the filter Fs of eq. 4.44 when it is ``None``)."""
     c = constants
     dt = c.sample_time_s
-    reduced = synthesis.reduce_controller(controller, control.ss(controller).nstates - 1)
-    force = simulate.DiscreteController.from_statespace(synthesis.discretize(reduced, dt))
+    force = simulate.DiscreteController.from_statespace(
+        synthesis.sampled_controller(controller, dt))
     position = simulate.position_pd(c.position_process_gain_rad_per_A_s,
                                     c.position_process_time_constant_s,
                                     design.position_bandwidth_rad_per_s.value,
