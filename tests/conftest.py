@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from fes import cache, data
+from fes.folder.contract import IDENTIFICATION_COLUMNS, header_line
 
 REFERENCE_DATA = data.DEFAULT_DATA_DIR
 
@@ -32,7 +33,7 @@ def write_identification_log(path: Path, samples: int = 500, sample_time_s: floa
     time = np.arange(samples) * sample_time_s
     current = np.where(np.sin(2 * np.pi * 7 * time) >= 0, 0.5, -0.5)
     angle = np.cumsum(current) * sample_time_s * 750.0
-    lines = [f"# {line}" for line in comments] + ["time_s,current_cmd_A,motor_angle_rad"]
+    lines = [f"# {line}" for line in comments] + [header_line(IDENTIFICATION_COLUMNS)]
     lines += [f"{t:.6f},{i:.6f},{a:.9f}" for t, i, a in zip(time, current, angle)]
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path

@@ -140,7 +140,8 @@ def test_the_lti_kernel_imports_nothing_else_of_fes():
 
 def test_the_virtual_rig_and_the_observer_sit_below_the_simulator_and_the_pipeline():
     graph = imports()
-    assert graph["bench.virtual_rig"] <= {"folder.params", "lti.signals", "modelling.plant",
+    assert graph["bench.virtual_rig"] <= {"folder.params", "folder.contract", "lti.signals",
+                                          "modelling.plant",
                                           "sim.simulate", "folder.choices"}
     assert graph["folder.choices"] <= {"lti.weights"}
     assert "sim.simulate" not in graph["sim.observer"]

@@ -23,6 +23,7 @@ from fes import pipeline
 from fes.bench import virtual_rig as rig
 from fes.folder import data
 from fes.sim import scenarios
+from fes.folder.contract import EXPERIMENT_COLUMNS, header_line
 from fes.folder.params import TWO_PI
 
 if TYPE_CHECKING:
@@ -97,8 +98,7 @@ def experiment_texts(folder: Path, recipe: rig.RigRecipe,
         ]
         lines = [f"# {line}" for line in header]
         digits = rig.time_digits(1.0 / setup.sample_time_s)
-        lines.append("time_s,force_ref_N,force_N,current_cmd_A,position_ref_mm,position_mm,"
-                     "position_current_cmd_A")
+        lines.append(header_line(EXPERIMENT_COLUMNS))
         lines += [f"{t:.{digits}f},{fr:.3f},{f:.3f},{i:.5f},{pr:.5f},{pm:.5f},{ip:.5f}" for
                   t, fr, f, i, pr, pm, ip in zip(refs.time_s, force_ref, log["force_N"],
                                                  log["current_cmd_A"],

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fes.folder import choices
+from fes.folder.contract import IDENTIFICATION_COLUMNS, header_line
 from fes.folder.params import TWO_PI
 from fes.lti.signals import random_binary_sequence
 
@@ -316,7 +317,7 @@ def log_text(record: Record, recipe: RigRecipe, total: dict[str, int],
     ]
     if not hide_truth:
         header.append(f"truth: {recipe.truth.describe()}")
-    lines = [f"# {line}" for line in header] + ["time_s,current_cmd_A,motor_angle_rad"]
+    lines = [f"# {line}" for line in header] + [header_line(IDENTIFICATION_COLUMNS)]
     digits = time_digits(recipe.sample_rate_Hz)
     lines += [f"{t:.{digits}f},{i:.4f},{a:.6f}" for t, i, a in
               zip(record.time_s, record.current_cmd_A, record.motor_angle_rad)]

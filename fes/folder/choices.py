@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Any, Callable
+from typing import Any, Callable, Iterable
 
 from typing import TYPE_CHECKING
 
@@ -78,7 +78,18 @@ class GammaPolicy:
 
     def bound(self, optimal_gamma: float) -> float:
         """The bound the rule asks for, given the rig's optimal gamma (the fallback is decided by
-        the synthesis, which knows whether the bound can be met)."""
+        the synthesis, which knows whether the bound can be met).
+
+        Parameters
+        ----------
+        optimal_gamma : float
+            The optimal gamma of the rig's plant and weights.
+
+        Returns
+        -------
+        float
+            ``value`` for the rule ``bound``, else ``value`` times ``optimal_gamma``.
+        """
         return self.value if self.rule == "bound" else self.value * optimal_gamma
 
 
@@ -166,7 +177,20 @@ class DesignChoices:
 def choice_label(choices: "DesignChoices", name: str) -> str:
     """``thesis design choice``, ``book default`` (ours, where the thesis specifies nothing),
     ``thesis's method, this rig's number`` (:func:`by_thesis_method`) or ``this rig's choice``:
-    how the pages name where the choice ``name`` comes from."""
+    how the pages name where the choice ``name`` comes from.
+
+    Parameters
+    ----------
+    choices : DesignChoices
+        A folder's design choices.
+    name : str
+        One of :data:`CHOICE_NAMES`.
+
+    Returns
+    -------
+    str
+        One of the four labels above.
+    """
     if not getattr(choices, name).thesis:
         return "this rig's choice"
     if getattr(choices, name).source.startswith(METHOD_SOURCE):
@@ -332,6 +356,56 @@ def shown(raw: object, limit: int = 40) -> str:
 
 
 Fault = Callable[..., Exception]
+
+
+def value_and_source(raw: Any, key: str, fault: Fault,
+                     extra: tuple[str, ...] = ()) -> tuple[Any, str, dict[str, Any]]:
+    """Unpack one entry of ``rig.toml`` that is ``x`` or ``{ value = x, source = "..." }``.
+
+    The one reader of that form, for the rig's constants, the design choices and the
+    requirements; each checks the value itself.
+
+    Parameters
+    ----------
+    raw : Any
+        The entry as TOML gave it.
+    key : str
+        The key, as a message names it.
+    fault : callable
+        Makes the exception to raise: ``fault(problem, key=..., expected=...)``.
+    extra : tuple of str, optional
+        Fields the table may have besides ``value`` and ``source`` (the constants' ``assumed``).
+
+    Returns
+    -------
+    value : Any
+        The bare value, unchecked.
+    source : str
+        The ``source`` field, or the empty string.
+    fields : dict
+        The ``extra`` fields that were given.
+
+    Raises
+    ------
+    Exception
+        ``fault``'s, for a table with a field not allowed or without ``value``.
+
+    >>> value_and_source({"value": 2.5, "source": "datasheet"}, "lead_mm", ValueError)
+    (2.5, 'datasheet', {})
+    """
+    if not isinstance(raw, dict):
+        return raw, "", {}
+    allowed = ("value", "source") + tuple(extra)
+    unknown = sorted(set(raw) - set(allowed))
+    if unknown:
+        quoted = [f"'{name}'" for name in allowed]
+        raise fault(f"unknown field '{unknown[0]}'", key=key,
+                    expected="only " + (", ".join(quoted[:-1]) + " and " + quoted[-1]))
+    if "value" not in raw:
+        raise fault("the table has no 'value'", key=key,
+                    expected='{ value = <number>, source = "..." }')
+    return raw["value"], str(raw.get("source", "")), {name: raw[name] for name in extra
+                                                       if name in raw}
 """Makes the one-line error: ``fault(problem, key=..., expected=...)``."""
 
 
@@ -382,17 +456,7 @@ def _transfer(raw: Any, key: str, fault: Fault, biproper: bool) -> TransferChoic
 
 def _number(raw: Any, key: str, fault: Fault, low: float, high: float,
             description: str, zero_allowed: bool = False) -> tuple[float, str]:
-    source = ""
-    if isinstance(raw, dict):
-        unknown = sorted(set(raw) - {"value", "source"})
-        if unknown:
-            raise fault(f"unknown field '{unknown[0]}'", key=key,
-                        expected="only 'value' and 'source'")
-        if "value" not in raw:
-            raise fault("the table has no 'value'", key=key,
-                        expected='{ value = <number>, source = "..." }')
-        source = str(raw.get("source", ""))
-        raw = raw["value"]
+    raw, source, _ = value_and_source(raw, key, fault)
     if isinstance(raw, bool) or not isinstance(raw, (int, float)):
         raise fault(f"{shown(raw)} is not a number", key=key,
                     expected=f"a number: {description}")
@@ -473,17 +537,56 @@ DESIGN_KEYS = ("description", "W1", "W2", "W3", "prefilter", "gamma", "feedforwa
 """The keys ``[design]`` may have."""
 
 
-def check_keys(table: Any, section: str, allowed: tuple[str, ...], fault: Fault) -> None:
-    """Fail, in one line naming the key and the likely intended one, unless ``table`` is a
-    table whose every key is ``allowed``."""
+def closest(word: str, candidates: Iterable[str]) -> str | None:
+    """The candidate a misspelt ``word`` most likely meant, for a "did you mean" hint.
+
+    Parameters
+    ----------
+    word : str
+        What the input said (a key, a column, a role).
+    candidates : iterable of str
+        The words it may have meant.
+
+    Returns
+    -------
+    str or None
+        The closest candidate (difflib's ratio at least 0.6), or None when none is close.
+
+    >>> closest("sample_rate_hz", ["sample_rate_Hz", "lead_mm"]), closest("xyz", ["lead_mm"])
+    ('sample_rate_Hz', None)
+    """
     import difflib
 
+    matches = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.6)
+    return matches[0] if matches else None
+
+
+def check_keys(table: Any, section: str, allowed: tuple[str, ...], fault: Fault) -> None:
+    """Fail, in one line naming the key and the likely intended one, unless ``table`` is a
+    table whose every key is ``allowed``.
+
+    Parameters
+    ----------
+    table : Any
+        The TOML value of the section.
+    section : str
+        The section's name, as messages show it.
+    allowed : tuple of str
+        The keys it may have.
+    fault : callable
+        Makes the exception to raise: ``fault(problem, key=..., expected=...)``.
+
+    Raises
+    ------
+    Exception
+        ``fault``'s, for a section that is not a table or has a key not ``allowed``.
+    """
     if not isinstance(table, dict):
         raise fault(f"[{section}] is not a table", key=section)
     for key in table:
         if key not in allowed:
-            hint = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
-            raise fault("unknown key" + (f"; did you mean '{hint[0]}'?" if hint else ""),
+            hint = closest(key, allowed)
+            raise fault("unknown key" + (f"; did you mean '{hint}'?" if hint else ""),
                         key=f"[{section}] {key}", expected="one of " + ", ".join(allowed))
 
 
@@ -492,6 +595,26 @@ def read_design(table: Any, fault: Fault, sample_rate_Hz: float) -> DesignChoice
 
     ``fault(problem, key=..., expected=...)`` makes the error to raise; ``sample_rate_Hz``
     bounds the feedforward band by the Nyquist frequency.
+
+    Parameters
+    ----------
+    table : Any
+        The TOML value of ``[design]``, or ``None``.
+    fault : callable
+        Makes the exception to raise: ``fault(problem, key=..., expected=...)``.
+    sample_rate_Hz : float
+        The rig's sample rate.
+
+    Returns
+    -------
+    DesignChoices
+        The choices, each with its source; the thesis's for every key the table does not give.
+
+    Raises
+    ------
+    Exception
+        ``fault``'s, for an unknown key, a value of the wrong form or out of range, or a feedforward
+        band above the Nyquist frequency.
     """
     choices = thesis_choices()
     if table is None:
@@ -542,7 +665,18 @@ def _toml_string(text: str) -> str:
 
 def toml_lines(design: DesignChoices) -> list[str]:
     """The ``[design]`` table of ``rig.toml`` stating every choice with its source (what the
-    virtual rig writes, and what a lab edits)."""
+    virtual rig writes, and what a lab edits).
+
+    Parameters
+    ----------
+    design : DesignChoices
+        The choices to write.
+
+    Returns
+    -------
+    list of str
+        The table's lines, without line ends, starting with ``[design]``.
+    """
     lines = ["[design]"]
     if design.description:
         lines.append(f"description = {_toml_string(design.description)}")

@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any, Callable, Mapping
 
-from fes.folder.choices import finite_float, shown
+from fes.folder.choices import finite_float, shown, value_and_source
 
 
 @dataclass(frozen=True)
@@ -79,12 +79,7 @@ KEYS = ("description", "force_at_max_speed_N", "max_force_error_N", "bandwidth_H
 
 
 def _number(raw: Any, key: str, fault: Callable[..., Exception]) -> tuple[float, str]:
-    source = ""
-    if isinstance(raw, dict):
-        unknown = sorted(set(raw) - {"value", "source"})
-        if unknown or "value" not in raw:
-            raise fault("not { value = <number>, source = \"...\" }", key=key)
-        source, raw = str(raw.get("source", "")), raw["value"]
+    raw, source, _ = value_and_source(raw, key, fault)
     value = finite_float(raw)
     if value is None or not value > 0:
         raise fault(f"{shown(raw)} is not a positive number", key=key,
