@@ -64,9 +64,10 @@ from fes import settings
 
 import numpy as np
 
-REPOSITORY_ROOT = Path(__file__).resolve().parents[1]
-PACKAGE_DIR = Path(__file__).resolve().parent
-DEFAULT_DIR = REPOSITORY_ROOT / "_build" / ".fes-cache"
+REPOSITORY_ROOT = settings.REPOSITORY_ROOT
+PACKAGE_DIR = settings.PACKAGE_DIR
+DEFAULT_DIR = (REPOSITORY_ROOT / "_build" / ".fes-cache" if settings.IN_CHECKOUT
+               else settings.user_cache_dir())
 DIR_VARIABLE = settings.CACHE_DIR.name
 SWITCH_VARIABLE = settings.CACHE.name
 RUN_VARIABLE = settings.RUN_ID.name
@@ -101,7 +102,7 @@ def cache_dir() -> Path:
     if not chosen:
         return DEFAULT_DIR
     path = Path(chosen).expanduser()
-    return (path if path.is_absolute() else REPOSITORY_ROOT / path).resolve()
+    return (path if path.is_absolute() else settings.base_dir() / path).resolve()
 
 
 # --- what goes into a key ----------------------------------------------------------------------

@@ -19,6 +19,43 @@ from dataclasses import dataclass
 from pathlib import Path
 
 
+PACKAGE_DIR = Path(__file__).resolve().parent
+"""The installed ``fes`` package."""
+REPOSITORY_ROOT = PACKAGE_DIR.parent
+"""The folder above the package: the repository's root when ``fes`` runs from a checkout."""
+IN_CHECKOUT = ((REPOSITORY_ROOT / "pyproject.toml").is_file()
+               and (REPOSITORY_ROOT / "data" / "rig.toml").is_file())
+"""Whether ``fes`` runs from a checkout (the source tree, or an editable install of it). A
+regular install has no repository around it: the reference data then come from the package
+(``fes/reference_data``, the repository's ``data/`` as package data), relative paths in
+``FES_DATA`` and ``FES_CACHE_DIR`` are taken from the working directory, and the stage cache
+lives in the user's cache folder (:func:`user_cache_dir`)."""
+
+
+def base_dir() -> Path:
+    """The folder that relative paths of ``FES_DATA`` and ``FES_CACHE_DIR`` start from.
+
+    Returns
+    -------
+    pathlib.Path
+        The repository's root in a checkout, else the working directory.
+    """
+    return REPOSITORY_ROOT if IN_CHECKOUT else Path.cwd()
+
+
+def user_cache_dir() -> Path:
+    """The stage cache's folder outside a checkout: ``$XDG_CACHE_HOME/fes``, else
+    ``~/.cache/fes``.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder (not created here).
+    """
+    chosen = os.environ.get("XDG_CACHE_HOME", "").strip()
+    return (Path(chosen).expanduser() if chosen else Path.home() / ".cache") / "fes"
+
+
 @dataclass(frozen=True)
 class Setting:
     """One environment variable: its name, what unset means, what it does, who reads it."""
@@ -29,12 +66,13 @@ class Setting:
     read_by: str
 
 
-DATA = Setting("FES_DATA", "the repository's `data/`",
+DATA = Setting("FES_DATA", "the repository's `data/` (installed: the same, shipped in the package)",
                "the data folder the pipeline, the command line and the book read; a relative "
                "path is taken from the working directory where it exists there, else from the "
                "repository root", "fes.folder.data")
-CACHE_DIR = Setting("FES_CACHE_DIR", "`_build/.fes-cache` of the repository",
-                    "the stage cache's folder (relative to the repository root)", "fes.cache")
+CACHE_DIR = Setting("FES_CACHE_DIR", "`_build/.fes-cache` of the repository (installed: "
+                    "`~/.cache/fes`)", "the stage cache's folder (relative to the repository "
+                    "root)", "fes.cache")
 CACHE = Setting("FES_CACHE", "on",
                 "`off` (or `0`, `false`, `no`) computes every stage and keeps nothing",
                 "fes.cache")
