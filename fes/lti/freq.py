@@ -13,14 +13,42 @@ from numpy.typing import ArrayLike
 
 
 def frequency_grid(low_rad_s: float, high_rad_s: float, points: int = 1000) -> np.ndarray:
-    """A logarithmic grid of angular frequencies in rad/s."""
+    """A logarithmic grid of angular frequencies in rad/s.
+
+    Parameters
+    ----------
+    low_rad_s, high_rad_s : float
+        The first and the last frequency, in rad/s (positive).
+    points : int, optional
+        How many frequencies.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``points`` frequencies in rad/s, equally spaced in log frequency.
+    """
     return np.logspace(np.log10(low_rad_s), np.log10(high_rad_s), points)
 
 
 def refined_grid(omega_rad_s: ArrayLike, indices: ArrayLike, points: int = 64) -> np.ndarray:
     """``omega_rad_s`` with a dense log-spaced grid of ``points`` added over the step on either
     side of each index: where a crossing or a peak was found, the sampled answer can then be
-    read off ``points`` times finer without evaluating the whole range that finely."""
+    read off ``points`` times finer without evaluating the whole range that finely.
+
+    Parameters
+    ----------
+    omega_rad_s : array_like
+        The grid, increasing, in rad/s.
+    indices : array_like of int
+        The grid indices to refine around (clipped to the grid).
+    points : int, optional
+        Added frequencies per grid step on each side of an index (``2 points + 1`` per index).
+
+    Returns
+    -------
+    numpy.ndarray
+        The sorted union of the grid and the added frequencies, without repeats.
+    """
     omega = np.asarray(omega_rad_s, dtype=float)
     pieces = [omega]
     for i in np.unique(np.clip(np.asarray(indices, dtype=int), 0, omega.size - 1)):
@@ -44,6 +72,11 @@ def frequency_response(system: control.LTI, omega_rad_s: ArrayLike) -> np.ndarra
     -------
     numpy.ndarray
         Shape ``(n, outputs, inputs)``: C (j omega I - A)^-1 B + D for each frequency.
+
+    Raises
+    ------
+    ValueError
+        If the system is discrete-time.
     """
     omega = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))
     ss = control.ss(system)
@@ -59,7 +92,25 @@ def frequency_response(system: control.LTI, omega_rad_s: ArrayLike) -> np.ndarra
 
 
 def siso_response(system: control.LTI, omega_rad_s: ArrayLike) -> np.ndarray:
-    """G(j omega) of a single-input single-output system as a 1-D complex array."""
+    """G(j omega) of a single-input single-output system as a 1-D complex array.
+
+    Parameters
+    ----------
+    system : control.LTI
+        A continuous-time system with one input and one output.
+    omega_rad_s : array_like
+        Angular frequencies in rad/s, shape ``(n,)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        G(j omega), complex, shape ``(n,)``.
+
+    Raises
+    ------
+    ValueError
+        If the system is not SISO (or, from :func:`frequency_response`, is discrete-time).
+    """
     response = frequency_response(system, omega_rad_s)
     if response.shape[1:] != (1, 1):
         raise ValueError(f"expected a SISO system, got {response.shape[1]}x{response.shape[2]}")
@@ -67,17 +118,50 @@ def siso_response(system: control.LTI, omega_rad_s: ArrayLike) -> np.ndarray:
 
 
 def magnitude_dB(response: ArrayLike) -> np.ndarray:
-    """20 log10 |G|."""
+    """20 log10 |G|.
+
+    Parameters
+    ----------
+    response : array_like
+        Complex response values.
+
+    Returns
+    -------
+    numpy.ndarray
+        The magnitude in dB, of the same shape.
+    """
     return 20.0 * np.log10(np.abs(np.asarray(response)))
 
 
 def phase_deg(response: ArrayLike) -> np.ndarray:
-    """Unwrapped phase of G in degrees (continuous along the grid)."""
+    """Unwrapped phase of G in degrees (continuous along the grid).
+
+    Parameters
+    ----------
+    response : array_like
+        Complex response values along a frequency grid (unwrapped along the last axis).
+
+    Returns
+    -------
+    numpy.ndarray
+        The phase in degrees, of the same shape.
+    """
     return np.degrees(np.unwrap(np.angle(np.asarray(response))))
 
 
 def largest_singular_value(response: ArrayLike) -> np.ndarray:
-    """sigma_bar(G(j omega)) for each frequency of a ``(n, outputs, inputs)`` response (eq. 2.26)."""
+    """sigma_bar(G(j omega)) for each frequency of a ``(n, outputs, inputs)`` response (eq. 2.26).
+
+    Parameters
+    ----------
+    response : array_like
+        A response of shape ``(n, outputs, inputs)`` (:func:`frequency_response`).
+
+    Returns
+    -------
+    numpy.ndarray
+        The largest singular value at each frequency, shape ``(n,)``.
+    """
     return np.linalg.svd(np.asarray(response), compute_uv=False)[..., 0]
 
 
@@ -86,6 +170,13 @@ def hinf_norm_by_sweep(system: control.LTI, omega_rad_s: ArrayLike) -> tuple[flo
 
     A grid gives a lower bound of the true norm; the peak frequency is returned so the grid can
     be refined around it.
+
+    Parameters
+    ----------
+    system : control.LTI
+        A continuous-time system.
+    omega_rad_s : array_like
+        The frequency grid in rad/s.
 
     Returns
     -------

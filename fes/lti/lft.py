@@ -30,6 +30,11 @@ def lower_lft_response(plant: ArrayLike, controller: ArrayLike) -> np.ndarray:
     controller
         K(j omega), shape ``(..., n_u, n_y)``; the last ``n_y`` outputs and ``n_u`` inputs of P
         are its channels.
+
+    Returns
+    -------
+    numpy.ndarray
+        F_l(P, K)(j omega), shape ``(..., p - n_y, q - n_u)``.
     """
     plant = np.asarray(plant, dtype=complex)
     controller = np.asarray(controller, dtype=complex)
@@ -45,6 +50,18 @@ def upper_lft_response(system: ArrayLike, delta: ArrayLike) -> np.ndarray:
 
     ``delta`` has shape ``(..., q1, p1)``: it closes the first ``p1`` outputs of N back onto its
     first ``q1`` inputs.
+
+    Parameters
+    ----------
+    system : array_like
+        N(j omega), shape ``(..., p, q)``.
+    delta : array_like
+        Delta(j omega), shape ``(..., q1, p1)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        F_u(N, Delta)(j omega), shape ``(..., p - p1, q - q1)``.
     """
     system = np.asarray(system, dtype=complex)
     delta = np.asarray(delta, dtype=complex)
@@ -60,6 +77,18 @@ def lower_lft(plant: control.StateSpace, controller: control.StateSpace) -> cont
 
     The controller's outputs feed the last inputs of the plant and its inputs are the last outputs
     of the plant. Requires I - D22 Dk to be invertible (a well-posed loop).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The generalized plant P.
+    controller : control.StateSpace
+        The controller K, its inputs the last outputs of P and its outputs the last inputs of P.
+
+    Returns
+    -------
+    control.StateSpace
+        The closed loop from P's remaining inputs to its remaining outputs.
     """
     plant = control.ss(plant)
     controller = control.ss(controller)

@@ -47,6 +47,18 @@ def stability_margins(omega_rad_s: ArrayLike, loop_response: ArrayLike) -> Margi
     Among several crossings the smallest margin is returned, as ``control.stability_margins``
     does. The accuracy is set by the grid: a few thousand log-spaced points give margins to
     better than 0.01 dB and 0.01 deg for smooth loops.
+
+    Parameters
+    ----------
+    omega_rad_s : array_like
+        The frequency grid in rad/s, increasing.
+    loop_response : array_like
+        L(j omega) on that grid, complex.
+
+    Returns
+    -------
+    Margins
+        The gain margin (a factor) and the phase margin with their crossover frequencies.
     """
     omega = np.asarray(omega_rad_s, dtype=float)
     loop = np.asarray(loop_response, dtype=complex)
@@ -103,7 +115,22 @@ class Bandwidths:
 def bandwidths(omega_rad_s: ArrayLike, loop_response: ArrayLike,
                prefilter_response: ArrayLike) -> Bandwidths:
     """The :class:`Bandwidths` of L on an increasing grid (``inf`` or ``nan`` where a level is
-    never crossed)."""
+    never crossed).
+
+    Parameters
+    ----------
+    omega_rad_s : array_like
+        The frequency grid in rad/s, increasing.
+    loop_response : array_like
+        L(j omega) on that grid, complex.
+    prefilter_response : array_like
+        F(j omega) of the reference prefilter on that grid.
+
+    Returns
+    -------
+    Bandwidths
+        omega_B, omega_BT, the tracking bandwidth of F T and that of F alone, in Hz.
+    """
     omega = np.asarray(omega_rad_s, dtype=float)
     loop = np.asarray(loop_response, dtype=complex)
     prefilter = np.asarray(prefilter_response, dtype=complex)

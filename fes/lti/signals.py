@@ -37,6 +37,11 @@ def random_binary_sequence(samples: int, band: tuple[float, float] = (0.0, 1.0),
     numpy.ndarray
         ``samples`` values, each ``levels[0]`` or ``levels[1]``.
 
+    Raises
+    ------
+    ValueError
+        If ``band`` is not ``0 <= low < high <= 1``.
+
     Examples
     --------
     >>> u = random_binary_sequence(1000, (0.0, 0.1), (-0.5, 0.5), rng=1)
@@ -63,7 +68,22 @@ def random_binary_sequence(samples: int, band: tuple[float, float] = (0.0, 1.0),
 
 def white_noise(samples: int, std: float = 1.0,
                 rng: np.random.Generator | int | None = None) -> np.ndarray:
-    """Zero-mean Gaussian white noise of standard deviation ``std``."""
+    """Zero-mean Gaussian white noise of standard deviation ``std``.
+
+    Parameters
+    ----------
+    samples : int
+        Length of the sequence.
+    std : float, optional
+        The standard deviation, in the signal's unit.
+    rng : numpy.random.Generator or int or None, optional
+        A numpy ``Generator`` or a seed.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``samples`` values.
+    """
     return std * np.random.default_rng(rng).standard_normal(samples)
 
 
@@ -71,6 +91,13 @@ def amplitude_spectrum(signal: np.ndarray, sample_rate_Hz: float) -> tuple[np.nd
     """The single-sided amplitude spectrum 2 |X(f)| / N of a real signal (thesis Figure 3.9).
 
     The mean is removed first so that the DC bin shows only what varies.
+
+    Parameters
+    ----------
+    signal : numpy.ndarray
+        The samples, real.
+    sample_rate_Hz : float
+        The sample rate.
 
     Returns
     -------
@@ -84,6 +111,17 @@ def amplitude_spectrum(signal: np.ndarray, sample_rate_Hz: float) -> tuple[np.nd
 
 
 def switching_count(signal: np.ndarray) -> int:
-    """How many times a signal changes value between consecutive samples."""
+    """How many times a signal changes value between consecutive samples.
+
+    Parameters
+    ----------
+    signal : numpy.ndarray
+        The samples.
+
+    Returns
+    -------
+    int
+        The number of consecutive pairs that differ.
+    """
     values = np.asarray(signal, dtype=float)
     return int(np.count_nonzero(np.diff(values) != 0.0))

@@ -43,6 +43,18 @@ def prefilter_step(prefilter: control.TransferFunction, step_N: float) -> Prefil
     ``step a / b`` and then rises with rate ``step (1 - a / b) / b`` at most; the general case is
     evaluated from the state-space form: after the jump, the rate is ``C x'`` with ``x' = A x + B``,
     largest at ``t = 0+`` for a stable first-order filter and found on a fine grid otherwise.
+
+    Parameters
+    ----------
+    prefilter : control.TransferFunction
+        The prefilter F, stable.
+    step_N : float
+        The size of the force step.
+
+    Returns
+    -------
+    PrefilterStep
+        The step, the jump the filter passes at once and its largest rate afterwards.
     """
     ss = control.ss(prefilter)
     a, b, c, d = (np.asarray(m, dtype=float) for m in (ss.A, ss.B, ss.C, ss.D))
@@ -68,6 +80,27 @@ def performance_weight(peak_sensitivity: float, bandwidth_rad_s: float,
     M at high frequency (the peak sensitivity, and with it the modulus margin 1 / M), and a
     crossing of 1 near omega_B (the feedback bandwidth). ``order`` n > 1 makes the template
     steeper between the two levels.
+
+    Parameters
+    ----------
+    peak_sensitivity : float
+        M, the largest |S| allowed at high frequency (greater than 1).
+    bandwidth_rad_s : float
+        omega_B, where the template crosses 1.
+    low_frequency_sensitivity : float
+        A, the largest |S| allowed at low frequency (``0 <= A < 1``).
+    order : int, optional
+        n, the order of the weight.
+
+    Returns
+    -------
+    control.TransferFunction
+        w_P(s).
+
+    Raises
+    ------
+    ValueError
+        If M <= 1 or A is outside [0, 1).
     """
     if peak_sensitivity <= 1.0 or not 0.0 <= low_frequency_sensitivity < 1.0:
         raise ValueError("need M > 1 and 0 <= A < 1")
