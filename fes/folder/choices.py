@@ -327,6 +327,16 @@ def finite_float(raw: object) -> float | None:
     finite float value: an integer too large for a float (TOML integers have any number of
     digits), ``inf`` or ``nan``.
 
+    Parameters
+    ----------
+    raw : object
+        A value as TOML (or any input) gave it.
+
+    Returns
+    -------
+    float or None
+        The finite float, or ``None``.
+
     >>> finite_float(3), finite_float(True), finite_float(10**400), finite_float(float("nan"))
     (3.0, None, None, None)
     """
@@ -342,6 +352,18 @@ def finite_float(raw: object) -> float | None:
 def shown(raw: object, limit: int = 40) -> str:
     """A value of ``rig.toml`` (or of any input) as a message shows it: its ``repr``, or, when that is longer than
     ``limit`` characters (an integer of 400 digits, a long list), what it is and how long.
+
+    Parameters
+    ----------
+    raw : object
+        The value.
+    limit : int, optional
+        The longest ``repr`` shown whole, in characters (and the digits of an integer shown).
+
+    Returns
+    -------
+    str
+        The text a message shows.
 
     >>> shown(1.5), shown(10**400), shown("x" * 50)
     ('1.5', 'an integer of 401 digits', 'a str of 52 characters')

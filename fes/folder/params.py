@@ -54,7 +54,18 @@ class KeySpec:
         return f"[{self.section}] {self.key}"
 
     def admits(self, value: float) -> bool:
-        """Whether ``value`` (in the file's unit) lies in the allowed range."""
+        """Whether ``value`` (in the file's unit) lies in the allowed range.
+
+        Parameters
+        ----------
+        value : float
+            A value in the unit of ``rig.toml``.
+
+        Returns
+        -------
+        bool
+            True inside ``(low, high]`` (``[low, high]`` where zero is allowed).
+        """
         above = value >= self.low if self.zero_allowed else value > self.low
         return above and value <= self.high
 
@@ -231,6 +242,11 @@ def inertia_and_damping(torque_constant_Nm_per_A: float, process_gain_rad_per_A_
     inertia_kg_m2, damping_N_m_s
         J = Tp1 kt / Kp and B = kt / Kp.
 
+    Raises
+    ------
+    ValueError
+        If the process gain or time constant is not positive.
+
     Examples
     --------
     >>> J, B = inertia_and_damping(1.1, 750.0, 0.054)
@@ -245,7 +261,27 @@ def inertia_and_damping(torque_constant_Nm_per_A: float, process_gain_rad_per_A_
 
 def force_plant_parameters(constants: RigConstants, process_gain_rad_per_A_s: float,
                            process_time_constant_s: float) -> ForcePlantParameters:
-    """The force plant's parameters from the rig constants and a process model (eq. 3.26)."""
+    """The force plant's parameters from the rig constants and a process model (eq. 3.26).
+
+    Parameters
+    ----------
+    constants : RigConstants
+        The rig constants (kt, spring constant, lead).
+    process_gain_rad_per_A_s : float
+        Kp of eq. (3.23).
+    process_time_constant_s : float
+        Tp1 of eq. (3.23).
+
+    Returns
+    -------
+    ForcePlantParameters
+        kt, J, B, k and the lead, in SI units.
+
+    Raises
+    ------
+    ValueError
+        If the process gain or time constant is not positive (:func:`inertia_and_damping`).
+    """
     inertia, damping = inertia_and_damping(constants.torque_constant_Nm_per_A,
                                            process_gain_rad_per_A_s, process_time_constant_s)
     return ForcePlantParameters(
@@ -262,6 +298,21 @@ def nominal_force_plant_parameters(constants: RigConstants) -> ForcePlantParamet
 
     This is the model used while a data folder holds no identification logs; once it does, the
     identified Kp and Tp1 take its place.
+
+    Parameters
+    ----------
+    constants : RigConstants
+        The rig constants, with the nominal Kp and Tp1 of ``rig.toml``.
+
+    Returns
+    -------
+    ForcePlantParameters
+        The force plant of that process model (:func:`force_plant_parameters`).
+
+    Raises
+    ------
+    ValueError
+        If ``rig.toml`` gives no nominal process model.
     """
     if constants.nominal_process_gain_rad_per_A_s is None or (
             constants.nominal_process_time_constant_s is None):
@@ -271,12 +322,35 @@ def nominal_force_plant_parameters(constants: RigConstants) -> ForcePlantParamet
 
 
 def assumed_keys(constants: RigConstants) -> list[str]:
-    """The ``rig.toml`` keys whose values are marked assumed, as ``[section] key``."""
+    """The ``rig.toml`` keys whose values are marked assumed, as ``[section] key``.
+
+    Parameters
+    ----------
+    constants : RigConstants
+        The rig constants.
+
+    Returns
+    -------
+    list of str
+        The keys in the order of :data:`RIG_KEYS`.
+    """
     return [spec.where for spec in RIG_KEYS if spec.field in constants.assumed]
 
 
 def describe_constants(constants: RigConstants) -> list[dict[str, object]]:
-    """One row per ``rig.toml`` key: the value in the file's unit, what it is, and its source."""
+    """One row per ``rig.toml`` key: the value in the file's unit, what it is, and its source.
+
+    Parameters
+    ----------
+    constants : RigConstants
+        The rig constants.
+
+    Returns
+    -------
+    list of dict
+        ``key``, ``value`` (``None`` when not given), ``description``, ``source`` and ``assumed``
+        for each key of :data:`RIG_KEYS`.
+    """
     rows = []
     for spec in RIG_KEYS:
         value = getattr(constants, spec.field)

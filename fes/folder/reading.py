@@ -54,7 +54,18 @@ class Log:
     sources: Mapping[str, ColumnSource] = field(default_factory=lambda: MappingProxyType({}))
 
     def source(self, column: str) -> ColumnSource:
-        """Where ``column`` came from (the contract's own header in its unit, if unknown)."""
+        """Where ``column`` came from (the contract's own header in its unit, if unknown).
+
+        Parameters
+        ----------
+        column : str
+            A contract column of the log.
+
+        Returns
+        -------
+        ColumnSource
+            The export's header, unit factor and sign it was read with.
+        """
         return self.sources.get(column) or ColumnSource(column, 1.0, contract_unit(column))
 
     def __getitem__(self, column: str) -> np.ndarray:
@@ -89,6 +100,39 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
     :data:`SAMPLE_TIME_TOLERANCE`. ``settings`` (``[csv]`` and ``[columns.*]`` of ``rig.toml``)
     say how a lab's own export names its columns, in which units, with which delimiter and
     decimal mark; the log is converted to the contract's columns and units as it is read.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The CSV file.
+    columns : tuple of str
+        The contract's columns for the log's kind (:data:`~fes.folder.contract.IDENTIFICATION_COLUMNS`
+        or :data:`~fes.folder.contract.EXPERIMENT_COLUMNS`).
+    sample_rate_Hz : float
+        The rig's sample rate, which ``time_s`` must follow.
+    name : str
+        The log's name as ``rig.toml`` lists it.
+    kind : str
+        ``identification`` or ``experiments``.
+    role : str
+        ``estimation`` or ``validation``, or the experiment's scenario.
+    display : str or None, optional
+        The file as messages name it (default: ``path``).
+    min_samples : int, optional
+        The fewest data rows allowed.
+    settings : ImportSettings or None, optional
+        The folder's import settings (default: the contract's own format).
+
+    Returns
+    -------
+    Log
+        The columns in the contract's units, read-only, with the header's comment lines and where
+        each column came from.
+
+    Raises
+    ------
+    RigDataError
+        For any of the faults above, naming file, line and column.
     """
     settings = settings or ImportSettings()
     mapping = settings.column_map(kind)
@@ -324,7 +368,25 @@ def _check_unit_row(units: list[str], header: list[str], source: Mapping[str, st
 
 def read_text(path: Path, where: str) -> str:
     """The text of a data file, or one line on why it is not UTF-8 text (a binary file, a
-    spreadsheet, UTF-16, or another encoding)."""
+    spreadsheet, UTF-16, or another encoding).
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file.
+    where : str
+        The file as messages name it.
+
+    Returns
+    -------
+    str
+        The text, a leading byte-order mark removed.
+
+    Raises
+    ------
+    RigDataError
+        If the file cannot be read or is not UTF-8 text.
+    """
     try:
         content = path.read_bytes()
     except OSError as exc:

@@ -34,7 +34,18 @@ class Requirement:
     thesis: bool = True
 
     def met_by(self, ours: float) -> bool:
-        """Whether ``ours`` meets the bound (a value that is not finite meets nothing)."""
+        """Whether ``ours`` meets the bound (a value that is not finite meets nothing).
+
+        Parameters
+        ----------
+        ours : float
+            Our value of the quantity.
+
+        Returns
+        -------
+        bool
+            Whether it is finite and on the right side of the bound.
+        """
         if not math.isfinite(ours):
             return False
         return ours >= self.bound if self.relation == ">=" else ours <= self.bound
@@ -88,7 +99,25 @@ def _number(raw: Any, key: str, fault: Callable[..., Exception]) -> tuple[float,
 
 
 def read_requirements(table: Any, fault: Callable[..., Exception]) -> Requirements:
-    """The requirements of a ``[requirements]`` table (``None``: the thesis's)."""
+    """The requirements of a ``[requirements]`` table (``None``: the thesis's).
+
+    Parameters
+    ----------
+    table : Any
+        The TOML value of ``[requirements]``, or ``None``.
+    fault : callable
+        Makes the exception to raise: ``fault(problem, key=..., expected=...)``.
+
+    Returns
+    -------
+    Requirements
+        The thesis's requirements with the table's bounds in their place.
+
+    Raises
+    ------
+    Exception
+        ``fault``'s, for an unknown key or a bound that is not a positive number.
+    """
     from fes.folder.choices import check_keys
 
     chosen = thesis_requirements()
@@ -136,7 +165,20 @@ class RequirementResult:
 
 
 def check(requirements: Requirements, values: Mapping[str, float]) -> list[RequirementResult]:
-    """Each requirement against our value of it (``values``: the computed values by key)."""
+    """Each requirement against our value of it (``values``: the computed values by key).
+
+    Parameters
+    ----------
+    requirements : Requirements
+        The requirements.
+    values : Mapping of str to float
+        Our computed values by dotted key.
+
+    Returns
+    -------
+    list of RequirementResult
+        Each requirement with our value (``None`` where not computed) and whether it is met.
+    """
     results = []
     for requirement in requirements.items:
         ours = values.get(requirement.value)

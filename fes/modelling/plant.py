@@ -70,6 +70,29 @@ def coupled_rig(torque_constant_Nm_per_A: ArrayLike, inertia_kg_m2: ArrayLike,
     motor's nominal constant ``kt_p``; without it, ``torque_constant_Nm_per_A`` must be one value,
     the same motor at each end. A batch of force parts needs the nominal ``kt_p`` given, so that
     the position part never depends on which sample comes first.
+
+    Parameters
+    ----------
+    torque_constant_Nm_per_A, inertia_kg_m2, damping_N_m_s, spring_constant_N_per_m : array_like
+        The force part's kt, J, B and the spring's k, each a value or one per sample.
+    lead_m : float
+        The force screw's lead.
+    position_gain_rad_per_A_s, position_time_constant_s : float
+        K2 and T2 of the position part's P2.
+    position_lead_m : float
+        The position screw's lead.
+    position_torque_constant_Nm_per_A : float or None, optional
+        The position motor's nominal kt (default: the force part's single value).
+
+    Returns
+    -------
+    CoupledPlant
+        Every per-sample parameter as a read-only array of S values.
+
+    Raises
+    ------
+    ValueError
+        For a batch of torque constants without ``position_torque_constant_Nm_per_A``.
     """
     kt = np.atleast_1d(np.asarray(torque_constant_Nm_per_A, dtype=float))
     if position_torque_constant_Nm_per_A is None:
@@ -98,7 +121,18 @@ def coupled_rig(torque_constant_Nm_per_A: ArrayLike, inertia_kg_m2: ArrayLike,
 
 def rig_matrices(rig: CoupledPlant) -> tuple[np.ndarray, np.ndarray]:
     """Continuous A (S, 4, 4) and B (S, 4, 2) of the coupled rig, states
-    ``[theta_f, omega_f, theta_p, omega_p]``, inputs ``[i_f, i_p]``."""
+    ``[theta_f, omega_f, theta_p, omega_p]``, inputs ``[i_f, i_p]``.
+
+    Parameters
+    ----------
+    rig : CoupledPlant
+        The coupled plant, S parameter samples.
+
+    Returns
+    -------
+    a, b : numpy.ndarray
+        A of shape (S, 4, 4) and B of shape (S, 4, 2).
+    """
     kt = rig.torque_constant_Nm_per_A
     j, b, k = rig.inertia_kg_m2, rig.damping_N_m_s, rig.spring_constant_N_per_m
     c_f, c_p = rig.lead_m / TWO_PI, rig.position_lead_m / TWO_PI
@@ -120,7 +154,18 @@ def rig_matrices(rig: CoupledPlant) -> tuple[np.ndarray, np.ndarray]:
 
 
 def force_row(rig: CoupledPlant) -> np.ndarray:
-    """The spring force as a row of the state, F = k (c_f theta_f - c_p theta_p): (S, 4)."""
+    """The spring force as a row of the state, F = k (c_f theta_f - c_p theta_p): (S, 4).
+
+    Parameters
+    ----------
+    rig : CoupledPlant
+        The coupled plant, S parameter samples.
+
+    Returns
+    -------
+    numpy.ndarray
+        C of the force output, shape (S, 4).
+    """
     c_f, c_p = rig.lead_m / TWO_PI, rig.position_lead_m / TWO_PI
     k = np.asarray(rig.spring_constant_N_per_m, dtype=float).reshape(-1)
     row = np.zeros((k.size, 4))
@@ -131,7 +176,22 @@ def force_row(rig: CoupledPlant) -> np.ndarray:
 
 def zero_order_hold(a: np.ndarray, b: np.ndarray,
                     sample_time_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact ZOH discretization of stacked systems: expm of [[A, B], [0, 0]] Ts, batched."""
+    """Exact ZOH discretization of stacked systems: expm of [[A, B], [0, 0]] Ts, batched.
+
+    Parameters
+    ----------
+    a : numpy.ndarray
+        Continuous A, shape (..., n, n).
+    b : numpy.ndarray
+        Continuous B, shape (..., n, m).
+    sample_time_s : float
+        The sample time.
+
+    Returns
+    -------
+    ad, bd : numpy.ndarray
+        The discrete matrices, of the same shapes.
+    """
     n, m = a.shape[-1], b.shape[-1]
     block = np.zeros(a.shape[:-2] + (n + m, n + m))
     block[..., :n, :n] = a * sample_time_s

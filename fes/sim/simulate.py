@@ -30,10 +30,26 @@ class ForceEstimator(Protocol):
 
     def correct(self, state: np.ndarray,
                 measured_N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The state after the reading of this sample, and the force estimate it gives."""
+        """The state after the reading of this sample, and the force estimate it gives.
+
+        Parameters
+        ----------
+        state : numpy.ndarray
+            The observer's state, (S, order).
+        measured_N : numpy.ndarray
+            The load cell's reading of this sample, (S,).
+        """
 
     def predict(self, state: np.ndarray, currents_A: np.ndarray) -> np.ndarray:
-        """The state at the next sample, given the currents (S, 2) held over this one."""
+        """The state at the next sample, given the currents (S, 2) held over this one.
+
+        Parameters
+        ----------
+        state : numpy.ndarray
+            The observer's state, (S, order).
+        currents_A : numpy.ndarray
+            The force and position currents held over this sample, (S, 2).
+        """
 
 
 @dataclass(frozen=True)
@@ -47,6 +63,18 @@ class DiscreteController:
 
     @classmethod
     def from_statespace(cls, system) -> "DiscreteController":
+        """The controller of a discrete single-input single-output state-space system.
+
+        Parameters
+        ----------
+        system : control.StateSpace
+            A discrete SISO system (its sample time is not checked here).
+
+        Returns
+        -------
+        DiscreteController
+            Its A, B (as a vector), C (as a vector) and D, the arrays read-only.
+        """
         matrices = [np.array(system.A, float), np.array(system.B, float)[:, 0],
                     np.array(system.C, float)[0]]
         for matrix in matrices:
@@ -66,6 +94,24 @@ def position_pd(gain_rad_per_A_s: float, time_constant_s: float, bandwidth_rad_s
     The gains place the closed-loop poles of K2 (Kp + Kd s) / (s (T2 s + 1)) at
     ``s^2 + 2 zeta w s + w^2``: ``Kp = w^2 T2 / K2`` and ``Kd = (2 zeta w T2 - 1) / K2``. The
     derivative is filtered by 1 / (tau s + 1) and the whole discretized by Tustin.
+
+    Parameters
+    ----------
+    gain_rad_per_A_s, time_constant_s : float
+        K2 and T2 of the position part's P2 (eq. 4.43).
+    bandwidth_rad_s : float
+        w, the closed loop's natural frequency.
+    damping_ratio : float
+        zeta.
+    derivative_filter_s : float
+        tau, the derivative filter's time constant.
+    sample_time_s : float
+        The sample time.
+
+    Returns
+    -------
+    DiscreteController
+        The PD controller discretized by Tustin.
     """
     import control
 
@@ -77,7 +123,22 @@ def position_pd(gain_rad_per_A_s: float, time_constant_s: float, bandwidth_rad_s
 
 
 def rate_limit(signal: np.ndarray, largest_rate: float, sample_time_s: float) -> np.ndarray:
-    """The signal followed with a slope of at most ``largest_rate`` per second (causal)."""
+    """The signal followed with a slope of at most ``largest_rate`` per second (causal).
+
+    Parameters
+    ----------
+    signal : numpy.ndarray
+        The samples to follow, (T,).
+    largest_rate : float
+        The largest slope, in the signal's unit per second.
+    sample_time_s : float
+        The sample time.
+
+    Returns
+    -------
+    numpy.ndarray
+        The rate-limited signal, starting at ``signal[0]``.
+    """
     values = np.asarray(signal, dtype=float)
     out = np.empty_like(values)
     step = largest_rate * sample_time_s
@@ -97,6 +158,22 @@ def shape_position_command(target_m: np.ndarray, speed_limit_m_per_s: float,
     toward the target at the largest speed from which it can still stop in time; on arrival the
     last fraction of a step is absorbed in one sample, the only place where the acceleration may
     exceed its limit (by the rounding of the final step).
+
+    Parameters
+    ----------
+    target_m : numpy.ndarray
+        The target position at each sample.
+    speed_limit_m_per_s : float
+        The largest speed.
+    acceleration_limit_m_per_s2 : float
+        The largest acceleration.
+    sample_time_s : float
+        The sample time.
+
+    Returns
+    -------
+    numpy.ndarray
+        The shaped command, starting at ``target_m[0]``.
     """
     target = np.asarray(target_m, dtype=float)
     out = np.empty_like(target)
@@ -123,7 +200,26 @@ def shape_position_command(target_m: np.ndarray, speed_limit_m_per_s: float,
 
 def overshoot_pct(time_s: np.ndarray, response: np.ndarray, start_s: float, final: float,
                   initial: float = 0.0) -> float:
-    """Largest excursion beyond the final value after ``start_s``, in % of the step."""
+    """Largest excursion beyond the final value after ``start_s``, in % of the step.
+
+    Parameters
+    ----------
+    time_s : numpy.ndarray
+        The time of each sample.
+    response : numpy.ndarray
+        The response.
+    start_s : float
+        When the step starts.
+    final : float
+        The step's final value.
+    initial : float, optional
+        Its initial value.
+
+    Returns
+    -------
+    float
+        The overshoot in % of the step (0 without one).
+    """
     after = np.asarray(time_s) >= start_s
     step = final - initial
     return float(100.0 * max(0.0, np.max((np.asarray(response)[after] - final) * np.sign(step)))
@@ -177,6 +273,26 @@ def settling_time_s(time_s: np.ndarray, response: np.ndarray, reference_done_s: 
     reached its final value; the response's own lag is measured from there, up to its last entry
     into the band, interpolated between the samples either side (:func:`last_exit_s`). Samples
     from ``until_s`` on (a later disturbance) are ignored.
+
+    Parameters
+    ----------
+    time_s : numpy.ndarray
+        The time of each sample.
+    response : numpy.ndarray
+        The response.
+    reference_done_s : float
+        When the reference reached its final value.
+    target : float or numpy.ndarray
+        The final value, or the reference at each sample.
+    band : float
+        The half-width of the band, in the response's unit.
+    until_s : float, optional
+        Samples from this time on are ignored.
+
+    Returns
+    -------
+    float
+        The settling time in s (0 when the response never leaves the band).
     """
     time = np.asarray(time_s)
     window = (time >= reference_done_s) & (time < until_s)
@@ -187,7 +303,22 @@ def settling_time_s(time_s: np.ndarray, response: np.ndarray, reference_done_s: 
 
 def largest_deviation(time_s: np.ndarray, response: np.ndarray, reference: np.ndarray,
                       start_s: float) -> float:
-    """Largest |response - reference| after ``start_s``; over every run of a batch (S, T) too."""
+    """Largest |response - reference| after ``start_s``; over every run of a batch (S, T) too.
+
+    Parameters
+    ----------
+    time_s : numpy.ndarray
+        The time of each sample, (T,).
+    response, reference : numpy.ndarray
+        The response and the reference, (T,) or (S, T).
+    start_s : float
+        The first time counted.
+
+    Returns
+    -------
+    float
+        The largest absolute difference.
+    """
     after = np.asarray(time_s) >= start_s
     return float(np.max(np.abs(np.asarray(response)[..., after]
                                - np.asarray(reference)[..., after])))
@@ -196,7 +327,24 @@ def largest_deviation(time_s: np.ndarray, response: np.ndarray, reference: np.nd
 def recovery_time_s(time_s: np.ndarray, response: np.ndarray, reference: np.ndarray,
                     start_s: float, threshold: float) -> float:
     """Time after ``start_s`` until |response - reference| stays below ``threshold``, its last
-    crossing interpolated between samples (:func:`last_exit_s`)."""
+    crossing interpolated between samples (:func:`last_exit_s`).
+
+    Parameters
+    ----------
+    time_s : numpy.ndarray
+        The time of each sample.
+    response, reference : numpy.ndarray
+        The response and the reference.
+    start_s : float
+        When the disturbance starts.
+    threshold : float
+        The error that counts as recovered, in the response's unit.
+
+    Returns
+    -------
+    float
+        The recovery time in s (0 when the error never exceeds the threshold).
+    """
     time = np.asarray(time_s)
     error = np.abs(np.asarray(response) - np.asarray(reference))
     exit_s = last_exit_s(time, error - threshold, time >= start_s)
@@ -237,6 +385,26 @@ def closed_loop_matrix(rig: CoupledPlant, force_controller: DiscreteController,
     observer]``; the loop is the one :func:`simulate` runs without its current limits, noise and
     references. Its eigenvalues decide stability: a run is stable when all lie inside the unit
     circle, whatever its length, so a slow divergence or a growing oscillation cannot pass.
+
+    Parameters
+    ----------
+    rig : CoupledPlant
+        The coupled plant, S parameter samples.
+    force_controller, position_controller : DiscreteController
+        The two loops' discrete controllers.
+    sample_time_s : float
+        The sample time.
+    feedforward_gain : float, optional
+        The constant feedforward of eq. (4.45).
+    feedforward_filter : DiscreteController or None, optional
+        The feedforward filter of eq. (4.44).
+    force_observer : ForceEstimator or None, optional
+        A force observer feeding the force controller.
+
+    Returns
+    -------
+    numpy.ndarray
+        One closed-loop matrix per sample, (S, N, N).
     """
     return _closed_loop(rig, force_controller, position_controller, sample_time_s,
                         feedforward_gain, feedforward_filter, force_observer)[0]
@@ -253,6 +421,24 @@ def plant_input_loop(rig: CoupledPlant, force_controller: DiscreteController,
     itself is the loop's output, and an observer, which predicts with the *commanded* current,
     keeps receiving it. This is where a perturbation of the plant or a delay acts, so its margins
     are the ones that matter for robustness, and an observer changes them (Doyle, 1978).
+
+    Parameters
+    ----------
+    rig : CoupledPlant
+        The coupled plant, S parameter samples.
+    force_controller, position_controller : DiscreteController
+        The two loops' discrete controllers.
+    sample_time_s : float
+        The sample time.
+    omega_rad_s : numpy.ndarray
+        Angular frequencies in rad/s.
+    force_observer : ForceEstimator or None, optional
+        A force observer feeding the force controller.
+
+    Returns
+    -------
+    numpy.ndarray
+        L(e^{j omega T}) at each frequency, complex.
     """
     m, current_f, force_input = _closed_loop(rig, force_controller, position_controller,
                                              sample_time_s, 0.0, None, force_observer)[:3]
@@ -324,7 +510,18 @@ def _closed_loop(rig: CoupledPlant, force_controller: DiscreteController,
 
 def spectral_radius(matrices: np.ndarray) -> np.ndarray:
     """Largest eigenvalue modulus of each matrix of a batch (S, N, N); ``inf`` where a matrix
-    is not finite."""
+    is not finite.
+
+    Parameters
+    ----------
+    matrices : numpy.ndarray
+        A batch of square matrices, (S, N, N).
+
+    Returns
+    -------
+    numpy.ndarray
+        The spectral radius of each, (S,).
+    """
     matrices = np.asarray(matrices, dtype=float)
     finite = np.all(np.isfinite(matrices), axis=(-2, -1))
     radius = np.full(matrices.shape[0], np.inf)
@@ -335,7 +532,18 @@ def spectral_radius(matrices: np.ndarray) -> np.ndarray:
 
 def unstable_runs(spectral_radius_: np.ndarray) -> int:
     """Samples of a batch whose sampled closed loop has an eigenvalue on or outside the unit
-    circle (:func:`closed_loop_matrix`, :func:`spectral_radius`)."""
+    circle (:func:`closed_loop_matrix`, :func:`spectral_radius`).
+
+    Parameters
+    ----------
+    spectral_radius_ : numpy.ndarray
+        The spectral radii of a batch (:func:`spectral_radius`).
+
+    Returns
+    -------
+    int
+        How many are 1 or more (or not a number).
+    """
     radius = np.atleast_1d(np.asarray(spectral_radius_, dtype=float))
     return int(np.count_nonzero(~(radius < 1.0)))
 
