@@ -34,7 +34,13 @@ class Panel:
     timings_ms: list
 
     def set(self, **values: float) -> None:
-        """Move sliders programmatically (as a reader would), e.g. ``set(gamma=1.2)``."""
+        """Move sliders programmatically (as a reader would), e.g. ``set(gamma=1.2)``.
+
+        Parameters
+        ----------
+        **values : float
+            Slider names (``w1_gain``, ``w2_gain``, ``w3_gain``, ``gamma``) to their new values.
+        """
         for name, value in values.items():
             self.sliders[name].value = value
 
@@ -45,6 +51,24 @@ def panel(plant: ForcePlantParameters, plant_tf: control.TransferFunction,
 
     Each slider move designs the controller again and redraws the three views of
     :func:`fes.plots.exploration` in place; the status line shows the time it took.
+
+    Parameters
+    ----------
+    plant : ForcePlantParameters
+        The force plant's parameters.
+    plant_tf : control.TransferFunction
+        Its transfer function.
+    uncertainty : Uncertainty
+        The parametric uncertainty of section 4.7.
+    base : Weights
+        The data folder's weights, which the tuning scales.
+    start : Tuning, optional
+        Where the sliders start.
+
+    Returns
+    -------
+    Panel
+        The widget, its sliders and the timings of every update.
     """
     import ipywidgets as widgets
 

@@ -55,7 +55,18 @@ def _upper_resonant_pole(plant: control.LTI) -> complex:
 
 def cancelled_pair(plant: control.LTI, controller: control.LTI) -> CancelledPair:
     """Where the controller's zeros and the closed loop's poles sit beside the plant's
-    resonance (:class:`CancelledPair`)."""
+    resonance (:class:`CancelledPair`).
+
+    Parameters
+    ----------
+    plant, controller : control.LTI
+        P and K.
+
+    Returns
+    -------
+    CancelledPair
+        The plant's upper resonant pole, the controller zero and the closed-loop pole nearest it.
+    """
     pole = _upper_resonant_pole(plant)
     zeros = np.asarray(control.ss(controller).zeros(), dtype=complex)
     closed = synthesis.closed_loop_poles(plant, controller)
@@ -82,7 +93,24 @@ class DisturbanceResponse:
 
 def input_disturbance(plant: control.LTI, controller: control.LTI, omega_rad_s: ArrayLike,
                       time_s: ArrayLike, step_A: float = 1.0) -> DisturbanceResponse:
-    """S P on a frequency grid and its answer to a current step of ``step_A``."""
+    """S P on a frequency grid and its answer to a current step of ``step_A``.
+
+    Parameters
+    ----------
+    plant, controller : control.LTI
+        P and K.
+    omega_rad_s : array_like
+        Angular frequencies in rad/s.
+    time_s : array_like
+        The times of the step response.
+    step_A : float, optional
+        The current step.
+
+    Returns
+    -------
+    DisturbanceResponse
+        The peak of |S P| and its frequency, its static gain, and the force's answer to the step.
+    """
     omega = np.asarray(omega_rad_s, dtype=float)
     time = np.asarray(time_s, dtype=float)
     p, k = freq.siso_response(plant, omega), freq.siso_response(controller, omega)
@@ -101,7 +129,22 @@ def input_disturbance(plant: control.LTI, controller: control.LTI, omega_rad_s: 
 def zeros_across_gamma(plant: control.LTI, chosen_weights: Weights,
                        gammas: ArrayLike) -> np.ndarray:
     """For each bound, the distance of the central controller's nearest zero from the plant's
-    resonant pole, relative to the pole's magnitude (``nan`` below the optimum)."""
+    resonant pole, relative to the pole's magnitude (``nan`` below the optimum).
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The force plant P.
+    chosen_weights : Weights
+        W1, W2, W3 (and the prefilter).
+    gammas : array_like
+        The bounds.
+
+    Returns
+    -------
+    numpy.ndarray
+        One relative distance per bound.
+    """
     generalized = synthesis.generalized_plant(plant, chosen_weights)
     pole = _upper_resonant_pole(plant)
     gaps = []
@@ -124,7 +167,22 @@ def generalized_plant_with_input_disturbance(plant: control.LTI, chosen_weights:
     [W1 e, W2 u, W3 y, e], with y = P (u + Wd d) and e = r - y.
 
     The disturbance weight's unit, A per unit of d, puts d on the scale of the reference: with
-    r in N and d scaled alike, gamma stays comparable with the three-block problem's."""
+    r in N and d scaled alike, gamma stays comparable with the three-block problem's.
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The force plant P.
+    chosen_weights : Weights
+        W1, W2, W3 (and the prefilter).
+    disturbance_weight_A_per_N : float
+        Wd.
+
+    Returns
+    -------
+    control.StateSpace
+        The four-block generalized plant.
+    """
     named = control.ss(plant)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -146,7 +204,22 @@ def design_with_input_disturbance(plant: control.LTI, chosen_weights: Weights,
                                   disturbance_weight_A_per_N: float) -> synthesis.Design:
     """The optimal controller of the four-block problem
     (:func:`generalized_plant_with_input_disturbance`), analysed like the others on the
-    three-block weights; ``gamma`` is the four-block optimum."""
+    three-block weights; ``gamma`` is the four-block optimum.
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The force plant P.
+    chosen_weights : Weights
+        W1, W2, W3 (and the prefilter).
+    disturbance_weight_A_per_N : float
+        Wd.
+
+    Returns
+    -------
+    Design
+        The four-block optimal controller, analysed on the three-block weights.
+    """
     generalized = generalized_plant_with_input_disturbance(plant, chosen_weights,
                                                            disturbance_weight_A_per_N)
     controller, gamma = synthesis.optimal_controller(generalized)

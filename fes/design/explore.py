@@ -39,7 +39,18 @@ class Tuning:
     gamma: float = field(default_factory=lambda: thesis_choices().gamma.value)
 
     def weights(self, base: Weights) -> Weights:
-        """The thesis's weights scaled by this tuning (the prefilter is left alone)."""
+        """The thesis's weights scaled by this tuning (the prefilter is left alone).
+
+        Parameters
+        ----------
+        base : Weights
+            The weights to scale.
+
+        Returns
+        -------
+        Weights
+            W1, W2 and W3 times their gains.
+        """
         return dataclasses.replace(base, W1=self.w1_gain * base.W1, W2=self.w2_gain * base.W2,
                                    W3=self.w3_gain * base.W3)
 
@@ -85,6 +96,29 @@ def explore(plant: ForcePlantParameters, plant_tf: control.TransferFunction,
             omega_rad_s: np.ndarray | None = None,
             mu_omega_rad_s: np.ndarray | None = None) -> Exploration:
     """Design the central controller for ``tuning`` and evaluate it (see the module docstring).
+
+    Parameters
+    ----------
+    plant : ForcePlantParameters
+        The force plant's parameters.
+    plant_tf : control.TransferFunction
+        Its transfer function.
+    uncertainty : Uncertainty
+        The parametric uncertainty of section 4.7.
+    base : Weights
+        The data folder's weights, which the tuning scales.
+    tuning : Tuning
+        The weight gains and gamma.
+    omega_rad_s : numpy.ndarray or None, optional
+        The grid of the closed-loop maps (default: :func:`default_grids`).
+    mu_omega_rad_s : numpy.ndarray or None, optional
+        The coarser grid of the mu bracket (default: :func:`default_grids`).
+
+    Returns
+    -------
+    Exploration
+        The design's maps, margins, mu bracket and the time it took; ``feasible`` False when no
+        controller exists at that gamma.
 
     >>> from fes import choices, data, model, pipeline
     >>> plants = pipeline.plants(data.load())
@@ -133,7 +167,18 @@ def explore(plant: ForcePlantParameters, plant_tf: control.TransferFunction,
 def presets(design_gamma: float) -> dict[str, Tuning]:
     """The tunings the static page shows, for readers without a kernel, around the design of
     the data folder (its weights at its gamma): one weight raised at a time, with gamma raised
-    where the larger weight needs it (for the thesis's weights at 0.9807: 1.5 and 1.3)."""
+    where the larger weight needs it (for the thesis's weights at 0.9807: 1.5 and 1.3).
+
+    Parameters
+    ----------
+    design_gamma : float
+        The data folder's gamma.
+
+    Returns
+    -------
+    dict of str to Tuning
+        Four tunings by caption.
+    """
     return {
         f"the design, gamma {design_gamma:.4g}": Tuning(gamma=design_gamma),
         f"W1 x 3, gamma {1.53 * design_gamma:.3g}": Tuning(w1_gain=3.0,

@@ -54,7 +54,22 @@ class FeedforwardFilter:
 
 def mean_gain_over_band(filter_: FeedforwardFilter, low_Hz: float, high_Hz: float,
                         points: int = 400) -> float:
-    """The average of |Fs| over a log-spaced band: what a constant in its place would match."""
+    """The average of |Fs| over a log-spaced band: what a constant in its place would match.
+
+    Parameters
+    ----------
+    filter_ : FeedforwardFilter
+        Fs of eq. (4.44).
+    low_Hz, high_Hz : float
+        The band.
+    points : int, optional
+        Frequencies of the band's grid.
+
+    Returns
+    -------
+    float
+        The mean of |Fs| over the grid.
+    """
     frequency = np.logspace(np.log10(low_Hz), np.log10(high_Hz), points)
     s = 2j * np.pi * frequency
     ratio = np.abs(np.polyval(filter_.numerator, s) / np.polyval(filter_.denominator, s))
@@ -62,7 +77,20 @@ def mean_gain_over_band(filter_: FeedforwardFilter, low_Hz: float, high_Hz: floa
 
 
 def gain(filter_: FeedforwardFilter, frequency_Hz: ArrayLike) -> np.ndarray:
-    """|Fs(j 2 pi f)|."""
+    """|Fs(j 2 pi f)|.
+
+    Parameters
+    ----------
+    filter_ : FeedforwardFilter
+        Fs of eq. (4.44).
+    frequency_Hz : array_like
+        The frequencies.
+
+    Returns
+    -------
+    numpy.ndarray
+        The gain at each frequency.
+    """
     s = 2j * np.pi * np.asarray(frequency_Hz, dtype=float)
     return np.abs(np.polyval(filter_.numerator, s) / np.polyval(filter_.denominator, s))
 
@@ -76,5 +104,17 @@ def lead_corrected(gain: float, force_lead_m: float, position_lead_m: float) -> 
     needs theta_f = (l_p / l) theta_p, a current (l_p / l) P2 / P1 times the position part's. With
     the thesis's 4 mm position lead and a 5 mm force lead the factor is 0.8. The thesis, and this
     book's runs that reproduce it, use the uncorrected Fs.
+
+    Parameters
+    ----------
+    gain : float
+        The uncorrected gain.
+    force_lead_m, position_lead_m : float
+        The two screws' leads.
+
+    Returns
+    -------
+    float
+        ``gain`` times l_p / l.
     """
     return float(gain) * float(position_lead_m) / float(force_lead_m)

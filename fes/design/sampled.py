@@ -35,14 +35,44 @@ class SampledLoop:
 
 
 def zoh_plant(plant: control.LTI, sample_time_s: float) -> control.StateSpace:
-    """The plant as the controller sees it: driven by a zero-order hold, sampled."""
+    """The plant as the controller sees it: driven by a zero-order hold, sampled.
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The continuous plant.
+    sample_time_s : float
+        The sample time.
+
+    Returns
+    -------
+    control.StateSpace
+        The ZOH-sampled plant.
+    """
     return control.c2d(control.ss(plant), sample_time_s, method="zoh")
 
 
 def loop_response(plant: control.LTI, controller: control.StateSpace, omega_rad_s: ArrayLike,
                   delay_samples: int = 0) -> np.ndarray:
     """L(e^{j w T}) = z^-d P_zoh K(z) on a grid below the Nyquist frequency (``controller`` is
-    discrete, with the sample time ``controller.dt``)."""
+    discrete, with the sample time ``controller.dt``).
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The continuous plant.
+    controller : control.StateSpace
+        The discrete controller.
+    omega_rad_s : array_like
+        Angular frequencies below the Nyquist frequency.
+    delay_samples : int, optional
+        d, the computational delay in samples.
+
+    Returns
+    -------
+    numpy.ndarray
+        L at each frequency, complex.
+    """
     omega = np.asarray(omega_rad_s, dtype=float)
     sample_time = float(controller.dt)
     plant_z = zoh_plant(plant, sample_time)
@@ -52,13 +82,43 @@ def loop_response(plant: control.LTI, controller: control.StateSpace, omega_rad_
 
 
 def nyquist_grid(sample_time_s: float, points: int = 20000) -> np.ndarray:
-    """A logarithmic grid from 0.01 rad/s to just below the Nyquist frequency pi / T."""
+    """A logarithmic grid from 0.01 rad/s to just below the Nyquist frequency pi / T.
+
+    Parameters
+    ----------
+    sample_time_s : float
+        The sample time T.
+    points : int, optional
+        How many frequencies.
+
+    Returns
+    -------
+    numpy.ndarray
+        The grid in rad/s.
+    """
     return np.logspace(-2, np.log10(0.9999 * np.pi / sample_time_s), points)
 
 
 def sampled_margins(plant: control.LTI, controller: control.StateSpace,
                     delay_samples: int = 0, omega_rad_s: ArrayLike | None = None) -> SampledLoop:
-    """Margins and Ms of the sampled loop z^-d P_zoh(z) K(z) (module docstring)."""
+    """Margins and Ms of the sampled loop z^-d P_zoh(z) K(z) (module docstring).
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The continuous plant.
+    controller : control.StateSpace
+        The discrete controller.
+    delay_samples : int, optional
+        d, the computational delay in samples.
+    omega_rad_s : array_like or None, optional
+        The grid (default: :func:`nyquist_grid`).
+
+    Returns
+    -------
+    SampledLoop
+        Gain and phase margins with their crossovers, and the peak sensitivity Ms.
+    """
     omega = (nyquist_grid(float(controller.dt)) if omega_rad_s is None
              else np.asarray(omega_rad_s, dtype=float))
     response = loop_response(plant, controller, omega, delay_samples)
@@ -70,7 +130,18 @@ def sampled_margins(plant: control.LTI, controller: control.StateSpace,
 
 def continuous_margins(analysis: "synthesis.LoopAnalysis") -> SampledLoop:
     """The same numbers for the continuous loop P(s) K(s), read off an existing
-    :func:`fes.synthesis.analyse` (delay 0), for the tables that set both side by side."""
+    :func:`fes.synthesis.analyse` (delay 0), for the tables that set both side by side.
+
+    Parameters
+    ----------
+    analysis : LoopAnalysis
+        The continuous loop's analysis.
+
+    Returns
+    -------
+    SampledLoop
+        Its margins and Ms, with delay 0.
+    """
     margins = analysis.margins
     return SampledLoop(0, margins.gain_margin_dB, margins.phase_margin_deg,
                        margins.gain_crossover_rad_s, margins.phase_crossover_rad_s,

@@ -34,7 +34,20 @@ PRINTED_CONTROLLER_FILE = Path(__file__).parents[1] / "printed_controller.json"
 
 
 def generalized_plant(plant: control.LTI, weights: Weights) -> control.StateSpace:
-    """The generalized plant of Figure 4.8: inputs [r, u], outputs [W1 e, W2 u, W3 y, e]."""
+    """The generalized plant of Figure 4.8: inputs [r, u], outputs [W1 e, W2 u, W3 y, e].
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The force plant P.
+    weights : Weights
+        W1, W2, W3 and the prefilter.
+
+    Returns
+    -------
+    control.StateSpace
+        The augmented plant (``control.augw``).
+    """
     with warnings.catch_warnings():
         # augw still calls python-control's deprecated connect(); the result is unaffected.
         warnings.simplefilter("ignore", FutureWarning)
@@ -44,6 +57,20 @@ def generalized_plant(plant: control.LTI, weights: Weights) -> control.StateSpac
 def central_controller(generalized: control.StateSpace, gamma: float,
                        measurements: int = 1, controls: int = 1) -> control.StateSpace:
     """The central H-infinity controller for the bound ``gamma`` (SLICOT SB10AD, job 4).
+
+    Parameters
+    ----------
+    generalized : control.StateSpace
+        The generalized plant (:func:`generalized_plant`).
+    gamma : float
+        The bound on the closed loop's H-infinity norm.
+    measurements, controls : int, optional
+        The numbers of measured outputs and control inputs (its last outputs and inputs).
+
+    Returns
+    -------
+    control.StateSpace
+        The central controller.
 
     Raises
     ------
@@ -63,7 +90,22 @@ def central_controller(generalized: control.StateSpace, gamma: float,
 
 def optimal_controller(generalized: control.StateSpace, measurements: int = 1,
                        controls: int = 1) -> tuple[control.StateSpace, float]:
-    """The optimal H-infinity controller and its gamma (python-control's ``hinfsyn``)."""
+    """The optimal H-infinity controller and its gamma (python-control's ``hinfsyn``).
+
+    Parameters
+    ----------
+    generalized : control.StateSpace
+        The generalized plant (:func:`generalized_plant`).
+    measurements, controls : int, optional
+        The numbers of measured outputs and control inputs.
+
+    Returns
+    -------
+    controller : control.StateSpace
+        The optimal controller.
+    gamma : float
+        The optimal gamma.
+    """
     controller, _, gamma, _ = control.hinfsyn(generalized, measurements, controls)
     return controller, float(gamma)
 
@@ -80,6 +122,21 @@ def closed_loop_poles(plant: control.LTI, controller: control.LTI) -> np.ndarray
     Every closed-loop map of eq. (4.7) has its poles among these; all in the open left half-plane
     with a stable prefilter is internal stability (section 4.1). Using the realization, not a
     product of transfer functions, keeps a hidden unstable cancellation visible.
+
+    Parameters
+    ----------
+    plant, controller : control.LTI
+        P and K, one of them strictly proper.
+
+    Returns
+    -------
+    numpy.ndarray
+        The closed loop's poles, complex.
+
+    Raises
+    ------
+    ValueError
+        If both P and K have a direct feedthrough.
     """
     p, k = control.ss(plant), control.ss(controller)
     ap, bp, cp, dp = (np.asarray(m, dtype=float) for m in (p.A, p.B, p.C, p.D))
@@ -99,6 +156,16 @@ def closed_loop_maps(plant_response: ArrayLike, controller_response: ArrayLike,
     With L = P K, S = 1 / (1 + L) and T = L / (1 + L):
     ``y = T F r + S P d - T n``, ``e = S F r - S P d - S n``, ``u = S K F r - T d - S K n``.
     Keys are ``(output, input)``, e.g. ``("u", "r")``.
+
+    Parameters
+    ----------
+    plant_response, controller_response, prefilter_response : array_like
+        P, K and F on a frequency grid.
+
+    Returns
+    -------
+    dict
+        The nine complex responses, keyed ``(output, input)``.
     """
     p = np.asarray(plant_response)
     k = np.asarray(controller_response)
@@ -120,7 +187,22 @@ LOW_FREQUENCY_BAND_RAD_S = (1e-2, 1.0)
 def low_frequency_gain_range_dB(design: "Design", output: str, source: str,
                                 points: int = 60) -> tuple[float, float]:
     """Smallest and largest gain (dB) of one of the nine maps of eq. (4.7) over
-    :data:`LOW_FREQUENCY_BAND_RAD_S`, for a design's controller on its plant."""
+    :data:`LOW_FREQUENCY_BAND_RAD_S`, for a design's controller on its plant.
+
+    Parameters
+    ----------
+    design : Design
+        A design (its plant, controller and prefilter).
+    output, source : str
+        The map's output (``y``, ``e``, ``u``) and input (``r``, ``d``, ``n``).
+    points : int, optional
+        Frequencies of the band's grid.
+
+    Returns
+    -------
+    low_dB, high_dB : float
+        The smallest and the largest gain.
+    """
     omega = freq.frequency_grid(*LOW_FREQUENCY_BAND_RAD_S, points)
     maps = closed_loop_maps(freq.siso_response(design.plant, omega),
                             freq.siso_response(design.controller, omega),
@@ -131,7 +213,20 @@ def low_frequency_gain_range_dB(design: "Design", output: str, source: str,
 
 def bandwidth_Hz(omega_rad_s: ArrayLike, response: ArrayLike) -> float:
     """The -3 dB bandwidth: the first frequency where |G| falls below 1/sqrt(2) of its value at
-    the lowest frequency of the grid, located by interpolation in log frequency."""
+    the lowest frequency of the grid, located by interpolation in log frequency.
+
+    Parameters
+    ----------
+    omega_rad_s : array_like
+        The frequency grid in rad/s, increasing.
+    response : array_like
+        G on that grid.
+
+    Returns
+    -------
+    float
+        The bandwidth in Hz (``inf`` when |G| never falls that far).
+    """
     omega = np.asarray(omega_rad_s, dtype=float)
     relative = np.abs(np.asarray(response)) / abs(np.asarray(response)[0])
     below = np.flatnonzero(relative < 1.0 / np.sqrt(2.0))
@@ -202,6 +297,20 @@ def analyse(plant: control.LTI, controller: control.LTI, weights: Weights,
     Without ``omega_rad_s`` the coarse :func:`analysis_grid` is refined around every crossing and
     peak (:func:`fes.freq.refined_grid`) and everything is read off the refined grid; a grid
     given by the caller is used as it is.
+
+    Parameters
+    ----------
+    plant, controller : control.LTI
+        P and K.
+    weights : Weights
+        The weights the weighted norm is taken with.
+    omega_rad_s : array_like or None, optional
+        The frequency grid, or ``None`` for the refined analysis grid.
+
+    Returns
+    -------
+    LoopAnalysis
+        Margins, bandwidths, the closed-loop norms and the poles.
     """
     weighted = lft.lower_lft(generalized_plant(plant, weights), control.ss(controller))
 
@@ -244,13 +353,41 @@ class Design:
 
 
 def design_central(plant: control.LTI, weights: Weights, gamma: float) -> Design:
-    """The central controller at the bound ``gamma`` for ``plant``, analysed."""
+    """The central controller at the bound ``gamma`` for ``plant``, analysed.
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The force plant P.
+    weights : Weights
+        W1, W2, W3 and the prefilter.
+    gamma : float
+        The bound.
+
+    Returns
+    -------
+    Design
+        The controller at that bound, with its analysis.
+    """
     controller = central_controller(generalized_plant(plant, weights), gamma)
     return Design(plant, weights, gamma, controller, analyse(plant, controller, weights))
 
 
 def design_optimal(plant: control.LTI, weights: Weights) -> Design:
-    """The optimal controller for ``plant``, analysed; ``gamma`` is the optimum."""
+    """The optimal controller for ``plant``, analysed; ``gamma`` is the optimum.
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The force plant P.
+    weights : Weights
+        W1, W2, W3 and the prefilter.
+
+    Returns
+    -------
+    Design
+        The optimal controller, with its analysis.
+    """
     controller, gamma = optimal_controller(generalized_plant(plant, weights))
     return Design(plant, weights, gamma, controller, analyse(plant, controller, weights))
 
@@ -262,6 +399,22 @@ def weights_statement(optimal_gamma: float, gamma: float, achieved_norm: float,
     The weights are met when ``||F_l(P, K)||_inf <= 1``: then every weighted map lies below its
     bound, ``|S| < 1 / |W1|`` and so on. Above 1 the bounds are exceeded, at some frequency, by
     up to that factor; ``optimal_gamma`` above 1 means that no controller meets them.
+
+    Parameters
+    ----------
+    optimal_gamma : float
+        The optimum for the rig's plant and weights.
+    gamma : float
+        The bound the controller was designed for.
+    achieved_norm : float
+        Its closed loop's weighted H-infinity norm.
+    rule : str
+        How gamma was chosen: ``bound``, ``factor``, ``fallback`` or ``thesis_ratio``.
+
+    Returns
+    -------
+    str
+        The sentence.
 
     >>> weights_statement(0.552, 0.9807, 0.78, "bound")
     'The performance weights are met: ||F_l(P, K)||_inf = 0.78 at gamma = 0.9807 (the optimum is 0.552).'
@@ -285,7 +438,20 @@ def weights_statement(optimal_gamma: float, gamma: float, achieved_norm: float,
 
 
 def evaluate_printed(plant: control.LTI, weights: Weights) -> Design:
-    """The printed controller of eq. (4.29) on ``plant``, analysed; ``gamma`` is its norm."""
+    """The printed controller of eq. (4.29) on ``plant``, analysed; ``gamma`` is its norm.
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The force plant P.
+    weights : Weights
+        W1, W2, W3 and the prefilter.
+
+    Returns
+    -------
+    Design
+        The printed controller with its analysis.
+    """
     controller = printed_controller()
     analysis = analyse(plant, controller, weights)
     return Design(plant, weights, analysis.closed_loop_hinf_norm, controller, analysis)
@@ -302,13 +468,40 @@ def reduce_controller(controller: control.StateSpace, order: int) -> control.Sta
 
     The weight W3 leaves a pole at -1.5e6 rad/s in the controller, far above what a 1 kHz
     controller can realise; it carries almost no Hankel energy and is the one removed.
+
+    Parameters
+    ----------
+    controller : control.StateSpace
+        A stable controller.
+    order : int
+        The states to keep.
+
+    Returns
+    -------
+    control.StateSpace
+        The reduced controller.
     """
     return control.balred(control.ss(controller), order, method="matchdc")
 
 
 def discretize(controller: control.StateSpace, sample_time_s: float,
                method: str = "tustin") -> control.StateSpace:
-    """The controller at the sample rate (bilinear transform by default)."""
+    """The controller at the sample rate (bilinear transform by default).
+
+    Parameters
+    ----------
+    controller : control.StateSpace
+        A continuous controller.
+    sample_time_s : float
+        The sample time.
+    method : str, optional
+        ``control.c2d``'s method.
+
+    Returns
+    -------
+    control.StateSpace
+        The discrete controller.
+    """
     return control.c2d(control.ss(controller), sample_time_s, method=method)
 
 
@@ -349,7 +542,20 @@ def sampled_controller(controller: control.LTI, sample_time_s: float) -> control
 
 
 def discrete_response(system: control.StateSpace, omega_rad_s: ArrayLike) -> np.ndarray:
-    """G(e^{j omega Ts}) of a discrete SISO system on a grid of rad/s."""
+    """G(e^{j omega Ts}) of a discrete SISO system on a grid of rad/s.
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        A discrete SISO system.
+    omega_rad_s : array_like
+        Angular frequencies in rad/s.
+
+    Returns
+    -------
+    numpy.ndarray
+        The complex response at each frequency.
+    """
     omega = np.asarray(omega_rad_s, dtype=float)
     a, b, c, d = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
     z = np.exp(1j * omega * system.dt)
@@ -389,7 +595,22 @@ class WeightedMaps:
 
 def weighted_maps(plant: control.LTI, controller: control.LTI, chosen_weights: Weights,
                   omega_rad_s: ArrayLike) -> WeightedMaps:
-    """:class:`WeightedMaps` of a controller on a plant with the weights of eq. (4.24)."""
+    """:class:`WeightedMaps` of a controller on a plant with the weights of eq. (4.24).
+
+    Parameters
+    ----------
+    plant, controller : control.LTI
+        P and K.
+    chosen_weights : Weights
+        The weights.
+    omega_rad_s : array_like
+        The frequency grid in rad/s.
+
+    Returns
+    -------
+    WeightedMaps
+        |W1 S|, |W2 K S| and |W3 T| on the grid.
+    """
     omega = np.asarray(omega_rad_s, dtype=float)
     p, k = freq.siso_response(plant, omega), freq.siso_response(controller, omega)
     s = 1.0 / (1.0 + p * k)

@@ -82,6 +82,20 @@ def zoh_process_model(gain: float, time_constant_s: float,
     ``theta[k+1] = theta[k] + T (1 - a) omega[k] + K (Ts - T (1 - a)) u[k]`` and
     ``omega[k+1] = a omega[k] + K (1 - a) u[k]``; eliminating omega gives the transfer function
     returned here, numerator and denominator in powers of z^-1.
+
+    Parameters
+    ----------
+    gain : float
+        K, in rad/(A s).
+    time_constant_s : float
+        T.
+    sample_time_s : float
+        Ts.
+
+    Returns
+    -------
+    numerator, denominator : numpy.ndarray
+        Three coefficients each, in powers of z^-1.
     """
     a = math.exp(-sample_time_s / time_constant_s)
     b1 = gain * (sample_time_s - time_constant_s * (1.0 - a))
@@ -90,7 +104,22 @@ def zoh_process_model(gain: float, time_constant_s: float,
 
 
 def unit_response(time_constant_s: float, signal: np.ndarray, sample_time_s: float) -> np.ndarray:
-    """Response of 1 / (s (T s + 1)) under a zero-order hold to ``signal``, from rest."""
+    """Response of 1 / (s (T s + 1)) under a zero-order hold to ``signal``, from rest.
+
+    Parameters
+    ----------
+    time_constant_s : float
+        T.
+    signal : numpy.ndarray
+        The input at each sample.
+    sample_time_s : float
+        Ts.
+
+    Returns
+    -------
+    numpy.ndarray
+        The output at each sample.
+    """
     numerator, denominator = zoh_process_model(1.0, time_constant_s, sample_time_s)
     return scipy.signal.lfilter(numerator, denominator, signal)
 
@@ -108,6 +137,16 @@ def velocity_sign(angle_rad: np.ndarray) -> np.ndarray:
     range: an encoder count is far larger, and the last bits of a unit conversion (counts to
     radians, degrees to radians) must not turn a standstill into motion, which would move the
     friction estimate with the arithmetic of whoever exported the log.
+
+    Parameters
+    ----------
+    angle_rad : numpy.ndarray
+        The measured angle at each sample.
+
+    Returns
+    -------
+    numpy.ndarray
+        -1, 0 or +1 at each sample.
     """
     angle = np.asarray(angle_rad, dtype=float)
     padded = np.concatenate([np.full(2, angle[0]), angle, np.full(2, angle[-1])])
@@ -120,12 +159,38 @@ def coulomb_equivalent_damping_N_m_s(friction_torque_Nm: float, amplitude_rad: f
                                      frequency_rad_s: float) -> float:
     """The viscous damping that dissipates per cycle what Coulomb friction does, for a sinusoidal
     motion of ``amplitude_rad`` at ``frequency_rad_s`` (describing function): 4 Tc / (pi A w).
-    It grows as the amplitude shrinks, so an identified viscous B need not hold at small motions."""
+    It grows as the amplitude shrinks, so an identified viscous B need not hold at small motions.
+
+    Parameters
+    ----------
+    friction_torque_Nm : float
+        Tc, the Coulomb friction torque.
+    amplitude_rad : float
+        A, the motion's amplitude.
+    frequency_rad_s : float
+        w, its frequency.
+
+    Returns
+    -------
+    float
+        The equivalent viscous damping in N m s.
+    """
     return 4.0 * friction_torque_Nm / (math.pi * amplitude_rad * frequency_rad_s)
 
 
 def vaf_pct(measured: np.ndarray, simulated: np.ndarray) -> float:
-    """Variance accounted for, (1 - var(y - y_hat) / var(y)) x 100 (eq. 3.25)."""
+    """Variance accounted for, (1 - var(y - y_hat) / var(y)) x 100 (eq. 3.25).
+
+    Parameters
+    ----------
+    measured, simulated : numpy.ndarray
+        y and y_hat.
+
+    Returns
+    -------
+    float
+        The VAF in %.
+    """
     measured = np.asarray(measured, dtype=float)
     return float(100.0 * (1.0 - np.var(measured - simulated) / np.var(measured)))
 
@@ -134,6 +199,16 @@ def nrmse_fit_pct(measured: np.ndarray, simulated: np.ndarray) -> float:
     """The fit of MATLAB's ``compare``: (1 - ||y - y_hat|| / ||y - mean(y)||) x 100.
 
     With a zero-mean residual, VAF = 1 - (1 - fit)^2: a VAF of 97.3 % is a fit of about 84 %.
+
+    Parameters
+    ----------
+    measured, simulated : numpy.ndarray
+        y and y_hat.
+
+    Returns
+    -------
+    float
+        The fit in %.
     """
     measured = np.asarray(measured, dtype=float)
     return float(100.0 * (1.0 - np.linalg.norm(measured - simulated)
@@ -205,7 +280,18 @@ class ProcessModelFit:
         return self.parameters.get("u_c", 0.0)
 
     def correlation_of(self, first: str, second: str) -> float:
-        """Correlation of two estimates."""
+        """Correlation of two estimates.
+
+        Parameters
+        ----------
+        first, second : str
+            Two names of :attr:`parameter_names`.
+
+        Returns
+        -------
+        float
+            Their correlation coefficient.
+        """
         names = list(self.parameter_names)
         return float(self.correlation[names.index(first), names.index(second)])
 
@@ -266,6 +352,16 @@ change says more is most likely not in radians."""
 
 def longest_hold(signal: np.ndarray) -> tuple[int, int]:
     """The longest run of one value in a signal: (index of its first sample, its length).
+
+    Parameters
+    ----------
+    signal : numpy.ndarray
+        The samples.
+
+    Returns
+    -------
+    start, length : int
+        ``(0, 0)`` for an empty signal.
 
     >>> longest_hold(np.array([1.0, 1.0, -1.0, -1.0, -1.0, 1.0]))
     (2, 3)
@@ -476,6 +572,20 @@ def fit_process_model(logs: Sequence[Log], sample_time_s: float, friction: bool 
     """Fit Kp, Tp1 (and the friction current) jointly to records, each with its own u0 and y0.
 
     Bounded least squares: Kp > 0, Tp1 within :data:`TIME_CONSTANT_BOUNDS_S`, u_c >= 0.
+
+    Parameters
+    ----------
+    logs : sequence of Log
+        The identification records.
+    sample_time_s : float
+        The sample time.
+    friction : bool, optional
+        Whether to fit a Coulomb friction current u_c too (else the thesis's linear model).
+
+    Returns
+    -------
+    ProcessModelFit
+        The estimates with their covariance and the fit on each record.
     """
     logs = list(logs)
     start = _initial_guess(logs, sample_time_s, friction)
@@ -531,6 +641,20 @@ def validate(fit: ProcessModelFit, log: Log, sample_time_s: float) -> RecordFit:
     Kp, Tp1, the friction current and the input offset (the mean over the estimation records)
     are held; only the initial angle, which depends on where the encoder's zero lies, is
     re-estimated.
+
+    Parameters
+    ----------
+    fit : ProcessModelFit
+        The joint model of the estimation records.
+    log : Log
+        A validation record.
+    sample_time_s : float
+        The sample time.
+
+    Returns
+    -------
+    RecordFit
+        The model's simulation on the record, its VAF and fit.
     """
     offsets = [value for name, value in fit.parameters.items() if name.startswith("u0[")]
     drive = log["current_cmd_A"] + float(np.mean(offsets))
@@ -622,6 +746,16 @@ def disagreement_warnings(model: ProcessModelFit,
 def identify(rig: DataFolder) -> Identification:
     """Section 3.3 for a data folder: check the records, fit, validate, and derive J and B.
 
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder, with its estimation and validation records.
+
+    Returns
+    -------
+    Identification
+        The fits, the validation, J and B with standard errors, and warnings.
+
     Raises
     ------
     IdentificationError
@@ -677,12 +811,38 @@ def identify(rig: DataFolder) -> Identification:
 # --- residual tests and the non-parametric estimate ------------------------------------------
 
 def confidence_band(samples: int, level: float = 0.99) -> float:
-    """Half-width of the band in which the normalized correlations of white noise lie."""
+    """Half-width of the band in which the normalized correlations of white noise lie.
+
+    Parameters
+    ----------
+    samples : int
+        The residual's length.
+    level : float, optional
+        The confidence level.
+
+    Returns
+    -------
+    float
+        The band's half-width, z / sqrt(samples).
+    """
     return float(scipy.stats.norm.ppf(0.5 + level / 2.0) / math.sqrt(samples))
 
 
 def autocorrelation(residual: np.ndarray, max_lag: int) -> tuple[np.ndarray, np.ndarray]:
-    """Normalized autocorrelation r(tau) / r(0) of a residual for lags 0..max_lag."""
+    """Normalized autocorrelation r(tau) / r(0) of a residual for lags 0..max_lag.
+
+    Parameters
+    ----------
+    residual : numpy.ndarray
+        The residual.
+    max_lag : int
+        The largest lag.
+
+    Returns
+    -------
+    lags, correlation : numpy.ndarray
+        The lags and the normalized autocorrelation at each.
+    """
     e = np.asarray(residual, dtype=float) - np.mean(residual)
     full = np.correlate(e, e, mode="full")[e.size - 1:e.size + max_lag]
     return np.arange(max_lag + 1), full / full[0]
@@ -693,6 +853,20 @@ def cross_correlation(signal: np.ndarray, residual: np.ndarray,
     """Normalized cross-correlation of the input with the residual for lags -max_lag..max_lag.
 
     A positive lag tau pairs the input at time t with the residual at t + tau.
+
+    Parameters
+    ----------
+    signal : numpy.ndarray
+        The input.
+    residual : numpy.ndarray
+        The residual, of the same length.
+    max_lag : int
+        The largest lag.
+
+    Returns
+    -------
+    lags, correlation : numpy.ndarray
+        The lags and the normalized cross-correlation at each.
     """
     u = np.asarray(signal, dtype=float) - np.mean(signal)
     e = np.asarray(residual, dtype=float) - np.mean(residual)
@@ -718,6 +892,20 @@ def welch_frequency_response(log: Log, sample_rate_Hz: float,
     The integrator would leak the angle's random walk into every bin, so the estimate is made
     from the current to the velocity ``(theta[k+1] - theta[k]) / Ts``, which is the angle filtered
     by ``(z - 1) / Ts``; dividing by that filter's response gives the angle response again.
+
+    Parameters
+    ----------
+    log : Log
+        An identification record.
+    sample_rate_Hz : float
+        The sample rate.
+    segment : int, optional
+        Welch's segment length in samples.
+
+    Returns
+    -------
+    FrequencyResponseEstimate
+        The estimate and its coherence at each frequency.
     """
     angle = log["motor_angle_rad"]
     current = log["current_cmd_A"][:-1]
@@ -734,7 +922,24 @@ def welch_frequency_response(log: Log, sample_rate_Hz: float,
 
 def discrete_model_response(gain: float, time_constant_s: float, sample_time_s: float,
                             frequency_Hz: np.ndarray) -> np.ndarray:
-    """The zero-order-hold model's response at ``frequency_Hz`` (what the estimate sees)."""
+    """The zero-order-hold model's response at ``frequency_Hz`` (what the estimate sees).
+
+    Parameters
+    ----------
+    gain : float
+        K, in rad/(A s).
+    time_constant_s : float
+        T.
+    sample_time_s : float
+        Ts.
+    frequency_Hz : numpy.ndarray
+        The frequencies.
+
+    Returns
+    -------
+    numpy.ndarray
+        The complex response at each frequency.
+    """
     numerator, denominator = zoh_process_model(gain, time_constant_s, sample_time_s)
     _, response = scipy.signal.freqz(numerator, denominator, worN=frequency_Hz,
                                      fs=1.0 / sample_time_s)

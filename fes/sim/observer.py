@@ -59,12 +59,38 @@ class ForceObserver:
 
     def correct(self, state: np.ndarray,
                 measured_N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Measurement update of a batch of states (S, order) with readings (S,)."""
+        """Measurement update of a batch of states (S, order) with readings (S,).
+
+        Parameters
+        ----------
+        state : numpy.ndarray
+            The states before the reading, (S, order).
+        measured_N : numpy.ndarray
+            The load cell's readings, (S,).
+
+        Returns
+        -------
+        state, estimate_N : numpy.ndarray
+            The corrected states and the force estimate C x of each.
+        """
         state = state + (measured_N - state @ self.C)[:, None] * self.gain[None, :]
         return state, state @ self.C
 
     def predict(self, state: np.ndarray, currents_A: np.ndarray) -> np.ndarray:
-        """Time update with the currents (S, 2) held over the sample."""
+        """Time update with the currents (S, 2) held over the sample.
+
+        Parameters
+        ----------
+        state : numpy.ndarray
+            The corrected states, (S, order).
+        currents_A : numpy.ndarray
+            The force and position currents, (S, 2).
+
+        Returns
+        -------
+        numpy.ndarray
+            The states at the next sample.
+        """
         return state @ self.A.T + currents_A @ self.B.T
 
     @property
@@ -77,7 +103,18 @@ class ForceObserver:
 
 def stretch_model(rig: CoupledPlant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Continuous A (3, 3), B (3, 2) and the force row C (3,) of the observable part of the
-    nominal coupled rig (its first parameter sample)."""
+    nominal coupled rig (its first parameter sample).
+
+    Parameters
+    ----------
+    rig : CoupledPlant
+        The coupled plant (its first sample is used).
+
+    Returns
+    -------
+    a, b, c : numpy.ndarray
+        The matrices of states [spring stretch, force speed, position speed].
+    """
     kt = float(np.atleast_1d(rig.torque_constant_Nm_per_A)[0])
     j = float(np.atleast_1d(rig.inertia_kg_m2)[0])
     b = float(np.atleast_1d(rig.damping_N_m_s)[0])
@@ -98,6 +135,22 @@ def kalman_force_observer(rig: CoupledPlant, sample_time_s: float, measurement_n
 
     The process noise is a white current of standard deviation ``process_noise_std_A`` on each
     motor, held over the sample like the commands; the gain solves the discrete Riccati equation.
+
+    Parameters
+    ----------
+    rig : CoupledPlant
+        The nominal coupled plant.
+    sample_time_s : float
+        The sample time.
+    measurement_noise_std_N : float
+        The load cell's noise.
+    process_noise_std_A : float
+        The white current noise on each motor.
+
+    Returns
+    -------
+    ForceObserver
+        The sampled model, the Kalman gain and the error covariance.
 
     >>> from fes.plant import coupled_rig
     >>> rig = coupled_rig(0.1, 8e-5, 1.5e-3, 3.2e5, 0.005, 700.0, 0.05, 0.005)
