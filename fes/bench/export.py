@@ -140,7 +140,18 @@ def _block(name: str, controller, input_: str, output: str, description: str) ->
 
 
 def bench_export(rig) -> BenchExport:
-    """The export of a data folder's designs (:class:`BenchExport`)."""
+    """The export of a data folder's designs (:class:`BenchExport`).
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    BenchExport
+        Its controller blocks, limits, feedforward and sampled-loop margins.
+    """
     from fes import pipeline
     from fes.design import sampled, synthesis
 
@@ -239,6 +250,15 @@ def check_sampled_loop(plant, controller, margins: Mapping[str, Mapping[str, flo
 # --- writers -----------------------------------------------------------------------------------
 
 def write_json(export: BenchExport, path: Path) -> None:
+    """Write ``controller.json`` (:meth:`BenchExport.document`).
+
+    Parameters
+    ----------
+    export : BenchExport
+        The export.
+    path : pathlib.Path
+        The file to write.
+    """
     path.write_text(json.dumps(export.document(), indent=1) + "\n", encoding="utf-8")
 
 
@@ -260,7 +280,15 @@ def _mat_content(export: BenchExport) -> dict[str, Any]:
 
 
 def write_mat(export: BenchExport, path: Path) -> None:
-    """The blocks as MATLAB structs (:func:`_mat_content`) in a ``.mat`` file."""
+    """The blocks as MATLAB structs (:func:`_mat_content`) in a ``.mat`` file.
+
+    Parameters
+    ----------
+    export : BenchExport
+        The export.
+    path : pathlib.Path
+        The file to write.
+    """
     import scipy.io
 
     scipy.io.savemat(path, _mat_content(export), oned_as="column")
@@ -285,7 +313,20 @@ def c_sources(export: BenchExport, single: bool) -> dict[str, str]:
 
     Each block has a state struct and ``<prefix>_<block>_init``, ``_reset`` and ``_step``; the
     force step adds the feedforward current and clips to the current limit, as the simulator does;
-    the rate limiter keeps its last output."""
+    the rate limiter keeps its last output.
+
+    Parameters
+    ----------
+    export : BenchExport
+        The export.
+    single : bool
+        Single precision (``float``) instead of double.
+
+    Returns
+    -------
+    dict of str to str
+        The header's and the source's text by file name.
+    """
     prefix = "fes_f32" if single else "fes_f64"
     real = "float" if single else "double"
     header_guard = f"{prefix.upper()}_BENCH_H"
@@ -361,6 +402,18 @@ def c_sources(export: BenchExport, single: bool) -> dict[str, str]:
 
 
 def readme_text(export: BenchExport) -> str:
+    """The export's README: where it came from, each block, and how to use it on a bench.
+
+    Parameters
+    ----------
+    export : BenchExport
+        The export.
+
+    Returns
+    -------
+    str
+        The README's Markdown.
+    """
     document = export.document()
     margins = document["sampled_loop_margins"]
     feedforward = ("the filter Fs = P2 / P1 (block `feedforward`, input the position current)"
@@ -414,7 +467,18 @@ def readme_text(export: BenchExport) -> str:
 
 
 def export_files(export: BenchExport) -> dict[str, bytes]:
-    """Every file of the export, by path relative to the output folder, as bytes."""
+    """Every file of the export, by path relative to the output folder, as bytes.
+
+    Parameters
+    ----------
+    export : BenchExport
+        The export.
+
+    Returns
+    -------
+    dict of str to bytes
+        ``controller.json``, ``controller.mat``, ``README.md`` and the C sources of both precisions.
+    """
     import scipy.io
 
     mat = io.BytesIO()
@@ -444,6 +508,18 @@ def _entries(root: Path) -> list[Path]:
 def owned_files(root: Path, out: str | Path) -> dict[str, str]:
     """The files of ``root`` that a previous export wrote, by relative path with the SHA-256 its
     manifest records (empty for an empty folder).
+
+    Parameters
+    ----------
+    root : pathlib.Path
+        The output folder.
+    out : str or pathlib.Path
+        The folder as the user named it (for messages).
+
+    Returns
+    -------
+    dict of str to str
+        The manifest's files and digests.
 
     Raises
     ------
@@ -509,6 +585,22 @@ def write_export(export: BenchExport, out: str | Path, data_dir: Path,
     folder is built beside it and renamed into place; an existing one gets each file staged in
     it and moved over the old one with :func:`os.replace` (atomic, and it never follows a link).
     The manifest (:data:`MANIFEST`) is written last.
+
+    Parameters
+    ----------
+    export : BenchExport
+        The export.
+    out : str or pathlib.Path
+        The output folder.
+    data_dir : pathlib.Path
+        The data folder, which ``out`` must not be nor lie in.
+    overwrite : bool, optional
+        Replace a previous export.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
 
     Raises
     ------
@@ -584,7 +676,28 @@ def step_response_N(export: BenchExport, plant, step_N: float = 1000.0, steps: i
     """The force of the closed loop (the export's prefilter and force controller on the
     zero-order-hold ``plant``) after a step of ``step_N`` at sample ``start``, with the blocks
     computed in ``dtype`` (``numpy.float32`` for a single-precision target), the plant in double.
-    The current limit applies as on the bench."""
+    The current limit applies as on the bench.
+
+    Parameters
+    ----------
+    export : BenchExport
+        The export.
+    plant : control.LTI
+        The continuous force plant.
+    step_N : float, optional
+        The step's size.
+    steps : int, optional
+        Samples to run.
+    dtype : numpy dtype, optional
+        The blocks' arithmetic.
+    start : int, optional
+        The step's sample.
+
+    Returns
+    -------
+    numpy.ndarray
+        The force at each sample.
+    """
     from fes.design import sampled
 
     held = sampled.zoh_plant(plant, export.sample_time_s)
@@ -608,6 +721,18 @@ def step_response_N(export: BenchExport, plant, step_N: float = 1000.0, steps: i
 def round_significant(values: np.ndarray, digits: int) -> np.ndarray:
     """Each entry rounded to ``digits`` significant digits (zeros stay zero).
 
+    Parameters
+    ----------
+    values : numpy.ndarray
+        The numbers.
+    digits : int
+        Significant digits to keep.
+
+    Returns
+    -------
+    numpy.ndarray
+        The rounded numbers.
+
     >>> round_significant(np.array([123.456, -0.0012345, 0.0]), 3).tolist()
     [123.0, -0.00123, 0.0]
     """
@@ -619,7 +744,20 @@ def round_significant(values: np.ndarray, digits: int) -> np.ndarray:
 
 def rounded(block: Block, digits: int) -> Block:
     """The block with every coefficient rounded to ``digits`` significant digits, as a printed
-    table of it would hold them (eq. 4.29 has four)."""
+    table of it would hold them (eq. 4.29 has four).
+
+    Parameters
+    ----------
+    block : Block
+        A controller block.
+    digits : int
+        Significant digits to keep.
+
+    Returns
+    -------
+    Block
+        The rounded block, its description saying so.
+    """
     return Block(block.name, round_significant(block.A, digits),
                  round_significant(block.B, digits), round_significant(block.C, digits),
                  float(round_significant(np.array(block.D), digits)), block.input, block.output,

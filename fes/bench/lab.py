@@ -47,6 +47,20 @@ def experiment_texts(folder: Path, recipe: rig.RigRecipe,
     As a lab would: the folder's logs are identified, our controller is designed for the result
     (chapter 4), and the scenarios of chapter 5 run on the nonlinear coupled rig with the
     imperfections of :class:`fes.rig.CoupledTruth`. Returns the CSV texts by relative path.
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        A data folder with the recipe's identification logs.
+    recipe : RigRecipe
+        The virtual rig's recipe.
+    hide_truth : bool, optional
+        Write course logs (the rig id in place of the command and the truth).
+
+    Returns
+    -------
+    dict of str to str
+        The experiment logs' texts by relative path.
     """
     rig_data = data.load(folder)
     chosen = pipeline.designs(rig_data)
@@ -117,6 +131,20 @@ def folder_files(recipe: rig.RigRecipe, experiments: bool = True,
     ``experiments=False`` stops after the identification logs (a folder for chapter 3 only, in a
     fraction of the time). ``hide_truth`` makes a course folder (:mod:`fes.course`): its files
     carry the rig id instead of the command, the truth and the random streams.
+
+    Parameters
+    ----------
+    recipe : RigRecipe
+        The virtual rig's recipe (truth, excitation, seed).
+    experiments : bool, optional
+        Run the experiments too.
+    hide_truth : bool, optional
+        Write a course folder.
+
+    Returns
+    -------
+    dict of str to str
+        Every file's text by relative path, ``rig.toml`` first.
     """
     records = rig.make_records(recipe)
     total = {role: recipe.roles.count(role) for role in set(recipe.roles)}
@@ -147,6 +175,29 @@ def write_data_folder(out: str | Path, recipe: rig.RigRecipe, overwrite: bool = 
 
     Refuses a folder that already has a ``rig.toml`` unless ``overwrite`` is set; files of the
     folder that the recipe does not make (a README, say) are left alone.
+
+    Parameters
+    ----------
+    out : str or pathlib.Path
+        The folder to write.
+    recipe : RigRecipe
+        The virtual rig's recipe.
+    overwrite : bool, optional
+        Replace a folder that already holds a ``rig.toml``.
+    experiments : bool, optional
+        Run the experiments too.
+    hide_truth : bool, optional
+        Write a course folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+
+    Raises
+    ------
+    OutputExists
+        If ``out`` holds a ``rig.toml`` and ``overwrite`` is not set.
     """
     root = Path(out)
     if (root / "rig.toml").exists() and not overwrite:
@@ -178,6 +229,20 @@ def wandering_load_study(recipe: rig.RigRecipe, rms_values_Nm: tuple[float, ...]
     This is the evidence behind the ledger's VAF claim: the only imperfection we found that
     lowers the linear model's VAF to the bench's level also scatters the estimates far beyond
     what the thesis reports.
+
+    Parameters
+    ----------
+    recipe : RigRecipe
+        The virtual rig's recipe (truth, excitation, seed).
+    rms_values_Nm : tuple of float
+        The load torques' rms values.
+    correlation_s : float, optional
+        Their correlation time.
+
+    Returns
+    -------
+    tuple of WanderingLoadFit
+        Both fits for each rms.
     """
     fits = []
     for rms in rms_values_Nm:
@@ -191,7 +256,18 @@ def wandering_load_study(recipe: rig.RigRecipe, rms_values_Nm: tuple[float, ...]
 def fit_recipe(recipe: rig.RigRecipe) -> tuple["ident.ProcessModelFit", "ident.ProcessModelFit"]:
     """Both fits of section 3.3 (the thesis's linear model, ours with friction) on a recipe's
     estimation records, made in memory: for experiments with the identification itself (the
-    excitation's band or length, an imperfection), without writing a data folder."""
+    excitation's band or length, an imperfection), without writing a data folder.
+
+    Parameters
+    ----------
+    recipe : RigRecipe
+        The virtual rig's recipe (truth, excitation, seed).
+
+    Returns
+    -------
+    linear, with_friction : ProcessModelFit
+        The thesis's linear model and ours with friction.
+    """
     from fes.modelling import ident
 
     step = 1.0 / recipe.sample_rate_Hz

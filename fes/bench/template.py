@@ -41,7 +41,18 @@ HOW_TO_MEASURE: dict[str, str] = {
 
 
 def template_rig_toml(name: str) -> str:
-    """The blank ``rig.toml``: every key, a placeholder for each required value."""
+    """The blank ``rig.toml``: every key, a placeholder for each required value.
+
+    Parameters
+    ----------
+    name : str
+        The rig's name.
+
+    Returns
+    -------
+    str
+        The file's text.
+    """
     lines = [
         f"# Rig constants of {name}. Written by python -m fes init; fill in every FILL IN.",
         "# Every value is { value = ..., source = \"...\" }: the number in the unit its key ends",
@@ -110,7 +121,18 @@ def template_rig_toml(name: str) -> str:
 
 
 def readme_text(name: str) -> str:
-    """The README of the blank folder: what it is, what to fill in and how to measure it."""
+    """The README of the blank folder: what it is, what to fill in and how to measure it.
+
+    Parameters
+    ----------
+    name : str
+        The rig's name.
+
+    Returns
+    -------
+    str
+        The README's Markdown.
+    """
     rows = "\n".join(f"| `{spec.where}` | {'yes' if spec.required else 'no'} | "
                      f"{HOW_TO_MEASURE[spec.field]} |" for spec in RIG_KEYS)
     return f"""# {name}: the data folder of a rig
@@ -148,7 +170,27 @@ documents every key.
 def write_blank_folder(out: str | Path, name: str | None = None,
                        overwrite: bool = False) -> list[Path]:
     """Write the blank folder to ``out`` (refusing one with a ``rig.toml`` unless
-    ``overwrite``); returns the files and folders written."""
+    ``overwrite``); returns the files and folders written.
+
+    Parameters
+    ----------
+    out : str or pathlib.Path
+        The folder to write.
+    name : str or None, optional
+        The rig's name (default: the folder's name).
+    overwrite : bool, optional
+        Replace a folder that already holds a ``rig.toml``.
+
+    Returns
+    -------
+    list of pathlib.Path
+        What was written.
+
+    Raises
+    ------
+    OutputExists
+        If ``out`` holds a ``rig.toml`` and ``overwrite`` is not set.
+    """
     from fes.bench.lab import OutputExists
 
     root = Path(out)

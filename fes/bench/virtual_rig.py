@@ -45,7 +45,18 @@ SUBSTEPS = 10
 
 def time_digits(sample_rate_Hz: float) -> int:
     """Decimals that write every sample time of a log at this rate exactly (3 at 1 kHz, 4 at
-    2 kHz), or to a nanosecond where no short decimal is exact (1.5 kHz)."""
+    2 kHz), or to a nanosecond where no short decimal is exact (1.5 kHz).
+
+    Parameters
+    ----------
+    sample_rate_Hz : float
+        The log's sample rate.
+
+    Returns
+    -------
+    int
+        The number of decimals, 3 to 6, or 9.
+    """
     for digits in range(3, 7):
         if abs(10**digits / sample_rate_Hz - round(10**digits / sample_rate_Hz)) < 1e-9:
             return digits
@@ -112,6 +123,18 @@ class Excitation:
     duration_s: float = 8.0
 
     def describe(self, sample_rate_Hz: float) -> str:
+        """The "excitation:" line of a log's header.
+
+        Parameters
+        ----------
+        sample_rate_Hz : float
+            The rig's sample rate, for the band in Hz.
+
+        Returns
+        -------
+        str
+            The levels, the band (as fractions of Nyquist and in Hz) and the duration.
+        """
         nyquist = sample_rate_Hz / 2.0
         return (f"random binary current, levels -{self.level_A:g}/{self.level_A:g} A, band "
                 f"{self.band[0]:g}-{self.band[1]:g} of Nyquist ({self.band[0] * nyquist:g}-"
@@ -122,7 +145,24 @@ def load_torque(samples: int, truth: StageTruth, rng: np.random.Generator,
                 sample_time_s: float) -> np.ndarray:
     """The wandering load torque on the stage, one value held per sample: a stationary
     first-order Gauss-Markov process of rms ``truth.load_torque_rms_Nm`` and correlation time
-    ``truth.load_torque_correlation_s`` (zeros, and no draw from ``rng``, when the rms is 0)."""
+    ``truth.load_torque_correlation_s`` (zeros, and no draw from ``rng``, when the rms is 0).
+
+    Parameters
+    ----------
+    samples : int
+        How many samples.
+    truth : StageTruth
+        The stage's truth (the load torque's rms and correlation time).
+    rng : numpy.random.Generator
+        The random stream.
+    sample_time_s : float
+        The sample time.
+
+    Returns
+    -------
+    numpy.ndarray
+        The torque in N m at each sample.
+    """
     if truth.load_torque_rms_Nm == 0.0:
         return np.zeros(samples)
     pole = math.exp(-sample_time_s / truth.load_torque_correlation_s)
@@ -183,6 +223,22 @@ def simulate_stage(current_cmd_A: np.ndarray, truth: StageTruth, rng: np.random.
 
     The stage starts at rest where the excursion of the record is centred in the travel; the
     encoder's zero is arbitrary. Returns the measured angle in rad, whole encoder counts.
+
+    Parameters
+    ----------
+    current_cmd_A : numpy.ndarray
+        The current command at each sample.
+    truth : StageTruth
+        The stage's truth.
+    rng : numpy.random.Generator
+        The random stream (encoder zero, noise, load torque).
+    sample_time_s : float, optional
+        The sample time.
+
+    Returns
+    -------
+    numpy.ndarray
+        The encoder reading in rad at each sample.
     """
     command = np.asarray(current_cmd_A, dtype=float)
     encoder_zero = rng.uniform(-math.pi, math.pi)
@@ -221,6 +277,28 @@ def identification_record(truth: StageTruth, excitation: Excitation, seed: int, 
 
     The random stream is ``numpy.random.default_rng([seed, index])``, so records of one rig are
     independent and each can be made again on its own.
+
+    Parameters
+    ----------
+    truth : StageTruth
+        The stage's truth.
+    excitation : Excitation
+        The RBS command's levels, band and duration.
+    seed : int
+        The rig's seed.
+    index : int
+        The record's place in the recipe (its random stream).
+    role : str
+        ``estimation`` or ``validation``.
+    number : int
+        Its number within the role.
+    sample_rate_Hz : float, optional
+        The sample rate.
+
+    Returns
+    -------
+    Record
+        The time, command and angle of the record, with its role and stream.
     """
     rng = np.random.default_rng([seed, index])
     samples = int(round(excitation.duration_s * sample_rate_Hz)) + 1
@@ -277,7 +355,18 @@ class RigRecipe:
         return self.course_id or hashlib.sha256(self.command().encode("utf-8")).hexdigest()[:12]
 
     def provenance(self, hide_truth: bool) -> str:
-        """The "command:" line of a log: the command, or for a course rig its id."""
+        """The "command:" line of a log: the command, or for a course rig its id.
+
+        Parameters
+        ----------
+        hide_truth : bool
+            A course rig.
+
+        Returns
+        -------
+        str
+            The line's text.
+        """
         if hide_truth:
             return (f"rig id {self.rig_id} (a course rig: the command that made it and its truth "
                     "are kept by the teacher)")
@@ -293,7 +382,18 @@ class RigRecipe:
 
 
 def make_records(recipe: RigRecipe) -> tuple[Record, ...]:
-    """The identification records of a recipe, numbered per role."""
+    """The identification records of a recipe, numbered per role.
+
+    Parameters
+    ----------
+    recipe : RigRecipe
+        The virtual rig's recipe.
+
+    Returns
+    -------
+    tuple of Record
+        One per role of ``recipe.roles``, in its order.
+    """
     counters: dict[str, int] = {}
     records = []
     for index, role in enumerate(recipe.roles):
@@ -306,7 +406,24 @@ def make_records(recipe: RigRecipe) -> tuple[Record, ...]:
 def log_text(record: Record, recipe: RigRecipe, total: dict[str, int],
              hide_truth: bool = False) -> str:
     """The CSV text of a record, with the synthetic header; ``hide_truth`` (a course rig) puts
-    the rig id in place of the command and leaves the truth and the random stream out."""
+    the rig id in place of the command and leaves the truth and the random stream out.
+
+    Parameters
+    ----------
+    record : Record
+        The record.
+    recipe : RigRecipe
+        The recipe that made it.
+    total : dict of str to int
+        The number of records per role.
+    hide_truth : bool, optional
+        A course rig.
+
+    Returns
+    -------
+    str
+        The CSV text, ending with a newline.
+    """
     header = [
         "synthetic: made by the fes virtual rig (fes.rig), not measured on a real bench",
         f"command: {recipe.provenance(hide_truth)}",
@@ -332,7 +449,24 @@ def synthetic_rig_toml(recipe: RigRecipe, records: tuple[Record, ...],
                   experiments: dict[str, str] | None = None, hide_truth: bool = False) -> str:
     """The ``rig.toml`` of a virtual rig's data folder, every value with its source; with
     ``hide_truth`` (a course rig) the rig id stands in for the command, and ``[rig] rig_id``
-    names it."""
+    names it.
+
+    Parameters
+    ----------
+    recipe : RigRecipe
+        The virtual rig's recipe.
+    records : tuple of Record
+        Its identification records (listed in ``[identification]``).
+    experiments : dict of str to str or None, optional
+        The experiment logs by scenario, listed in ``[experiments]``.
+    hide_truth : bool, optional
+        A course rig.
+
+    Returns
+    -------
+    str
+        The file's text.
+    """
     truth = recipe.truth
     thesis = recipe.is_thesis_truth and not hide_truth
     made = (f"given with course rig {recipe.rig_id}" if hide_truth
@@ -416,6 +550,23 @@ def recipe_with(seed: int, **changes: float) -> RigRecipe:
 
     Keys: ``kp``, ``tp``, ``kt``, ``friction``, ``spring``, ``lead`` (mm), ``rate`` (Hz),
     ``level``, ``duration``; ``None`` values are ignored.
+
+    Parameters
+    ----------
+    seed : int
+        The rig's seed.
+    **changes : float
+        The changes, by the keys above.
+
+    Returns
+    -------
+    RigRecipe
+        The thesis's truth and excitation with the changes.
+
+    Raises
+    ------
+    KeyError
+        For a key not listed above.
     """
     truth_fields = {"kp": "process_gain_rad_per_A_s", "tp": "process_time_constant_s",
                     "kt": "torque_constant_Nm_per_A", "friction": "coulomb_friction_Nm"}
@@ -475,6 +626,32 @@ def coupled_experiment(rig_model, force_controller, position_controller, force_r
     :class:`fes.simulate.DiscreteController`, and so is ``feedforward_filter`` (Fs of eq. 4.44,
     in place of the constant ``feedforward_gain``). The plant is integrated at ``SUBSTEPS`` per
     sample (semi-implicit Euler with friction that sticks at standstill).
+
+    Parameters
+    ----------
+    rig_model : CoupledPlant
+        The coupled plant, one sample.
+    force_controller, position_controller : DiscreteController
+        The two loops' discrete controllers.
+    force_ref_N, position_ref_m : numpy.ndarray
+        The references at each sample.
+    sample_time_s : float
+        The sample time.
+    truth : CoupledTruth
+        The bench's imperfections.
+    noise_std_N : float
+        The load cell's noise.
+    rng : numpy.random.Generator
+        The random stream.
+    feedforward_gain : float, optional
+        The constant feedforward of eq. (4.45).
+    feedforward_filter : DiscreteController or None, optional
+        The feedforward filter of eq. (4.44).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        The experiment log's columns but ``time_s`` and the references.
     """
     kt = float(rig_model.torque_constant_Nm_per_A[0])
     kt_p = rig_model.position_torque_constant_Nm_per_A

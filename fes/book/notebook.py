@@ -15,7 +15,18 @@ from fes import settings
 
 
 def plain(value):
-    """``value`` with numpy scalars turned into Python ``int``, ``float`` or ``bool``."""
+    """``value`` with numpy scalars turned into Python ``int``, ``float`` or ``bool``.
+
+    Parameters
+    ----------
+    value : Any
+        A value to paste into the prose.
+
+    Returns
+    -------
+    Any
+        The Python number, or ``value`` itself when it is not a number.
+    """
     if isinstance(value, (np.generic,)):
         return value.item()
     if isinstance(value, numbers.Integral) and not isinstance(value, bool):
@@ -26,7 +37,22 @@ def plain(value):
 
 
 def glue(name: str, value, display: bool = False):
-    """Store ``value`` under ``name`` for ``{glue:text}`` in the notebook's prose."""
+    """Store ``value`` under ``name`` for ``{glue:text}`` in the notebook's prose.
+
+    Parameters
+    ----------
+    name : str
+        The name the prose refers to.
+    value : Any
+        The value (:func:`plain` is applied).
+    display : bool, optional
+        Also show the value in the cell's output.
+
+    Returns
+    -------
+    Any
+        What ``myst_nb.glue`` returns.
+    """
     from myst_nb import glue as myst_glue
 
     return myst_glue(name, plain(value), display=display)
@@ -41,6 +67,22 @@ def design_note(designs, design_choices, *, choices_table: bool = False, constan
     lists every choice with its value, source and origin, as a Markdown table (the cell that
     shows it renders its output as GitHub-flavoured Markdown, which has tables: cell metadata
     ``mystnb: {markdown_format: gfm}``).
+
+    Parameters
+    ----------
+    designs : Designs
+        The pipeline's designs (:func:`fes.pipeline.designs`).
+    design_choices : DesignChoices
+        The data folder's design choices.
+    choices_table : bool, optional
+        Add the table of every choice.
+    constants : RigConstants or None, optional
+        The rig constants, to name the assumed ones.
+
+    Returns
+    -------
+    IPython.display.Markdown
+        The note.
     """
     from IPython.display import Markdown
 
@@ -79,7 +121,18 @@ def _method_number(designs, row: dict) -> str:
 
 
 def assumed_text(constants) -> str:
-    """The line that names the rig constants ``rig.toml`` marks as assumed (empty if none)."""
+    """The line that names the rig constants ``rig.toml`` marks as assumed (empty if none).
+
+    Parameters
+    ----------
+    constants : RigConstants
+        The rig constants.
+
+    Returns
+    -------
+    str
+        Markdown, or the empty string.
+    """
     from fes.folder.params import assumed_keys
 
     if not constants.assumed:
@@ -92,7 +145,18 @@ def assumed_text(constants) -> str:
 def assumptions_note(constants):
     """:func:`assumed_text` as Markdown for a page; ``None``, so no output at all, when no
     constant is assumed (an empty ``Markdown`` prints as its object repr, ``<IPython.core.
-    display.Markdown object>``, on the site and in the PDF)."""
+    display.Markdown object>``, on the site and in the PDF).
+
+    Parameters
+    ----------
+    constants : RigConstants
+        The rig constants.
+
+    Returns
+    -------
+    IPython.display.Markdown or None
+        The note, or ``None`` when nothing is assumed.
+    """
     from IPython.display import Markdown
 
     text = assumed_text(constants)

@@ -72,6 +72,16 @@ def printed_form(data) -> str:
     table (a pandas ``DataFrame`` or ``Styler``; the PDF prints that table, :func:`html_table`),
     otherwise the first form of :data:`LATEX_PRIORITY` it has ("" for none).
 
+    Parameters
+    ----------
+    data : Mapping of str to Any
+        An output's forms, by mime type.
+
+    Returns
+    -------
+    str
+        ``"table"``, a mime type, or ``""``.
+
     >>> printed_form({"text/plain": "<Styler at 0x1>",
     ...               "text/html": "<table><tr><td>1</td></tr></table>"})
     'table'
@@ -180,6 +190,16 @@ def html_table(html: str) -> tuple[list[list[str]], list[list[str]]] | None:
     pandas puts the index's name on a header row of its own, under the columns' names; that row
     is folded into the first, so the index column is headed by its name.
 
+    Parameters
+    ----------
+    html : str
+        An output's HTML.
+
+    Returns
+    -------
+    (head, body) or None
+        The rows of cell texts.
+
     >>> html_table('<table><thead><tr><th></th><th>a</th></tr><tr><th>k</th><th></th></tr>'
     ...            '</thead><tbody><tr><th>x</th><td>1.5</td></tr></tbody></table>')
     ([['k', 'a']], [['x', '1.5']])
@@ -201,7 +221,18 @@ def html_table(html: str) -> tuple[list[list[str]], list[list[str]]] | None:
 
 
 def table_node(head: list[list[str]], body: list[list[str]]):
-    """A docutils table of these text cells, laid out for the LaTeX writer (:func:`laid_out`)."""
+    """A docutils table of these text cells, laid out for the LaTeX writer (:func:`laid_out`).
+
+    Parameters
+    ----------
+    head, body : list of list of str
+        The header rows and the body rows, as cell text.
+
+    Returns
+    -------
+    docutils.nodes.Element
+        The table in its container (:func:`laid_out`).
+    """
     from docutils import nodes
 
     columns = max((len(row) for row in head + body), default=0)
@@ -229,7 +260,22 @@ def table_node(head: list[list[str]], body: list[list[str]]):
 def laid_out(table, head: list[list[str]], body: list[list[str]], breakable: bool = True):
     """``table``, a docutils table of these cells, in a container that gives the LaTeX writer
     its column specification (:func:`column_spec`) and sets it in a type a size smaller than the
-    text's (two sizes, for a table of more than :data:`MANY_COLUMNS` columns that wraps)."""
+    text's (two sizes, for a table of more than :data:`MANY_COLUMNS` columns that wraps).
+
+    Parameters
+    ----------
+    table : docutils.nodes.table
+        The table.
+    head, body : list of list of str
+        Its header rows and body rows, as cell text.
+    breakable : bool, optional
+        Whether long words may break (:func:`column_spec`).
+
+    Returns
+    -------
+    docutils.nodes.container
+        The table between the LaTeX environment's begin and end.
+    """
     from docutils import nodes
     from sphinx import addnodes
 
@@ -265,6 +311,22 @@ def column_spec(head: list[list[str]], body: list[list[str]],
     word (so that no word breaks), and what is left goes to the columns whose cells are longer
     than that, in proportion to the square root of how much longer (a column of long notes
     gets the most, without starving the columns of short phrases).
+
+    Parameters
+    ----------
+    head, body : list of list of str
+        The header rows and the body rows, as cell text.
+    breakable : bool, optional
+        Whether long words may break at :data:`BREAK_AFTER`.
+
+    Returns
+    -------
+    spec : str
+        The column specification.
+    size : str
+        The LaTeX size command.
+    wraps : bool
+        Whether the cells wrap.
 
     >>> column_spec([["k", "a"]], [["x", "1.5"]])
     ('lr', '\\small', False)
@@ -515,6 +577,18 @@ def _latex_elements(app, config) -> None:
 
 
 def setup(app) -> dict[str, Any]:
+    """The Sphinx extension of the PDF edition: the LaTeX preamble and the output transforms.
+
+    Parameters
+    ----------
+    app : sphinx.application.Sphinx
+        The Sphinx application.
+
+    Returns
+    -------
+    dict
+        The extension's metadata (safe for parallel reading and writing).
+    """
     app.connect("config-inited", _latex_elements)
     for transform in _post_transforms():
         app.add_post_transform(transform)

@@ -56,11 +56,35 @@ class Numerics:
     why: str
 
     def tolerance(self, value: float) -> float:
-        """The allowed deviation from a pinned ``value``."""
+        """The allowed deviation from a pinned ``value``.
+
+        Parameters
+        ----------
+        value : float
+            The pinned value.
+
+        Returns
+        -------
+        float
+            The larger of the relative tolerance times ``|value|`` and the absolute one.
+        """
         return max(self.relative * abs(value), self.absolute)
 
     def holds(self, ours: float, pinned: float) -> bool:
-        """Whether ``ours`` matches ``pinned`` within the tolerance."""
+        """Whether ``ours`` matches ``pinned`` within the tolerance.
+
+        Parameters
+        ----------
+        ours : float
+            Our value.
+        pinned : float
+            The pinned value.
+
+        Returns
+        -------
+        bool
+            Whether ``ours`` is finite and within :meth:`tolerance` of ``pinned``.
+        """
         return math.isfinite(ours) and abs(ours - pinned) <= self.tolerance(pinned)
 
 
@@ -210,6 +234,18 @@ def drift_problem(key: str, ours: float, pins: Mapping[str, float], where: str =
 def significant_digits(numerics: Numerics, cap: int = 6) -> int:
     """How many significant digits a value of this kind holds on any machine: one fewer than the
     tolerance's decade, so that the last printed digit is ten times coarser than the tolerance.
+
+    Parameters
+    ----------
+    numerics : Numerics
+        How the value is computed.
+    cap : int, optional
+        The most digits given.
+
+    Returns
+    -------
+    int
+        Between 2 and ``cap``.
 
     >>> [significant_digits(NUMERICS[n]) for n in ("direct", "fitted", "mu", "log")]
     [6, 4, 3, 6]
