@@ -160,18 +160,59 @@ def library_versions() -> dict[str, str]:
 
 
 def key_document(stage: str, parameters: Mapping[str, Any], data_digest: str) -> dict[str, Any]:
-    """Everything a key is made of, as a JSON-ready document."""
+    """Everything a key is made of, as a JSON-ready document.
+
+    Parameters
+    ----------
+    stage : str
+        The stage's name.
+    parameters : Mapping of str to Any
+        The stage's parameters (JSON-ready once canonical).
+    data_digest : str
+        The data folder's content digest.
+
+    Returns
+    -------
+    dict
+        The format, stage, parameters, data digest, ``fes`` sources' digest and library versions.
+    """
     return {"format": FORMAT, "stage": stage, "parameters": _canonical(parameters),
             "data": data_digest, "fes": source_digest(), "libraries": library_versions()}
 
 
 def entry_key(stage: str, parameters: Mapping[str, Any], data_digest: str) -> str:
-    """The key of a stage's result: SHA-256 of :func:`key_document`."""
+    """The key of a stage's result: SHA-256 of :func:`key_document`.
+
+    Parameters
+    ----------
+    stage : str
+        The stage's name.
+    parameters : Mapping of str to Any
+        The stage's parameters (JSON-ready once canonical).
+    data_digest : str
+        The data folder's content digest.
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+    """
     return key_of(key_document(stage, parameters, data_digest))
 
 
 def key_of(document: Any) -> str:
-    """The key a key document (:func:`key_document`, as an entry stores it) stands for."""
+    """The key a key document (:func:`key_document`, as an entry stores it) stands for.
+
+    Parameters
+    ----------
+    document : Any
+        A key document.
+
+    Returns
+    -------
+    str
+        SHA-256 of its canonical JSON, 64 hexadecimal digits.
+    """
     text = json.dumps(document, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -201,6 +242,23 @@ def encode(value: Any) -> tuple[Any, dict[str, np.ndarray]]:
     scalars, frozen dataclasses of ``fes``, and python-control ``StateSpace`` and
     ``TransferFunction`` systems. The same array object is stored once; a broadcast view (a
     reference tiled over samples) is stored as its base and broadcast again when read.
+
+    Parameters
+    ----------
+    value : Any
+        A stage's result.
+
+    Returns
+    -------
+    structure : Any
+        The JSON-ready structure.
+    arrays : dict of str to numpy.ndarray
+        The arrays it refers to, by name.
+
+    Raises
+    ------
+    CacheFormatError
+        For a value it cannot store without pickle.
     """
     arrays: dict[str, np.ndarray] = {}
     seen: dict[int, Any] = {}
@@ -267,7 +325,20 @@ def _freeze(a: np.ndarray) -> np.ndarray:
 
 
 def decode(structure: Any, arrays: Mapping[str, np.ndarray]) -> Any:
-    """The inverse of :func:`encode`: read-only arrays, tuples and read-only mappings."""
+    """The inverse of :func:`encode`: read-only arrays, tuples and read-only mappings.
+
+    Parameters
+    ----------
+    structure : Any
+        The structure of :func:`encode`.
+    arrays : Mapping of str to numpy.ndarray
+        Its arrays.
+
+    Returns
+    -------
+    Any
+        The result.
+    """
     def array(node: dict) -> np.ndarray:
         if "broadcast" in node:
             return np.broadcast_to(arrays[node["broadcast"]], tuple(node["shape"]))
@@ -337,7 +408,20 @@ def _dataclass(name: str, fields: dict[str, Any]) -> Any:
 
 
 def checksum(structure: Any, arrays: Mapping[str, np.ndarray]) -> str:
-    """SHA-256 over the structure (canonical JSON) and every array's name, type, shape, bytes."""
+    """SHA-256 over the structure (canonical JSON) and every array's name, type, shape, bytes.
+
+    Parameters
+    ----------
+    structure : Any
+        The structure of :func:`encode`.
+    arrays : Mapping of str to numpy.ndarray
+        Its arrays.
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+    """
     digest = hashlib.sha256(json.dumps(structure, sort_keys=True).encode())
     for name in sorted(arrays):
         a = np.ascontiguousarray(arrays[name])
@@ -353,7 +437,18 @@ def _decode_copy(structure: Any, arrays: Mapping[str, np.ndarray]) -> Any:
 
 
 def freeze(value: Any) -> Any:
-    """A result as the cache returns it: encoded and decoded, arrays copied and read-only."""
+    """A result as the cache returns it: encoded and decoded, arrays copied and read-only.
+
+    Parameters
+    ----------
+    value : Any
+        A stage's result.
+
+    Returns
+    -------
+    Any
+        The same result as a cache hit would give it.
+    """
     return _decode_copy(*encode(value))
 
 
@@ -375,7 +470,19 @@ class Entry:
 
 def write_entry(path: Path, structure: Any, arrays: Mapping[str, np.ndarray],
                 meta: Mapping[str, Any]) -> None:
-    """Write an entry atomically: a temporary file in the same folder, then ``os.replace``."""
+    """Write an entry atomically: a temporary file in the same folder, then ``os.replace``.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The entry's file.
+    structure : Any
+        The result's structure (:func:`encode`).
+    arrays : Mapping of str to numpy.ndarray
+        Its arrays.
+    meta : Mapping of str to Any
+        The rest of the entry's document (its key, timings).
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
     document = dict(meta)
     document["result"] = structure
@@ -401,6 +508,18 @@ def write_entry(path: Path, structure: Any, arrays: Mapping[str, np.ndarray],
 
 def read_entry(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """An entry's document and arrays, checked against its checksum.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The entry's file.
+
+    Returns
+    -------
+    document : dict
+        The entry's document.
+    arrays : dict of str to numpy.ndarray
+        Its arrays.
 
     Raises
     ------
@@ -457,6 +576,15 @@ class Statistics:
     recovered: dict[str, int] = dataclasses.field(default_factory=dict)
 
     def count(self, kind: str, stage: str) -> None:
+        """Count one event of ``kind`` for ``stage``.
+
+        Parameters
+        ----------
+        kind : str
+            The name of one of the tables (``computed``, ``memory``, ``disk``, ...).
+        stage : str
+            The stage's name.
+        """
         table = getattr(self, kind)
         table[stage] = table.get(stage, 0) + 1
 
@@ -490,7 +618,22 @@ def _remember(key: str, value: Any) -> Any:
 
 
 def entry_path(stage: str, key: str, root: Path | None = None) -> Path:
-    """Where the entry of a key lives."""
+    """Where the entry of a key lives.
+
+    Parameters
+    ----------
+    stage : str
+        The stage's name.
+    key : str
+        The entry's key.
+    root : pathlib.Path or None, optional
+        The cache folder (default: :func:`cache_dir`).
+
+    Returns
+    -------
+    pathlib.Path
+        ``<root>/stages/<stage>/<key>.npz``.
+    """
     return (root or cache_dir()) / STAGES_FOLDER / stage / f"{key}.npz"
 
 
@@ -501,6 +644,24 @@ def cached(stage: str, compute: Callable[[], Any], *, data_digest: str,
     Looked up in memory, then on disk (waiting for another process that is computing the same
     entry), and only then computed, stored and returned. ``compute`` must be a pure function of
     the key's inputs. See the module docstring for the key, the files and the faults.
+
+    Parameters
+    ----------
+    stage : str
+        The stage's name.
+    compute : callable
+        Computes the result, without arguments.
+    data_digest : str
+        The data folder's content digest.
+    parameters : Mapping of str to Any or None, optional
+        The stage's parameters.
+    data_name : str, optional
+        The data folder's name, for the journal.
+
+    Returns
+    -------
+    Any
+        The result, frozen (read-only arrays, tuples, read-only mappings).
     """
     parameters = dict(parameters or {})
     key = entry_key(stage, parameters, data_digest)
@@ -624,7 +785,22 @@ def compute_seconds(stage: str, data_digest: str,
                     parameters: Mapping[str, Any] | None = None) -> float:
     """How long a stage took (its own time, without the stages it called) when its result was
     computed, here or by the process that wrote the entry; nan if this process has not got the
-    result yet."""
+    result yet.
+
+    Parameters
+    ----------
+    stage : str
+        The stage's name.
+    parameters : Mapping of str to Any
+        The stage's parameters (JSON-ready once canonical).
+    data_digest : str
+        The data folder's content digest.
+
+    Returns
+    -------
+    float
+        Seconds, or nan.
+    """
     return _seconds.get(entry_key(stage, dict(parameters or {}), data_digest), math.nan)
 
 
@@ -639,7 +815,20 @@ def _journal(root: Path, stage: str, key: str, data_name: str, seconds: float) -
 
 
 def journal(run: str, root: Path | None = None) -> list[dict[str, Any]]:
-    """The computations the journal records for a run id (see :data:`RUN_VARIABLE`)."""
+    """The computations the journal records for a run id (see :data:`RUN_VARIABLE`).
+
+    Parameters
+    ----------
+    run : str
+        The run id.
+    root : pathlib.Path or None, optional
+        The cache folder (default: :func:`cache_dir`).
+
+    Returns
+    -------
+    list of dict
+        The journal's records of that run, in order.
+    """
     lines = []
     with contextlib.suppress(OSError):
         text = (root or cache_dir()).joinpath(JOURNAL).read_text(encoding="utf-8")
@@ -652,7 +841,18 @@ def journal(run: str, root: Path | None = None) -> list[dict[str, Any]]:
 
 
 def entries(root: Path | None = None) -> list[Entry]:
-    """Every entry on disk, oldest first (unreadable ones are skipped)."""
+    """Every entry on disk, oldest first (unreadable ones are skipped).
+
+    Parameters
+    ----------
+    root : pathlib.Path or None, optional
+        The cache folder (default: :func:`cache_dir`).
+
+    Returns
+    -------
+    list of Entry
+        The entries.
+    """
     found = []
     for path in sorted((root or cache_dir()).glob(f"{STAGES_FOLDER}/*/*.npz")):
         try:
@@ -670,7 +870,18 @@ def entries(root: Path | None = None) -> list[Entry]:
 
 
 def clear(root: Path | None = None) -> int:
-    """Delete the cache folder's contents; returns the number of files removed."""
+    """Delete the cache folder's contents; returns the number of files removed.
+
+    Parameters
+    ----------
+    root : pathlib.Path or None, optional
+        The cache folder (default: :func:`cache_dir`).
+
+    Returns
+    -------
+    int
+        The number of files removed.
+    """
     import shutil
 
     folder = root or cache_dir()
@@ -683,14 +894,36 @@ def clear(root: Path | None = None) -> int:
 
 
 def folder_size_bytes(root: Path | None = None) -> int:
-    """Bytes used by the cache folder."""
+    """Bytes used by the cache folder.
+
+    Parameters
+    ----------
+    root : pathlib.Path or None, optional
+        The cache folder (default: :func:`cache_dir`).
+
+    Returns
+    -------
+    int
+        The bytes of every file below it (0 without the folder).
+    """
     folder = root or cache_dir()
     return sum(p.stat().st_size for p in folder.rglob("*") if p.is_file()) if folder.is_dir() \
         else 0
 
 
 def describe(root: Path | None = None) -> str:
-    """What ``python -m fes cache info`` prints."""
+    """What ``python -m fes cache info`` prints.
+
+    Parameters
+    ----------
+    root : pathlib.Path or None, optional
+        The cache folder (default: :func:`cache_dir`).
+
+    Returns
+    -------
+    str
+        The folder, the key's inputs and the entries by stage.
+    """
     folder = root or cache_dir()
     lines = [f"cache folder: {folder} ({'enabled' if enabled() else 'disabled by FES_CACHE'})",
              f"fes sources: {source_digest()[:12]}; "

@@ -56,14 +56,40 @@ def _stage(name: str, rig: DataFolder, compute: Callable[[], T], **parameters: A
 def compute_seconds(rig: DataFolder, stage: str, **parameters: Any) -> float:
     """How long a stage of this folder took when it was computed (its own time, without the
     stages before it); call the stage first. The pages quote it: a result read from the cache
-    took almost no time to read."""
+    took almost no time to read.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+    stage : str
+        The stage's name.
+    **parameters : Any
+        The stage's parameters, as it was called with them.
+
+    Returns
+    -------
+    float
+        Seconds, or nan before the stage ran in this process.
+    """
     return cache.compute_seconds(stage, rig.content_digest, parameters)
 
 
 # --- chapter 3 ---------------------------------------------------------------------------------
 
 def identification(rig: DataFolder) -> "ident.Identification | None":
-    """Section 3.3 for the folder, or ``None`` if it lists no identification logs."""
+    """Section 3.3 for the folder, or ``None`` if it lists no identification logs.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    Identification or None
+        The identification (cached).
+    """
     def compute():
         from fes.modelling import ident
 
@@ -90,7 +116,18 @@ class Plants:
 
 
 def plants(rig: DataFolder) -> Plants:
-    """The plants of :class:`Plants` for a data folder."""
+    """The plants of :class:`Plants` for a data folder.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    Plants
+        The force plants and the uncertainty (cached).
+    """
     def compute() -> Plants:
         from fes.design import robust
         from fes.folder import params
@@ -151,7 +188,23 @@ class Designs:
     identification_warnings: tuple[str, ...] = ()
 
     def by_name(self, name: str) -> "synthesis.Design":
-        """``printed``, ``ours`` or ``optimal``."""
+        """``printed``, ``ours`` or ``optimal``.
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`DESIGNS`.
+
+        Returns
+        -------
+        Design
+            That design.
+
+        Raises
+        ------
+        KeyError
+            For another name.
+        """
         if name not in DESIGNS:
             raise KeyError(f"no design {name!r}; choose from {DESIGNS}")
         return getattr(self, name)
@@ -223,6 +276,16 @@ def _central_by_rule(plant, chosen_weights, policy, optimal_gamma: float,
 
 def designs(rig: DataFolder) -> Designs:
     """The designs of :class:`Designs` for a data folder.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    Designs
+        The printed, our and the optimal design, with the gamma rule applied (cached).
 
     Raises
     ------
@@ -310,6 +373,23 @@ def robustness(rig: DataFolder, controller: str = "ours") -> ControllerRobustnes
 
     ``printed`` is analysed on the thesis's plant, ``ours`` and ``optimal`` on ours, each with the
     uncertainty of ``rig.toml``.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+    controller : str, optional
+        One of :data:`DESIGNS`.
+
+    Returns
+    -------
+    ControllerRobustness
+        The mu analysis of section 4.7 (cached).
+
+    Raises
+    ------
+    KeyError
+        For a controller not in :data:`DESIGNS`.
     """
     def compute() -> ControllerRobustness:
         p = plants(rig)
@@ -343,7 +423,18 @@ def _end_parameters(parameters: "ForcePlantParameters", lead_m: float, spring_N_
 
 def lead_interval_designs(rig: DataFolder) -> LeadIntervalDesigns | None:
     """:class:`LeadIntervalDesigns` on the thesis reference folder, ``None`` on any other (its
-    claims are not compared with the thesis, so no interval is needed)."""
+    claims are not compared with the thesis, so no interval is needed).
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    LeadIntervalDesigns or None
+        The designs at both ends of the lead interval (cached).
+    """
     if not rig.is_reference:
         return None
 
@@ -382,7 +473,18 @@ def lead_interval_designs(rig: DataFolder) -> LeadIntervalDesigns | None:
 def lead_interval_robustness(rig: DataFolder) -> Mapping[str, tuple[ControllerRobustness, ...]] | None:
     """Section 4.7 for the printed controller and ours at each end of the lead interval
     (:func:`lead_interval_designs`), by end name; ``None`` on a folder that is not the
-    reference."""
+    reference.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    Mapping of str to tuple of ControllerRobustness, or None
+        By end name (cached).
+    """
     studied = lead_interval_designs(rig)
     if studied is None:
         return None
@@ -404,7 +506,18 @@ def lead_interval_robustness(rig: DataFolder) -> Mapping[str, tuple[ControllerRo
 # --- chapter 5 and 6.2 -------------------------------------------------------------------------
 
 def setup(rig: DataFolder) -> "scenarios.Setup":
-    """Our controller on our plant, discretized for the sampled loops of chapter 5."""
+    """Our controller on our plant, discretized for the sampled loops of chapter 5.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    Setup
+        The sampled loops of chapter 5 (cached).
+    """
     def compute():
         from fes.sim import scenarios
 
@@ -422,6 +535,20 @@ def simulations(rig: DataFolder, samples: int | None = None,
 
     ``samples`` and ``seed`` of the Monte Carlo batch default to
     :data:`fes.scenarios.MONTE_CARLO_SAMPLES` and :data:`fes.scenarios.MONTE_CARLO_SEED`.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+    samples : int or None, optional
+        Monte Carlo samples.
+    seed : int or None, optional
+        The Monte Carlo seed.
+
+    Returns
+    -------
+    Simulations
+        The scenarios' results (cached).
     """
     from fes.sim import scenarios
 
@@ -439,7 +566,18 @@ def simulations(rig: DataFolder, samples: int | None = None,
 
 def experiments(rig: DataFolder) -> "scenarios.Experiments":
     """Section 5.2 read off the folder's experiment logs, each on its own time base (empty
-    without logs); the rig's sampled prefilter recovers the sine's commanded amplitude."""
+    without logs); the rig's sampled prefilter recovers the sine's commanded amplitude.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    Experiments
+        The metrics of each experiment log (cached).
+    """
     def compute():
         from fes.sim import scenarios
 
@@ -453,7 +591,18 @@ def experiments(rig: DataFolder) -> "scenarios.Experiments":
 
 def experiment_twins(rig: DataFolder) -> Mapping[str, "simulate.Run"]:
     """Each experiment log's twin: the simulation of section 5.1 on the log's own references
-    and time base (:func:`fes.scenarios.simulate_log`), by scenario."""
+    and time base (:func:`fes.scenarios.simulate_log`), by scenario.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    Mapping of str to Run
+        The twin of each experiment log, by scenario (cached).
+    """
     def compute():
         from fes.sim import scenarios
 
@@ -470,6 +619,16 @@ def observer(rig: DataFolder) -> "scenarios.ObserverStudy":
 
     Its process noise is the friction current identified in section 3.3 (the largest torque the
     linear model leaves out), or :data:`fes.observer.DEFAULT_PROCESS_NOISE_A` without logs.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    ObserverStudy
+        The observer and its runs (cached).
     """
     def compute():
         from fes.sim import observer as kalman, scenarios
@@ -521,7 +680,25 @@ def _group_values(rig: DataFolder, group: str) -> dict[str, float]:
 
 
 def values(rig: DataFolder, group: str) -> Mapping[str, float]:
-    """The key numbers of one group of :data:`VALUE_GROUPS`, as plain floats by dotted name."""
+    """The key numbers of one group of :data:`VALUE_GROUPS`, as plain floats by dotted name.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+    group : str
+        One of :data:`VALUE_GROUPS`.
+
+    Returns
+    -------
+    Mapping of str to float
+        The group's values (cached).
+
+    Raises
+    ------
+    KeyError
+        For a group not in :data:`VALUE_GROUPS`.
+    """
     if group not in VALUE_GROUPS:
         raise KeyError(f"no value group {group!r}; choose from {VALUE_GROUPS}")
     return _stage("values", rig, lambda: {key: float(value) for key, value in
@@ -532,6 +709,18 @@ def compute_values(rig: DataFolder, groups: tuple[str, ...] | None = None) -> Ma
     """The key numbers of the chosen groups (all by default), merged, by dotted name.
 
     Claims whose values belong to a group not computed read ``pending``.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+    groups : tuple of str or None, optional
+        Groups of :data:`VALUE_GROUPS` (default: all).
+
+    Returns
+    -------
+    Mapping of str to float
+        The values by dotted name.
     """
     merged: dict[str, float] = {}
     for group in VALUE_GROUPS if groups is None else groups:
@@ -541,14 +730,38 @@ def compute_values(rig: DataFolder, groups: tuple[str, ...] | None = None) -> Ma
 
 def no_data(rig: DataFolder) -> tuple[str, ...]:
     """The value prefixes whose logs the folder lacks: ``exp.`` without experiment logs,
-    ``ident.`` without identification logs (their claims read ``no data``)."""
+    ``ident.`` without identification logs (their claims read ``no data``).
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    tuple of str
+        The prefixes, possibly none.
+    """
     return (("exp.",) if not rig.experiments else ()) + (
         ("ident.",) if not rig.identification else ())
 
 
 def ledger(rig: DataFolder, groups: tuple[str, ...] | None = None) -> claims.Ledger:
     """The claims registry compared with our values for this data folder (all groups, or the
-    chosen ones: the claims of the others then read ``pending``)."""
+    chosen ones: the claims of the others then read ``pending``).
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+    groups : tuple of str or None, optional
+        Groups of :data:`VALUE_GROUPS` to compute (default: all, cached).
+
+    Returns
+    -------
+    Ledger
+        Every claim with our value, its status and its basis.
+    """
     if groups is not None:
         return claims.evaluate(compute_values(rig, groups), rig.is_reference,
                                no_data=no_data(rig))
@@ -558,7 +771,18 @@ def ledger(rig: DataFolder, groups: tuple[str, ...] | None = None) -> claims.Led
 
 def requirement_results(rig: DataFolder) -> list:
     """The folder's requirements (``[requirements]``, section 3.1.2 by default) against our
-    simulated values: :func:`fes.requirements.check`."""
+    simulated values: :func:`fes.requirements.check`.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    list of RequirementResult
+        Each requirement with our value and whether it is met.
+    """
     from fes.folder import requirements
 
     return requirements.check(rig.requirements, values(rig, "sim"))
@@ -579,7 +803,18 @@ def _identified_models(values: Mapping[str, float]) -> list[dict[str, Any]]:
 
 
 def report(rig: DataFolder) -> dict[str, Any]:
-    """The document ``python -m fes report --json`` prints: data, claims and values."""
+    """The document ``python -m fes report --json`` prints: data, claims and values.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    dict
+        ``data``, ``design``, ``requirements``, ``identification``, ``claims``, ``values`` and ``invalid_values``.
+    """
     import math
 
     summary = rig.summary()
