@@ -45,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
     document = {
         "note": "Our value of every claim on the thesis reference data (data/, fingerprint "
                 f"{rig.fingerprint[:12]}), with how it is computed and the tolerance that "
-                "follows (fes/pins.py); fes.claims.check fails when one leaves it. Rewrite with "
+                "follows (fes/ledger/pins.py); fes.claims.check fails when one leaves it. Rewrite with "
                 "python tools/pin_values.py after a deliberate change.",
         "numerics": pins.numerics_document(),
         "values": {key: {"value": value, "numerics": pins.numerics_of(key).name,
