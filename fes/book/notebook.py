@@ -8,10 +8,14 @@ which fails a ``-W`` build.
 from __future__ import annotations
 
 import numbers
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from fes import settings
+
+if TYPE_CHECKING:
+    from fes.folder.import_settings import ImportSettings
 
 
 def plain(value):
@@ -275,7 +279,7 @@ class CheckFailures:
                 + "\n".join(FAILURE_MARK + line for line in self.failures))
 
 
-def export_format(directory) -> "data.ImportSettings":
+def export_format(directory) -> "ImportSettings":
     """How a data folder's logs are written (its ``[csv]`` and ``[columns.*]``), for the pages
     that edit a scratch copy of a log (appendix B's broken-file demonstrations).
 
