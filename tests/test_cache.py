@@ -87,7 +87,8 @@ def test_changed_fes_sources_are_a_miss(store, tmp_path, monkeypatch):
     rig = data.load()
     before = cache.entry_key("identification", {}, rig.content_digest)
     pipeline.identification(rig)
-    (copy / "scenarios.py").write_text((copy / "scenarios.py").read_text() + "\n# edited\n")
+    edited = copy / "sim" / "scenarios.py"
+    edited.write_text(edited.read_text() + "\n# edited\n")
     assert cache.entry_key("identification", {}, rig.content_digest) != before
     cache.clear_memory()
     pipeline.identification(rig)
