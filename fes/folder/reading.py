@@ -151,13 +151,70 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
             raise RigDataError(where, f"only {len(kept)} lines, and [csv] skip_lines = {skipped}",
                                key="[csv] skip_lines", expected="the lines before the header")
         text = "\n".join(kept[skipped:])
+    comments, header, header_line, header_text, rows, line_numbers = _records(
+        text, settings.delimiter, where, skipped)
+    if header is None:
+        raise RigDataError(where, "no header line", expected="a header: " + ",".join(columns))
+    wanted_headers = [source[column] for column in columns]
+    if not all(wanted in header for wanted in wanted_headers):
+        _suggest_skip_lines(rows, line_numbers, wanted_headers, header, header_line, header_text,
+                            where)
+    if len(header) == 1:
+        _check_delimiter(header[0], settings.delimiter, header_line, where)
+
+    _check_header(header, columns, source, mapping, kind, header_line, header_text, where)
+
+    units = _unit_row(rows[0], settings.decimal) if rows else None
+    if units is not None:
+        _check_unit_row(units, header, source, mapping, line_numbers[0], where)
+        rows, line_numbers = rows[1:], line_numbers[1:]
+    _check_rows(rows, line_numbers, len(header), min_samples, where)
+    data = {column: _converted(rows, line_numbers, header.index(source[column]), sources[column],
+                               settings.decimal, where) for column in columns}
+    _check_time(data["time_s"], line_numbers, sample_rate_Hz, where)
+    return Log(name=name, kind=kind, role=role, columns=MappingProxyType(data),
+               comments=tuple(comments), sources=MappingProxyType(sources))
+
+
+def _check_rows(rows: list[list[str]], line_numbers: list[int], width: int, min_samples: int,
+                where: str) -> None:
+    """Every data row as wide as the header and free of an unclosed quote; enough rows."""
+    for fields, number in zip(rows, line_numbers):
+        if any("\n" in f or "\r" in f for f in fields):
+            raise RigDataError(where, "a field opens with a quote (\") that is not closed on "
+                                      "its line, so it swallows the lines after it", line=number,
+                               expected="numbers without quotes")
+        if len(fields) != width:
+            raise RigDataError(where, f"{len(fields)} fields, the header has {width}",
+                               line=number)
+    if len(rows) < min_samples:
+        raise RigDataError(where, f"only {len(rows)} samples", column="time_s",
+                           expected=f"at least {min_samples} samples")
+
+
+def _converted(rows: list[list[str]], line_numbers: list[int], index: int, source: ColumnSource,
+               decimal: str, where: str) -> np.ndarray:
+    """One column's cells parsed and converted to the contract's unit, read-only."""
+    cells = [fields[index] for fields in rows]
+    if decimal == ",":
+        cells = [cell.replace(",", ".") for cell in cells]
+    values = _parse_column(cells, line_numbers, where, source.header)
+    values = values * source.factor if source.factor != 1.0 else values
+    values.flags.writeable = False
+    return values
+
+
+def _records(text: str, delimiter: str, where: str, skipped: int
+             ) -> tuple[list[str], list[str] | None, int, str, list[list[str]], list[int]]:
+    """The comment lines, the header (``None`` without one), its line number and text, and the
+    data rows with their line numbers of a log's text (blank lines left out)."""
     comments: list[str] = []
     header: list[str] | None = None
     header_line = 0
     header_text = ""
     rows: list[list[str]] = []
     line_numbers: list[int] = []
-    reader = csv.reader(io.StringIO(text, newline=""), delimiter=settings.delimiter)
+    reader = csv.reader(io.StringIO(text, newline=""), delimiter=delimiter)
     for number, fields in _csv_records(reader, text, where, skipped):
         if not fields or all(not f.strip() for f in fields):
             continue
@@ -168,28 +225,32 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
         if header is None:
             header = [f.strip() for f in fields]
             header_line = number
-            header_text = settings.delimiter.join(fields)
+            header_text = delimiter.join(fields)
             continue
         rows.append(fields)
         line_numbers.append(number)
-    if header is None:
-        raise RigDataError(where, "no header line", expected="a header: " + ",".join(columns))
-    wanted_headers = [source[column] for column in columns]
-    if not all(wanted in header for wanted in wanted_headers):
-        _suggest_skip_lines(rows, line_numbers, wanted_headers, header, header_line, header_text,
-                            where)
-    if len(header) == 1:
-        for separator, name in ((";", "semicolons"), ("\t", "tabs"), ("|", "bars"),
-                                (",", "commas")):
-            if separator in header[0] and separator != settings.delimiter:
-                written = "\\t" if separator == "\t" else separator
-                declared = "commas" if settings.delimiter == "," else repr(settings.delimiter)
-                raise RigDataError(where, f"fields are separated by {name}, not {declared}",
-                                   line=header_line,
-                                   expected=f'delimiter = "{written}" under [csv] in rig.toml '
-                                            "(and decimal = \",\" for a decimal comma), or a "
-                                            "comma-separated export")
+    return comments, header, header_line, header_text, rows, line_numbers
 
+
+def _check_delimiter(header_field: str, delimiter: str, header_line: int, where: str) -> None:
+    """A header read as one field holds another separator than the declared one: name it."""
+    for separator, name in ((";", "semicolons"), ("\t", "tabs"), ("|", "bars"),
+                            (",", "commas")):
+        if separator in header_field and separator != delimiter:
+            written = "\\t" if separator == "\t" else separator
+            declared = "commas" if delimiter == "," else repr(delimiter)
+            raise RigDataError(where, f"fields are separated by {name}, not {declared}",
+                               line=header_line,
+                               expected=f'delimiter = "{written}" under [csv] in rig.toml '
+                                        "(and decimal = \",\" for a decimal comma), or a "
+                                        "comma-separated export")
+
+
+def _check_header(header: list[str], columns: tuple[str, ...], source: Mapping[str, str],
+                  mapping: Mapping[str, ColumnSource], kind: str, header_line: int,
+                  header_text: str, where: str) -> None:
+    """Every contract column in the header once, under its own or its mapped name; a missing
+    one named with the likely cause (a misspelling, the same quantity in another unit)."""
     duplicates = sorted({c for c in header if header.count(c) > 1})
     if duplicates:
         raise RigDataError(where, "appears twice in the header", column=duplicates[0],
@@ -224,38 +285,6 @@ def read_log(path: Path, columns: tuple[str, ...], sample_rate_Hz: float, *, nam
         raise RigDataError(where, problem + f"; the line taken as the header "
                                   f"{_begins(header_text)}", column=column, line=header_line,
                            expected="columns " + ", ".join(columns))
-
-    units = _unit_row(rows[0], settings.decimal) if rows else None
-    if units is not None:
-        _check_unit_row(units, header, source, mapping, line_numbers[0], where)
-        rows, line_numbers = rows[1:], line_numbers[1:]
-    width = len(header)
-    for fields, number in zip(rows, line_numbers):
-        if any("\n" in f or "\r" in f for f in fields):
-            raise RigDataError(where, "a field opens with a quote (\") that is not closed on "
-                                      "its line, so it swallows the lines after it", line=number,
-                               expected="numbers without quotes")
-        if len(fields) != width:
-            raise RigDataError(where, f"{len(fields)} fields, the header has {width}",
-                               line=number)
-    if len(rows) < min_samples:
-        raise RigDataError(where, f"only {len(rows)} samples", column="time_s",
-                           expected=f"at least {min_samples} samples")
-
-    data: dict[str, np.ndarray] = {}
-    for column in columns:
-        index = header.index(source[column])
-        cells = [fields[index] for fields in rows]
-        if settings.decimal == ",":
-            cells = [cell.replace(",", ".") for cell in cells]
-        values = _parse_column(cells, line_numbers, where, source[column])
-        factor = sources[column].factor
-        data[column] = values * factor if factor != 1.0 else values
-        data[column].flags.writeable = False
-
-    _check_time(data["time_s"], line_numbers, sample_rate_Hz, where)
-    return Log(name=name, kind=kind, role=role, columns=MappingProxyType(data),
-               comments=tuple(comments), sources=MappingProxyType(sources))
 
 
 def _begins(line: str, width: int = 40) -> str:
