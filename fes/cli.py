@@ -43,10 +43,13 @@ import sys
 import warnings
 from typing import TYPE_CHECKING, Sequence
 
-from fes import cache, claims, data, pipeline, rig
+from fes import cache, pipeline, settings
+from fes.bench import virtual_rig as rig
+from fes.folder import data
+from fes.ledger import claims
 
 if TYPE_CHECKING:
-    from fes import ident
+    from fes.modelling import ident
 
 EXIT_BAD_DATA = 2
 
@@ -162,7 +165,7 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _check(rig: data.RigData) -> str:
+def _check(rig: data.DataFolder) -> str:
     summary = rig.summary()
     lines = [f"{summary['directory']}: {summary['name']}",
              f"  sample rate {summary['sample_rate_Hz']:g} Hz; "
@@ -176,7 +179,7 @@ def _check(rig: data.RigData) -> str:
         lines.append("  no identification logs: the nominal process model of rig.toml is used")
     if not summary["experiments"]:
         lines.append("  no experiment logs: chapter 5.2 and its claims read 'no data'")
-    from fes.params import assumed_keys
+    from fes.folder.params import assumed_keys
 
     if rig.constants.assumed:
         lines.append("  assumed, not measured: " + ", ".join(assumed_keys(rig.constants)))
@@ -203,7 +206,7 @@ def _table(ledger: claims.Ledger) -> str:
     return "\n".join(lines)
 
 
-def _identification_document(rig_data: data.RigData, result: "ident.Identification") -> dict:
+def _identification_document(rig_data: data.DataFolder, result: "ident.Identification") -> dict:
     def fit_summary(fit: "ident.ProcessModelFit") -> dict:
         errors = fit.standard_errors
         summary = {
@@ -312,7 +315,7 @@ def _positive_options(arguments: argparse.Namespace, names: Sequence[str], comma
 
 
 def _make_rig(arguments: argparse.Namespace) -> int:
-    from fes import lab
+    from fes.bench import lab
 
     if not _positive_options(arguments, RIG_OPTIONS, "rig"):
         return EXIT_BAD_DATA
@@ -321,7 +324,7 @@ def _make_rig(arguments: argparse.Namespace) -> int:
                              friction=arguments.friction, spring=arguments.spring,
                              lead=arguments.lead, rate=arguments.rate,
                              level=arguments.level, duration=arguments.duration)
-    from fes import course
+    from fes.bench import course
 
     if arguments.truth:
         try:
@@ -347,7 +350,7 @@ def _make_rig(arguments: argparse.Namespace) -> int:
 
 
 def _grade(arguments: argparse.Namespace) -> int:
-    from fes import course
+    from fes.bench import course
 
     if arguments.answers is not None:
         try:
@@ -564,7 +567,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     signs it lacks (:data:`ASCII_FALLBACKS`); a reader that closes the pipe early (``| head``)
     ends the output quietly, with status 0."""
     previous = cache.progress
-    if sys.stderr.isatty() or os.environ.get("FES_PROGRESS", "") not in ("", "0"):
+    if sys.stderr.isatty() or settings.read(settings.PROGRESS) not in ("", "0"):
         cache.progress = _progress
     for stream in (sys.stdout, sys.stderr):
         _encodable(stream)
@@ -600,7 +603,7 @@ def _main(argv: Sequence[str] | None) -> int:
     if arguments.command == "grade":
         return _grade(arguments)
     if arguments.command == "init":
-        from fes import lab, template
+        from fes.bench import lab, template
 
         try:
             template.write_blank_folder(arguments.folder, arguments.name, arguments.overwrite)
@@ -639,7 +642,7 @@ def _main(argv: Sequence[str] | None) -> int:
             print(json.dumps(document, indent=2) if arguments.json
                   else _identification_text(document))
         elif arguments.command == "export":
-            from fes import export as bench_export
+            from fes.bench import export as bench_export
 
             try:
                 exported = bench_export.bench_export(rig_data)
@@ -670,7 +673,7 @@ def _main(argv: Sequence[str] | None) -> int:
                 print(pipeline.designs(rig_data).statement())
                 for result in pipeline.requirement_results(rig_data):
                     print(result.line())
-                from fes import prose
+                from fes.book import prose
 
                 computed = pipeline.compute_values(rig_data)
                 print(prose.sampled_loop_sentence(computed))

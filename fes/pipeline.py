@@ -1,6 +1,6 @@
 """The stages of the companion wired together for one data folder.
 
-Each stage is a pure function of the data folder (:class:`fes.data.RigData`), its own parameters
+Each stage is a pure function of the data folder (:class:`fes.data.DataFolder`), its own parameters
 and the stages before it, and returns a frozen result: frozen dataclasses, read-only arrays,
 read-only mappings. Every stage goes through the content-addressed cache of :mod:`fes.cache`, so
 the notebooks of a build, the tests and the command line compute each stage once per input::
@@ -22,21 +22,24 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, Callable, Mapping, TypeVar
 
-from fes import cache, claims
-from fes.data import RigData, RigDataError
+from fes import cache
+from fes.ledger import claims
+from fes.folder.data import DataFolder, RigDataError
 
 import numpy as np
 
 if TYPE_CHECKING:
-    from fes.choices import DesignChoices
-    from fes import feedforward, ident, reconstruction, robust, scenarios, simulate, synthesis
-    from fes import weights
-    from fes.params import ForcePlantParameters
+    from fes.folder.choices import DesignChoices
+    from fes.design import feedforward, reconstruction, robust, synthesis
+    from fes.modelling import ident
+    from fes.sim import scenarios, simulate
+    from fes.lti import weights
+    from fes.folder.params import ForcePlantParameters
 
 T = TypeVar("T")
 
 
-def _stage(name: str, rig: RigData, compute: Callable[[], T], **parameters: Any) -> T:
+def _stage(name: str, rig: DataFolder, compute: Callable[[], T], **parameters: Any) -> T:
     """Run ``compute`` through the stage cache for this folder, stage and parameters."""
     root = cache.cache_dir()
     if cache.enabled() and root.resolve().is_relative_to(rig.directory.resolve()):
@@ -50,19 +53,45 @@ def _stage(name: str, rig: RigData, compute: Callable[[], T], **parameters: Any)
                         data_name=rig.constants.name or rig.directory.name)
 
 
-def compute_seconds(rig: RigData, stage: str, **parameters: Any) -> float:
+def compute_seconds(rig: DataFolder, stage: str, **parameters: Any) -> float:
     """How long a stage of this folder took when it was computed (its own time, without the
     stages before it); call the stage first. The pages quote it: a result read from the cache
-    took almost no time to read."""
+    took almost no time to read.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+    stage : str
+        The stage's name.
+    **parameters : Any
+        The stage's parameters, as it was called with them.
+
+    Returns
+    -------
+    float
+        Seconds, or nan before the stage ran in this process.
+    """
     return cache.compute_seconds(stage, rig.content_digest, parameters)
 
 
 # --- chapter 3 ---------------------------------------------------------------------------------
 
-def identification(rig: RigData) -> "ident.Identification | None":
-    """Section 3.3 for the folder, or ``None`` if it lists no identification logs."""
+def identification(rig: DataFolder) -> "ident.Identification | None":
+    """Section 3.3 for the folder, or ``None`` if it lists no identification logs.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    Identification or None
+        The identification (cached).
+    """
     def compute():
-        from fes import ident
+        from fes.modelling import ident
 
         return ident.identify(rig) if rig.identification else None
 
@@ -86,10 +115,22 @@ class Plants:
     uncertainty: "robust.Uncertainty"
 
 
-def plants(rig: RigData) -> Plants:
-    """The plants of :class:`Plants` for a data folder."""
+def plants(rig: DataFolder) -> Plants:
+    """The plants of :class:`Plants` for a data folder.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    Plants
+        The force plants and the uncertainty (cached).
+    """
     def compute() -> Plants:
-        from fes import params, robust
+        from fes.design import robust
+        from fes.folder import params
 
         c = rig.constants
         found = identification(rig)
@@ -147,7 +188,23 @@ class Designs:
     identification_warnings: tuple[str, ...] = ()
 
     def by_name(self, name: str) -> "synthesis.Design":
-        """``printed``, ``ours`` or ``optimal``."""
+        """``printed``, ``ours`` or ``optimal``.
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`DESIGNS`.
+
+        Returns
+        -------
+        Design
+            That design.
+
+        Raises
+        ------
+        KeyError
+            For another name.
+        """
         if name not in DESIGNS:
             raise KeyError(f"no design {name!r}; choose from {DESIGNS}")
         return getattr(self, name)
@@ -160,7 +217,7 @@ class Designs:
     def statement(self) -> str:
         """One line on what this rig's design can and cannot meet, for the pages and
         ``python -m fes report`` (:func:`fes.synthesis.weights_statement`)."""
-        from fes import synthesis
+        from fes.design import synthesis
 
         text = synthesis.weights_statement(self.optimal.gamma, self.ours.gamma,
                                            self.ours.analysis.closed_loop_hinf_norm,
@@ -176,7 +233,7 @@ class Designs:
 DESIGNS = ("printed", "ours", "optimal")
 
 
-def _no_design(rig: RigData, cause: str) -> RigDataError:
+def _no_design(rig: DataFolder, cause: str) -> RigDataError:
     return RigDataError(str(rig.directory / "rig.toml"), f"no stabilizing H-infinity controller "
                         f"exists for this rig and these weights ({cause})",
                         key="[design] W1, W2, W3",
@@ -187,7 +244,9 @@ def _no_design(rig: RigData, cause: str) -> RigDataError:
 def thesis_optimal_gamma() -> float:
     """The optimal gamma of the thesis's plant (eq. 3.24, the reference folder's nominal process
     model) for the thesis's weights: the denominator of the ``thesis_ratio`` gamma rule."""
-    from fes import choices, data, model, params, synthesis
+    from fes.design import synthesis
+    from fes.folder import choices, data, params
+    from fes.modelling import model
 
     constants, _ = data.read_constants(data.DEFAULT_DATA_DIR / data.RIG_FILE)
     plant = model.force_plant_tf(params.nominal_force_plant_parameters(constants))
@@ -200,7 +259,8 @@ def _central_by_rule(plant, chosen_weights, policy, optimal_gamma: float,
     (``bound``, ``fallback`` where the bound lies below the optimum, ``factor``, or
     ``thesis_ratio``: the thesis's bound over ``thesis_optimal_gamma``, the optimum of the
     thesis's plant and weights, times this rig's optimum)."""
-    from fes import choices, synthesis
+    from fes.design import synthesis
+    from fes.folder import choices
 
     if policy.rule == choices.THESIS_RATIO:
         bound = policy.value / thesis_optimal_gamma * optimal_gamma
@@ -214,8 +274,18 @@ def _central_by_rule(plant, chosen_weights, policy, optimal_gamma: float,
     return synthesis.design_central(plant, chosen_weights, policy.bound(optimal_gamma)), "factor"
 
 
-def designs(rig: RigData) -> Designs:
+def designs(rig: DataFolder) -> Designs:
     """The designs of :class:`Designs` for a data folder.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    Designs
+        The printed, our and the optimal design, with the gamma rule applied (cached).
 
     Raises
     ------
@@ -226,7 +296,11 @@ def designs(rig: RigData) -> Designs:
     def compute() -> Designs:
         import slycot
 
-        from fes import choices, feedforward, model, reconstruction, scenarios, synthesis, weights
+        from fes.design import feedforward, reconstruction, synthesis
+        from fes.folder import choices
+        from fes.lti import weights
+        from fes.modelling import model
+        from fes.sim import scenarios
 
         p = plants(rig)
         c = rig.constants
@@ -286,7 +360,7 @@ def _robustness_of(label: str, parameters: "ForcePlantParameters",
                    uncertainty: "robust.Uncertainty", design: "synthesis.Design"
                    ) -> ControllerRobustness:
     """Section 4.7 for one design on one plant."""
-    from fes import robust
+    from fes.design import robust
 
     return ControllerRobustness(
         label,
@@ -294,11 +368,28 @@ def _robustness_of(label: str, parameters: "ForcePlantParameters",
         robust.robust_performance(parameters, uncertainty, design.controller, design.weights))
 
 
-def robustness(rig: RigData, controller: str = "ours") -> ControllerRobustness:
+def robustness(rig: DataFolder, controller: str = "ours") -> ControllerRobustness:
     """Robust stability and performance (section 4.7) of a controller of :func:`designs`.
 
     ``printed`` is analysed on the thesis's plant, ``ours`` and ``optimal`` on ours, each with the
     uncertainty of ``rig.toml``.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+    controller : str, optional
+        One of :data:`DESIGNS`.
+
+    Returns
+    -------
+    ControllerRobustness
+        The mu analysis of section 4.7 (cached).
+
+    Raises
+    ------
+    KeyError
+        For a controller not in :data:`DESIGNS`.
     """
     def compute() -> ControllerRobustness:
         p = plants(rig)
@@ -350,16 +441,30 @@ def _end_parameters(parameters: "ForcePlantParameters", lead_m: float, spring_N_
                                inertia_kg_m2=parameters.inertia_kg_m2 * scale)
 
 
-def lead_interval_designs(rig: RigData) -> LeadIntervalDesigns | None:
+def lead_interval_designs(rig: DataFolder) -> LeadIntervalDesigns | None:
     """:class:`LeadIntervalDesigns` on the thesis reference folder, ``None`` on any other (its
-    claims are not compared with the thesis, so no interval is needed)."""
+    claims are not compared with the thesis, so no interval is needed).
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    LeadIntervalDesigns or None
+        The designs at both ends of the lead interval (cached).
+    """
     if not rig.is_reference:
         return None
 
     def compute() -> LeadIntervalDesigns:
         import dataclasses
 
-        from fes import choices, freq, model, reconstruction, synthesis
+        from fes.design import reconstruction, synthesis
+        from fes.folder import choices
+        from fes.lti import freq
+        from fes.modelling import model
 
         p = plants(rig)
         chosen = designs(rig)
@@ -401,10 +506,21 @@ def lead_interval_designs(rig: RigData) -> LeadIntervalDesigns | None:
     return _stage("lead_interval_designs", rig, compute)
 
 
-def lead_interval_robustness(rig: RigData) -> Mapping[str, tuple[ControllerRobustness, ...]] | None:
+def lead_interval_robustness(rig: DataFolder) -> Mapping[str, tuple[ControllerRobustness, ...]] | None:
     """Section 4.7 for the printed controller and ours at each end of the lead interval
     (:func:`lead_interval_designs`), by end name; ``None`` on a folder that is not the
-    reference."""
+    reference.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    Mapping of str to tuple of ControllerRobustness, or None
+        By end name (cached).
+    """
     studied = lead_interval_designs(rig)
     if studied is None:
         return None
@@ -425,10 +541,21 @@ def lead_interval_robustness(rig: RigData) -> Mapping[str, tuple[ControllerRobus
 
 # --- chapter 5 and 6.2 -------------------------------------------------------------------------
 
-def setup(rig: RigData) -> "scenarios.Setup":
-    """Our controller on our plant, discretized for the sampled loops of chapter 5."""
+def setup(rig: DataFolder) -> "scenarios.Setup":
+    """Our controller on our plant, discretized for the sampled loops of chapter 5.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    Setup
+        The sampled loops of chapter 5 (cached).
+    """
     def compute():
-        from fes import scenarios
+        from fes.sim import scenarios
 
         chosen = designs(rig)
         p = plants(rig)
@@ -438,14 +565,28 @@ def setup(rig: RigData) -> "scenarios.Setup":
     return _stage("setup", rig, compute)
 
 
-def simulations(rig: RigData, samples: int | None = None,
+def simulations(rig: DataFolder, samples: int | None = None,
                 seed: int | None = None) -> "scenarios.Simulations":
     """Every scenario of section 5.1 (:func:`fes.scenarios.simulations`) for our controller.
 
     ``samples`` and ``seed`` of the Monte Carlo batch default to
     :data:`fes.scenarios.MONTE_CARLO_SAMPLES` and :data:`fes.scenarios.MONTE_CARLO_SEED`.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+    samples : int or None, optional
+        Monte Carlo samples.
+    seed : int or None, optional
+        The Monte Carlo seed.
+
+    Returns
+    -------
+    Simulations
+        The scenarios' results (cached).
     """
-    from fes import scenarios
+    from fes.sim import scenarios
 
     samples = scenarios.MONTE_CARLO_SAMPLES if samples is None else int(samples)
     seed = scenarios.MONTE_CARLO_SEED if seed is None else int(seed)
@@ -459,11 +600,22 @@ def simulations(rig: RigData, samples: int | None = None,
     return _stage("simulations", rig, compute, samples=samples, seed=seed)
 
 
-def experiments(rig: RigData) -> "scenarios.Experiments":
+def experiments(rig: DataFolder) -> "scenarios.Experiments":
     """Section 5.2 read off the folder's experiment logs, each on its own time base (empty
-    without logs); the rig's sampled prefilter recovers the sine's commanded amplitude."""
+    without logs); the rig's sampled prefilter recovers the sine's commanded amplitude.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    Experiments
+        The metrics of each experiment log (cached).
+    """
     def compute():
-        from fes import scenarios
+        from fes.sim import scenarios
 
         if not rig.experiments:
             return scenarios.experiments({}, None, rig.constants.sample_time_s)
@@ -473,11 +625,22 @@ def experiments(rig: RigData) -> "scenarios.Experiments":
     return _stage("experiments", rig, compute)
 
 
-def experiment_twins(rig: RigData) -> Mapping[str, "simulate.Run"]:
+def experiment_twins(rig: DataFolder) -> Mapping[str, "simulate.Run"]:
     """Each experiment log's twin: the simulation of section 5.1 on the log's own references
-    and time base (:func:`fes.scenarios.simulate_log`), by scenario."""
+    and time base (:func:`fes.scenarios.simulate_log`), by scenario.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    Mapping of str to Run
+        The twin of each experiment log, by scenario (cached).
+    """
     def compute():
-        from fes import scenarios
+        from fes.sim import scenarios
 
         sampled = setup(rig)
         return MappingProxyType({
@@ -487,14 +650,24 @@ def experiment_twins(rig: RigData) -> Mapping[str, "simulate.Run"]:
     return _stage("experiment_twins", rig, compute)
 
 
-def observer(rig: RigData) -> "scenarios.ObserverStudy":
+def observer(rig: DataFolder) -> "scenarios.ObserverStudy":
     """The Kalman force observer of chapter 6.2 in the loop of section 5.1.
 
     Its process noise is the friction current identified in section 3.3 (the largest torque the
     linear model leaves out), or :data:`fes.observer.DEFAULT_PROCESS_NOISE_A` without logs.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    ObserverStudy
+        The observer and its runs (cached).
     """
     def compute():
-        from fes import observer as kalman, scenarios
+        from fes.sim import observer as kalman, scenarios
 
         result = simulations(rig)
         found = identification(rig)
@@ -513,8 +686,8 @@ VALUE_GROUPS = ("model", "design", "robust", "sim", "exp", "observer")
 """The groups of values in pipeline order; a notebook computes only the groups it needs."""
 
 
-def _group_values(rig: RigData, group: str) -> dict[str, float]:
-    from fes import values
+def _group_values(rig: DataFolder, group: str) -> dict[str, float]:
+    from fes.ledger import values
 
     if group == "model":
         found = identification(rig)
@@ -559,18 +732,48 @@ def _group_values(rig: RigData, group: str) -> dict[str, float]:
     raise KeyError(f"no value group {group!r}; choose from {VALUE_GROUPS}")
 
 
-def values(rig: RigData, group: str) -> Mapping[str, float]:
-    """The key numbers of one group of :data:`VALUE_GROUPS`, as plain floats by dotted name."""
+def values(rig: DataFolder, group: str) -> Mapping[str, float]:
+    """The key numbers of one group of :data:`VALUE_GROUPS`, as plain floats by dotted name.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+    group : str
+        One of :data:`VALUE_GROUPS`.
+
+    Returns
+    -------
+    Mapping of str to float
+        The group's values (cached).
+
+    Raises
+    ------
+    KeyError
+        For a group not in :data:`VALUE_GROUPS`.
+    """
     if group not in VALUE_GROUPS:
         raise KeyError(f"no value group {group!r}; choose from {VALUE_GROUPS}")
     return _stage("values", rig, lambda: {key: float(value) for key, value in
                                           _group_values(rig, group).items()}, group=group)
 
 
-def compute_values(rig: RigData, groups: tuple[str, ...] | None = None) -> Mapping[str, float]:
+def compute_values(rig: DataFolder, groups: tuple[str, ...] | None = None) -> Mapping[str, float]:
     """The key numbers of the chosen groups (all by default), merged, by dotted name.
 
     Claims whose values belong to a group not computed read ``pending``.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+    groups : tuple of str or None, optional
+        Groups of :data:`VALUE_GROUPS` (default: all).
+
+    Returns
+    -------
+    Mapping of str to float
+        The values by dotted name.
     """
     merged: dict[str, float] = {}
     for group in VALUE_GROUPS if groups is None else groups:
@@ -578,16 +781,40 @@ def compute_values(rig: RigData, groups: tuple[str, ...] | None = None) -> Mappi
     return MappingProxyType(merged)
 
 
-def no_data(rig: RigData) -> tuple[str, ...]:
+def no_data(rig: DataFolder) -> tuple[str, ...]:
     """The value prefixes whose logs the folder lacks: ``exp.`` without experiment logs,
-    ``ident.`` without identification logs (their claims read ``no data``)."""
+    ``ident.`` without identification logs (their claims read ``no data``).
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    tuple of str
+        The prefixes, possibly none.
+    """
     return (("exp.",) if not rig.experiments else ()) + (
         ("ident.",) if not rig.identification else ())
 
 
-def ledger(rig: RigData, groups: tuple[str, ...] | None = None) -> claims.Ledger:
+def ledger(rig: DataFolder, groups: tuple[str, ...] | None = None) -> claims.Ledger:
     """The claims registry compared with our values for this data folder (all groups, or the
-    chosen ones: the claims of the others then read ``pending``)."""
+    chosen ones: the claims of the others then read ``pending``).
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+    groups : tuple of str or None, optional
+        Groups of :data:`VALUE_GROUPS` to compute (default: all, cached).
+
+    Returns
+    -------
+    Ledger
+        Every claim with our value, its status and its basis.
+    """
     if groups is not None:
         return claims.evaluate(compute_values(rig, groups), rig.is_reference,
                                no_data=no_data(rig))
@@ -595,10 +822,21 @@ def ledger(rig: RigData, groups: tuple[str, ...] | None = None) -> claims.Ledger
                                                          no_data=no_data(rig)))
 
 
-def requirement_results(rig: RigData) -> list:
+def requirement_results(rig: DataFolder) -> list:
     """The folder's requirements (``[requirements]``, section 3.1.2 by default) against our
-    simulated values: :func:`fes.requirements.check`."""
-    from fes import requirements
+    simulated values: :func:`fes.requirements.check`.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    list of RequirementResult
+        Each requirement with our value and whether it is met.
+    """
+    from fes.folder import requirements
 
     return requirements.check(rig.requirements, values(rig, "sim"))
 
@@ -617,8 +855,19 @@ def _identified_models(values: Mapping[str, float]) -> list[dict[str, Any]]:
              "process_time_constant_s": values["ident.linear.process_time_constant_s"]}]
 
 
-def report(rig: RigData) -> dict[str, Any]:
-    """The document ``python -m fes report --json`` prints: data, claims and values."""
+def report(rig: DataFolder) -> dict[str, Any]:
+    """The document ``python -m fes report --json`` prints: data, claims and values.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    dict
+        ``data``, ``design``, ``requirements``, ``identification``, ``claims``, ``values`` and ``invalid_values``.
+    """
     import math
 
     summary = rig.summary()
