@@ -1014,9 +1014,20 @@ claim whose outcome changes between them and the rig file's lead rests on the ca
 
 def prior_range_values(rig: RigData) -> Mapping[str, Mapping[str, float]] | None:
     """The design, robustness and simulation values with the lead at each end of
-    :data:`PRIOR_LEADS_MM` and the spring that keeps the zero pair's k l^2, by lead ("4 mm", ...);
-    ``None`` on a folder that is not the thesis reference. Each is the whole pipeline of a copy of
-    the folder with that lead and spring, cached under its own key."""
+    :data:`PRIOR_LEADS_MM` and the spring that keeps the zero pair's k l^2.
+
+    Parameters
+    ----------
+    rig
+        The data folder.
+
+    Returns
+    -------
+    Mapping or None
+        The values by lead ("4 mm", "6 mm"), each the whole pipeline of a copy of the folder
+        with that lead and spring, cached under its own key; ``None`` on a folder that is not the
+        thesis reference.
+    """
     import dataclasses
     import hashlib
 
@@ -1040,8 +1051,19 @@ def prior_range_values(rig: RigData) -> Mapping[str, Mapping[str, float]] | None
 
 def outcome_changes_over_prior_range(rig: RigData) -> Mapping[str, bool] | None:
     """For each claim, whether its outcome at an end of :data:`PRIOR_LEADS_MM` differs from its
-    outcome at the rig file's point (claims without a value there read ``False``); ``None`` on a
-    folder that is not the reference."""
+    outcome at the rig file's point (:data:`fes.claims.BASIS_RULE`, step 3).
+
+    Parameters
+    ----------
+    rig
+        The data folder.
+
+    Returns
+    -------
+    Mapping or None
+        Claim id to whether its outcome changes (claims without a value at the ends read
+        ``False``); ``None`` on a folder that is not the reference.
+    """
     found = prior_range_values(rig)
     if found is None:
         return None

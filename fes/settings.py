@@ -99,8 +99,13 @@ REPOSITORY_BRANCH = Setting("FES_REPOSITORY_BRANCH", "`_config.yml`'s",
 JUPYTERHUB_URL = Setting("FES_JUPYTERHUB_URL", "none",
                          "a lab's own JupyterHub for the launch buttons", "fes.book.sphinxext")
 
+STUDENT_BRANCH = Setting("FES_STUDENT_BRANCH", "`student`",
+                         "the branch the student edition's launch and source buttons open (its "
+                         "notebooks without solutions, `tools/student_branch.py`)",
+                         "fes.book.sphinxext")
+
 SETTINGS: tuple[Setting, ...] = (DATA, CACHE_DIR, CACHE, RUN_ID, PROGRESS, CHECKS, EDITION, JOBS,
-                                 REPOSITORY_URL, REPOSITORY_BRANCH, JUPYTERHUB_URL)
+                                 REPOSITORY_URL, REPOSITORY_BRANCH, JUPYTERHUB_URL, STUDENT_BRANCH)
 """Every variable, in the order of the README's table."""
 
 

@@ -138,7 +138,7 @@ EDITION_VARIABLE = settings.EDITION.name
 solutions (``FES_EDITION=student jupyter-book build . --path-output _build/student``)."""
 
 
-STUDENT_BRANCH_VARIABLE = "FES_STUDENT_BRANCH"
+STUDENT_BRANCH_VARIABLE = settings.STUDENT_BRANCH.name
 """The branch (or tag) the student edition's launch and source buttons open: the book's sources
 without solutions, made from the full branch by ``python tools/student_branch.py`` (README,
 "Editions and downloads"). Default: :data:`STUDENT_BRANCH`."""
@@ -147,7 +147,7 @@ STUDENT_BRANCH = "student"
 
 def student_branch() -> str:
     """The branch the student edition's buttons open (:data:`STUDENT_BRANCH_VARIABLE`)."""
-    return os.environ.get(STUDENT_BRANCH_VARIABLE, "").strip() or STUDENT_BRANCH
+    return settings.read(settings.STUDENT_BRANCH) or STUDENT_BRANCH
 
 
 def student_edition() -> bool:

@@ -403,6 +403,11 @@ def rounding_study(controller: control.StateSpace, numbers: tuple[PrintedNumber,
     RoundingStudy
         The nominal interval, the sensitivities and the two outermost corners.
 
+    Raises
+    ------
+    ValueError
+        If no rounding meets B's and J's digits, or no lead of the grid is consistent.
+
     Notes
     -----
     Each number moves relatively, ``x = x0 exp(d)``, so that the digits of B and J are linear

@@ -233,6 +233,11 @@ def rank_one_mu(m: ArrayLike, real: ArrayLike) -> float:
         mu, the reciprocal of the smallest structured ``max |delta_i|`` that makes ``I - M Delta``
         singular (0 if none does).
 
+    Raises
+    ------
+    ValueError
+        If ``m`` is not of rank one.
+
     References
     ----------
     P. M. Young, "The rank one mixed mu problem and 'Kharitonov-type' analysis", Automatica 30
@@ -280,7 +285,22 @@ class DGScaling:
 
 def dg_lmi_largest_eigenvalue(m: ArrayLike, d: ArrayLike, g: ArrayLike, beta: float) -> float:
     """The largest eigenvalue of ``M^H D M + j (G M - M^H G) - beta^2 D`` for diagonal D, G:
-    negative means that D and G certify mu(M) < beta (Fan, Tits and Doyle, 1991)."""
+    negative means that D and G certify mu(M) < beta (Fan, Tits and Doyle, 1991).
+
+    Parameters
+    ----------
+    m
+        The square matrix M.
+    d, g
+        The diagonals of the scalings D (positive) and G (real, zero on complex blocks).
+    beta
+        The bound to certify.
+
+    Returns
+    -------
+    float
+        The largest eigenvalue of the (Hermitian part of the) LMI's matrix.
+    """
     matrix = np.asarray(m, dtype=complex)
     d_matrix, g_matrix = np.diag(np.asarray(d, dtype=float)), np.diag(np.asarray(g, dtype=float))
     lmi = (matrix.conj().T @ d_matrix @ matrix + 1j * (g_matrix @ matrix - matrix.conj().T @ g_matrix)
@@ -290,7 +310,20 @@ def dg_lmi_largest_eigenvalue(m: ArrayLike, d: ArrayLike, g: ArrayLike, beta: fl
 
 def dg_beta(m: ArrayLike, d: ArrayLike, g: ArrayLike) -> float:
     """The bound that one pair D, G certifies: the smallest beta of
-    :func:`dg_lmi_largest_eigenvalue` <= 0, from the generalized eigenvalue of the pencil."""
+    :func:`dg_lmi_largest_eigenvalue` <= 0, from the generalized eigenvalue of the pencil.
+
+    Parameters
+    ----------
+    m
+        The square matrix M.
+    d, g
+        The diagonals of the scalings D (positive) and G (real).
+
+    Returns
+    -------
+    float
+        The certified upper bound on mu(M).
+    """
     matrix = np.asarray(m, dtype=complex)
     d_vector = np.asarray(d, dtype=float)
     g_matrix = np.diag(np.asarray(g, dtype=float))
@@ -696,7 +729,20 @@ def delay_weight(delay_s: float, omega_rad_s: ArrayLike) -> control.TransferFunc
 def delay_relative_error(delay_s: float, omega_rad_s: ArrayLike) -> np.ndarray:
     """The exact relative error of a delay theta, l_I(omega) = |exp(-j omega theta) - 1|
     (Skogestad and Postlethwaite, section 7.4.3): the smallest magnitude a complex
-    multiplicative cover of the delay may have at each frequency, 2 |sin(omega theta / 2)|."""
+    multiplicative cover of the delay may have at each frequency, 2 |sin(omega theta / 2)|.
+
+    Parameters
+    ----------
+    delay_s
+        The delay theta, s.
+    omega_rad_s
+        Frequencies, rad/s.
+
+    Returns
+    -------
+    numpy.ndarray
+        l_I on the grid.
+    """
     omega = np.asarray(omega_rad_s, dtype=float)
     return np.abs(np.exp(-1j * omega * float(delay_s)) - 1.0)
 
