@@ -455,13 +455,12 @@ CLAIMS: tuple[Claim, ...] = (
     *_for_both_controllers("robust", "rs_mu_peak_frequency_rad_s",
                            "section 4.7.3, Figure 4.32",
                            "frequency of the peak of the structured singular value (upper bound)",
-                           "rad/s", "49.4", status={"printed": "reproduced", "ours": "consistent"},
+                           "rad/s", "49.4", status="consistent",
                            note="the thesis's definition: where mu peaks in Figure 4.32; ours "
-                                "placed by a parabola through the largest samples of the refined "
-                                "grid. The peak is flat, so its frequency moves with small "
-                                "changes of the plant",
-                           basis={"printed": "calibrated", "ours": "independent"},
-                           basis_note={"printed": RECOVERED_ONLY_NEAR, "ours": ""}),
+                                "placed by a least-squares parabola through every sample within "
+                                "2 % of the peak. The peak is flat, so its frequency moves with "
+                                "small changes of the plant",
+                           **PRINTED_CONSTRUCTION_OURS_INDEPENDENT),
     *_for_both_controllers("robust", "robustly_stable", "section 4.7.3",
                            "robust stability margin, lower bound (the thesis: 'robustly stable "
                            "for the modeled uncertainty')", "%", "100",
