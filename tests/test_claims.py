@@ -28,7 +28,7 @@ def test_registry_lists_the_issue_2_claims():
                    "design.ours.gain_margin_dB", "design.printed.phase_margin_deg",
                    "design.ours.bandwidth_Hz", "design.prefilter_rate",
                    "robust.printed.rs_margin_lower_pct", "robust.ours.rs_margin_upper_pct",
-                   "robust.printed.rs_mu_peak_frequency_rad_s", "robust.ours.rp_margin_pct",
+                   "robust.printed.rs_critical_frequency_rad_s", "robust.ours.rp_margin_pct",
                    "robust.printed.rp_worst_gain", "robust.ours.rp_critical_frequency_rad_s",
                    "ff.numerator_s2", "ff.constant", "sim.step_overshoot",
                    "sim.step_settling_time", "sim.disturbance_deviation",

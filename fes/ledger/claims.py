@@ -339,16 +339,6 @@ CLAIMS: tuple[Claim, ...] = (
                "Our inference (a finding, not a thesis claim): 0.9807 is the bound at which the "
                "central controller was computed (appendix A.3)", basis="construction",
           basis_note=PRINTED_ARITHMETIC),
-    Claim("design.printed.controller", "eq. 4.29, section 4.6",
-          "the bound gamma at which the central H-infinity controller for the thesis's plant and "
-          "weights is the printed one (its poles matched best), against the thesis's gamma value",
-          "", "0.9807", "design.printed.gamma_bound", status="differs",
-          note="the thesis prints eq. 4.29 as the result of its synthesis and 0.9807 as its gamma "
-               "value. Ours: the bound whose central controller (SLICOT SB10AD) has poles "
-               "closest to the printed ones (appendix A.3). It lies within a per cent of 0.9807, "
-               "not within its printed digits: the plant it is computed on carries the recovered "
-               "lead and spring, themselves rounded (appendix A.2)",
-          basis="construction", basis_note=PRINTED_ARITHMETIC),
     Claim("design.printed.gain_margin_dB", "Figure 4.13",
           "gain margin of L = P K (the thesis's printed controller, eq. 4.29)", "dB", "10.3",
           "design.printed.gain_margin_dB", status="reproduced",
@@ -452,14 +442,16 @@ CLAIMS: tuple[Claim, ...] = (
                                 "Delta) = 0 solved for real Delta); one smaller than 964 % agrees "
                                 "with the thesis's bound and closes the gap to the upper bound "
                                 "more tightly"),
-    *_for_both_controllers("robust", "rs_mu_peak_frequency_rad_s",
+    *_for_both_controllers("robust", "rs_critical_frequency_rad_s",
                            "section 4.7.3, Figure 4.32",
-                           "frequency of the peak of the structured singular value (upper bound)",
-                           "rad/s", "49.4", status="consistent",
-                           note="the thesis's definition: where mu peaks in Figure 4.32; ours "
-                                "placed by a least-squares parabola through every sample within "
-                                "2 % of the peak. The peak is flat, so its frequency moves with "
-                                "small changes of the plant",
+                           "frequency of the destabilizing perturbation", "rad/s", "49.4",
+                           status="consistent",
+                           note="the thesis's 49.4 rad/s is where mu peaks in Figure 4.32. Ours is "
+                                "where the closed-loop poles of the destabilizing perturbation "
+                                "cross the imaginary axis, the peak of the lower bound: the upper "
+                                "bound's own peak is so flat that its place moves by 2e-4 of "
+                                "itself with the last bits of the inputs, too little defined to "
+                                "compare to three digits",
                            **PRINTED_CONSTRUCTION_OURS_INDEPENDENT),
     *_for_both_controllers("robust", "robustly_stable", "section 4.7.3",
                            "robust stability margin, lower bound (the thesis: 'robustly stable "

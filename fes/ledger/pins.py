@@ -138,7 +138,6 @@ NUMERICS: Mapping[str, Numerics] = {n.name: n for n in (
 NUMERICS_OF_CLAIM: tuple[tuple[str, str], ...] = (
     ("ident.", "fitted"),
     ("req.", "simulation"),
-    ("design.printed.controller", "fitted"),
     ("design.printed.", "direct"),
     ("design.prefilter_", "direct"),
     ("design.ours.", "fitted"),
@@ -150,8 +149,7 @@ NUMERICS_OF_CLAIM: tuple[tuple[str, str], ...] = (
     ("exp.", "log"),
 )
 """Which numerics compute a claim's value, by the start of the claim's id (first match). The
-printed controller's design values rest on the thesis's inputs alone (``direct``), bar the
-bound at which a central controller matches it (a bounded scalar search, like a fit); ours rest on
+printed controller's design values rest on the thesis's inputs alone (``direct``); ours rest on
 the identification (``fitted``), and so does the constant feedforward, whose band starts at our
 closed-loop bandwidth; every robustness value goes through the mu solvers, for either controller
 (``mu``)."""

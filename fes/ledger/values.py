@@ -13,7 +13,6 @@ from typing import TYPE_CHECKING, Mapping
 import numpy as np
 
 from fes.design import feedforward
-from fes.lti import freq
 from fes.modelling import model
 from fes.sim import scenarios, simulate
 
@@ -266,8 +265,6 @@ def robustness_values(name: str, result: "ControllerRobustness") -> ValueMap:
         f"robust.{name}.rs_margin_lower_pct": stability.margin_lower_pct,
         f"robust.{name}.rs_margin_upper_pct": stability.margin_upper_pct,
         f"robust.{name}.rs_critical_frequency_rad_s": stability.critical_frequency_rad_s,
-        f"robust.{name}.rs_mu_peak_frequency_rad_s": freq.fitted_peak_frequency(
-            stability.omega_rad_s, stability.mu_upper),
         f"robust.{name}.rp_margin_pct": performance.margin_lower_pct,
         f"robust.{name}.rp_margin_upper_pct": performance.margin_upper_pct,
         f"robust.{name}.rp_worst_gain": performance.worst_gain,

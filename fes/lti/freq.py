@@ -188,46 +188,6 @@ def hinf_norm_by_sweep(system: control.LTI, omega_rad_s: ArrayLike) -> tuple[flo
     return float(sigma[peak]), float(omega[peak])
 
 
-def fitted_peak_frequency(omega_rad_s: np.ndarray, values: np.ndarray,
-                          within: float = 0.02) -> float:
-    """The frequency of a flat peak of ``values``: the vertex of the least-squares parabola (in
-    log frequency) through every sample within ``within`` (relative) of the largest.
-
-    A parabola through three samples (:func:`interpolated_peak_frequency`) passes each sample's
-    own error on to the vertex, divided by a curvature that is small at a flat peak; fitted to all
-    the samples near the top, their errors average out.
-
-    Parameters
-    ----------
-    omega_rad_s
-        The grid, increasing.
-    values
-        The samples on it, positive near the peak.
-    within
-        Which samples enter the fit: those at least ``(1 - within)`` times the largest.
-
-    Returns
-    -------
-    float
-        The vertex's frequency, within the fitted samples' span; that of the three-sample
-        parabola where fewer than four samples are near the top.
-
-    >>> w = np.geomspace(1.0, 10.0, 201); round(fitted_peak_frequency(w, 1 - np.log(w / 3.0) ** 2), 6)
-    3.0
-    """
-    omega = np.asarray(omega_rad_s, dtype=float)
-    samples = np.asarray(values, dtype=float)
-    near = np.flatnonzero(samples >= (1.0 - within) * np.max(samples))
-    if near.size < 4:
-        return interpolated_peak_frequency(omega, samples)
-    x = np.log(omega[near])
-    a, b, _ = np.polyfit(x - x.mean(), samples[near], 2)
-    if a >= 0:
-        return interpolated_peak_frequency(omega, samples)
-    vertex = float(np.clip(-b / (2 * a) + x.mean(), x.min(), x.max()))
-    return float(np.exp(vertex))
-
-
 def interpolated_peak_frequency(omega_rad_s: np.ndarray, values: np.ndarray) -> float:
     """The frequency of the peak of ``values`` on a grid, placed by the parabola through the
     largest sample and its two neighbours (in log frequency).
