@@ -723,7 +723,9 @@ def _group_values(rig: DataFolder, group: str) -> dict[str, float]:
         if "exp.disturbance_5mm_recovery_time_s" in measured:
             # Section 5.2.2: the bench recovers more slowly than the simulation (0.45 against
             # 0.35 s in the thesis); ours on the same criterion.
-            simulated = _group_values(rig, "sim")["sim.disturbance_5mm_recovery_time_s"]
+            # A recovery time is known to a sample: a simulated 0 counts as one sample.
+            simulated = max(_group_values(rig, "sim")["sim.disturbance_5mm_recovery_time_s"],
+                            1.0 / rig.constants.sample_rate_Hz)
             measured["exp.recovery_over_simulation"] = (
                 measured["exp.disturbance_5mm_recovery_time_s"] / simulated)
         return measured

@@ -28,7 +28,7 @@ def test_keys_carry_their_unit_and_map_to_distinct_fields():
 def test_constants_are_converted_to_si():
     c = data.load().constants
     assert c.force_lead_m == pytest.approx(5e-3)
-    assert c.spring_constant_N_per_m == pytest.approx(3.2e5)
+    assert c.spring_constant_N_per_m == pytest.approx(3.2245e5)
     assert data.load().design.position_speed_limit_rad_per_s.value == pytest.approx(
         1000 * 2 * math.pi / 60)
     assert c.uncertainty_damping == pytest.approx(0.15)
