@@ -39,9 +39,17 @@ def test_the_input_disturbance_keeps_the_resonance_and_the_remedy_damps_it(refer
     nominal = cancellation.input_disturbance(ours.plant, ours.controller, omega, time)
     assert 400 < nominal.peak_N_per_A < 520 and 45 < nominal.peak_frequency_rad_s < 60
     assert 120 < nominal.step_peak_N < 160
-    remedy = cancellation.design_with_input_disturbance(ours.plant, ours.weights, 0.01)
+    study = cancellation.design_with_input_disturbance(ours.plant, ours.weights, 0.01,
+                                                       designs.optimal.gamma)
+    remedy = study.remedy
+    assert remedy.analysis.internally_stable and study.three_block.analysis.internally_stable
+    # The four-block problem contains the three-block one: its optimum cannot be lower.
+    assert study.optimal_gamma > designs.optimal.gamma
+    assert remedy.analysis.closed_loop_hinf_norm < remedy.gamma
     damped = cancellation.input_disturbance(ours.plant, remedy.controller, omega, time)
+    alike = cancellation.input_disturbance(ours.plant, study.three_block.controller, omega, time)
     assert damped.step_peak_N < 0.5 * nominal.step_peak_N
+    assert damped.step_peak_N < 0.5 * alike.step_peak_N
     assert cancellation.cancelled_pair(ours.plant, remedy.controller).closed_loop_gap > 0.5
 
 

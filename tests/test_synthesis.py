@@ -62,6 +62,32 @@ def test_no_central_controller_below_the_optimum():
         synthesis.central_controller(generalized, 0.9 * optimum)
 
 
+def test_the_central_controller_is_sb10ads_on_three_blocks_and_admits_an_extra_input():
+    """SB10FD with the closed loop checked gives SB10AD's (job 4) central controller on the
+    three-block plant, and, unlike SB10AD, keeps doing so when the plant gains an exogenous input
+    that acts on nothing: the problem is unchanged, and so must be the controller."""
+    import slycot
+
+    generalized = synthesis.generalized_plant(THESIS_PLANT, W)
+    a, b, c, d = (np.asarray(m, dtype=float) for m in (generalized.A, generalized.B,
+                                                        generalized.C, generalized.D))
+    ak, bk, ck, dk = slycot.sb10ad(a.shape[0], b.shape[1], c.shape[0], 1, 1, THESIS_GAMMA_BOUND,
+                                   a, b, c, d, job=4)[1:5]
+    by_ad = control.ss(ak, bk, ck, dk)
+    omega = freq.frequency_grid(1e-1, 1e5, 400)
+    ours = synthesis.central_controller(generalized, THESIS_GAMMA_BOUND)
+    np.testing.assert_allclose(freq.siso_response(ours, omega), freq.siso_response(by_ad, omega),
+                               rtol=1e-8)
+    padded = control.ss(a, np.c_[b[:, :1], np.zeros((a.shape[0], 1)), b[:, 1:]], c,
+                        np.c_[d[:, :1], np.zeros((c.shape[0], 1)), d[:, 1:]])
+    with pytest.raises(slycot.exceptions.SlycotArithmeticError):
+        slycot.sb10ad(a.shape[0], 3, c.shape[0], 1, 1, THESIS_GAMMA_BOUND, *(
+            np.asarray(m, dtype=float) for m in (padded.A, padded.B, padded.C, padded.D)), job=4)
+    np.testing.assert_allclose(
+        freq.siso_response(synthesis.central_controller(padded, THESIS_GAMMA_BOUND), omega),
+        freq.siso_response(ours, omega), rtol=1e-8)
+
+
 def test_printed_controller_margins_on_the_thesis_plant():
     analysis = synthesis.analyse(THESIS_PLANT, synthesis.printed_controller(), W)
     assert analysis.margins.gain_margin_dB == pytest.approx(10.3, abs=0.1)

@@ -207,11 +207,34 @@ def generalized_plant_with_input_disturbance(plant: control.LTI, chosen_weights:
                                     outlist=["z1", "z2", "z3", "e"])
 
 
+@dataclass(frozen=True)
+class DisturbanceRemedy:
+    """The four-block remedy set beside the three-block design it is compared with, both central
+    controllers at the same multiple of their own optimum (section 4.6's practice).
+
+    ``optimal_gamma`` is the four-block optimum, ``remedy`` the four-block central controller at
+    ``factor`` times it, ``three_block`` the three-block central controller at ``factor`` times
+    the three-block optimum; both analysed on the three-block weights.
+    """
+
+    optimal_gamma: float
+    factor: float
+    remedy: synthesis.Design
+    three_block: synthesis.Design
+
+
 def design_with_input_disturbance(plant: control.LTI, chosen_weights: Weights,
-                                  disturbance_weight_A_per_N: float) -> synthesis.Design:
-    """The optimal controller of the four-block problem
-    (:func:`generalized_plant_with_input_disturbance`), analysed like the others on the
-    three-block weights; ``gamma`` is the four-block optimum.
+                                  disturbance_weight_A_per_N: float,
+                                  three_block_optimal_gamma: float,
+                                  factor: float = synthesis.PRACTICAL_BOUND_FACTOR
+                                  ) -> DisturbanceRemedy:
+    """The four-block remedy (:func:`generalized_plant_with_input_disturbance`) as a central
+    controller at ``factor`` times the four-block optimum, beside the three-block central
+    controller at the same multiple of its optimum: like compared with like.
+
+    The optimal controllers themselves are not compared: at the optimum the Riccati solutions
+    are singular, and ``hinfsyn``'s four-block optimal controller need not even stabilize the plant
+    (section 4.6 on central and optimal controllers).
 
     Parameters
     ----------
@@ -221,14 +244,22 @@ def design_with_input_disturbance(plant: control.LTI, chosen_weights: Weights,
         W1, W2, W3 (and the prefilter).
     disturbance_weight_A_per_N : float
         Wd.
+    three_block_optimal_gamma : float
+        The three-block optimum for the same plant and weights.
+    factor : float, optional
+        The multiple of each optimum the central controllers are computed at.
 
     Returns
     -------
-    Design
-        The four-block optimal controller, analysed on the three-block weights.
+    DisturbanceRemedy
+        The four-block optimum and the two central designs.
     """
     generalized = generalized_plant_with_input_disturbance(plant, chosen_weights,
                                                            disturbance_weight_A_per_N)
-    controller, gamma = synthesis.optimal_controller(generalized)
-    return synthesis.Design(plant, chosen_weights, gamma, controller,
-                            synthesis.analyse(plant, controller, chosen_weights))
+    _, optimum = synthesis.optimal_controller(generalized)
+    controller = synthesis.central_controller(generalized, factor * optimum)
+    remedy = synthesis.Design(plant, chosen_weights, factor * optimum, controller,
+                              synthesis.analyse(plant, controller, chosen_weights))
+    three_block = synthesis.design_central(plant, chosen_weights,
+                                           factor * three_block_optimal_gamma)
+    return DisturbanceRemedy(float(optimum), float(factor), remedy, three_block)

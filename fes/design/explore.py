@@ -1,7 +1,7 @@
 """Retune the mixed-sensitivity design and see the loop at once (the interactive page of ch. 4).
 
 One call of :func:`explore` does what chapter 4 does for one choice of weights and gamma, cut to
-what a slider can follow: the central controller at ``gamma`` (SLICOT SB10AD), the closed-loop
+what a slider can follow: the central controller at ``gamma`` (SLICOT SB10FD), the closed-loop
 maps against their weight bounds (eq. 4.7), the loop's margins and bandwidth (section 4.6), and a
 bracket on the robust-stability mu of section 4.7 over a coarse grid: the complex D-scaling upper
 bound (which also bounds the real mu from above) and the exact real lower bound. The full

@@ -7,8 +7,8 @@ exactly this; a test checks it against eq. (4.24).
 
 Two controllers come out of it. The *optimal* one minimises ``||F_l(P, K)||_inf``
 (python-control's ``hinfsyn``, which always searches for the optimum). The *central* controller at
-a given bound ``gamma`` is the one Glover and Doyle's formulas give for that bound (SLICOT SB10AD
-with ``job = 4``, reached through slycot). The thesis's printed controller of eq. (4.29) is not
+a given bound ``gamma`` is the one Glover and Doyle's formulas give for that bound (SLICOT SB10FD,
+reached through slycot, with the closed loop checked). The thesis's printed controller of eq. (4.29) is not
 the optimal one: its poles match those of the central controller at gamma = 0.9807 to a fraction
 of a per cent. That is our inference from the pole match, shown in the book's appendix A.3; the
 thesis itself calls 0.9807 the H-infinity norm of F_l(P, K).
@@ -31,6 +31,11 @@ from fes.lti import freq, lft, loop
 from fes.lti.weights import Weights
 
 PRINTED_CONTROLLER_FILE = Path(__file__).parents[1] / "printed_controller.json"
+
+#: The multiple of the optimal gamma at which practice computes a central controller: the lower
+#: end of the 1.05 to 1.1 that section 4.6 recommends, where the Riccati solutions are well
+#: conditioned and the controller's poles and margins have settled.
+PRACTICAL_BOUND_FACTOR = 1.05
 
 
 def generalized_plant(plant: control.LTI, weights: Weights) -> control.StateSpace:
@@ -56,7 +61,17 @@ def generalized_plant(plant: control.LTI, weights: Weights) -> control.StateSpac
 
 def central_controller(generalized: control.StateSpace, gamma: float,
                        measurements: int = 1, controls: int = 1) -> control.StateSpace:
-    """The central H-infinity controller for the bound ``gamma`` (SLICOT SB10AD, job 4).
+    """The central H-infinity controller for the bound ``gamma`` (Glover and Doyle's 1988
+    formulas, SLICOT SB10FD), checked to stabilize the closed loop it closes.
+
+    SB10FD returns the central controller whenever its two Riccati equations have solutions; it
+    does not look at the loop, so below the optimum it can return a controller that does not
+    stabilize. The closed loop F_l(G, K) is therefore checked here, as SB10AD does. SB10AD itself
+    (``job = 4``) is not used: on a plant with more exogenous inputs than measurements its test of
+    the bound against the feedthrough rejects bounds far above the optimum (the four-block plant
+    of :mod:`fes.design.cancellation`, even with the disturbance column set to zero, where the
+    problem is the three-block one; ``tests/test_synthesis.py`` shows it). On the three-block
+    plant the two routines give the same controller to rounding, which a test checks.
 
     Parameters
     ----------
@@ -75,17 +90,23 @@ def central_controller(generalized: control.StateSpace, gamma: float,
     Raises
     ------
     ValueError
-        If no admissible controller exists for this ``gamma`` (it is below the optimum).
+        If no admissible controller exists for this ``gamma`` (it is below the optimum): the
+        Riccati equations have no stabilizing solution, or the controller they give does not
+        stabilize the closed loop.
     """
     a, b, c, d = (np.asarray(m, dtype=float) for m in (generalized.A, generalized.B,
                                                         generalized.C, generalized.D))
     try:
-        result = slycot.sb10ad(a.shape[0], b.shape[1], c.shape[0], controls, measurements,
-                               gamma, a, b, c, d, job=4)
+        ak, bk, ck, dk, _ = slycot.sb10fd(a.shape[0], b.shape[1], c.shape[0], controls,
+                                          measurements, gamma, a, b, c, d)
     except slycot.exceptions.SlycotArithmeticError as error:
         raise ValueError(f"no central controller for gamma = {gamma:g}: {error}") from None
-    ak, bk, ck, dk = result[1:5]
-    return control.ss(ak, bk, ck, dk)
+    controller = control.ss(ak, bk, ck, dk)
+    closed_loop = lft.lower_lft(generalized, controller)
+    if np.max(np.linalg.eigvals(np.asarray(closed_loop.A, dtype=float)).real, initial=-np.inf) >= 0:
+        raise ValueError(f"no central controller for gamma = {gamma:g}: the central controller "
+                         "does not stabilize the closed loop (the bound is below the optimum)")
+    return controller
 
 
 def optimal_controller(generalized: control.StateSpace, measurements: int = 1,
