@@ -58,6 +58,9 @@ sphinx:
     # An execution error fails the build, not just a report under _build/html/reports/.
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true
+    # Markdown a cell displays (the sentences chosen from the numbers) is read as MyST, so that its
+    # $math$ is typeset like the page's own.
+    nb_render_markdown_format: myst
     numfig: true
     math_numfig: true
     numfig_secnum_depth: 0

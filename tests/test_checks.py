@@ -64,6 +64,7 @@ NOTEBOOK = {
 }
 
 
+@pytest.mark.slow
 def test_a_readers_build_renders_the_page_with_the_box_and_warns(tmp_path):
     source = tmp_path / "src"
     source.mkdir()

@@ -126,6 +126,7 @@ def test_check_catches_regressions_and_stale_statuses():
         claims.check(claims.evaluate({}, True, registry), ["nope"])
 
 
+@pytest.mark.slow
 def test_reference_ledger_is_as_the_registry_expects():
     rig = data.load()
     ledger = pipeline.ledger(rig)
@@ -234,6 +235,7 @@ def test_the_stage_graph_reaches_inputs_only():
         pipeline.provenance("nothing.computes.this")
 
 
+@pytest.mark.slow
 def test_every_declared_basis_is_the_one_the_stage_graph_gives():
     """Walk the stage graph from each claim's value to its inputs and apply the written rule
     (claims.BASIS_RULE), with the outcomes over the leads the reconstruction searched."""

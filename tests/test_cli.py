@@ -24,6 +24,7 @@ def run(capsys, *arguments: str) -> tuple[int, str, str]:
     return status, captured.out, captured.err
 
 
+@pytest.mark.slow
 def test_python_dash_m_fes_runs_as_a_program():
     done = subprocess.run([sys.executable, "-m", "fes", "report", "--json"], capture_output=True,
                           text=True, timeout=300)
@@ -151,6 +152,7 @@ def test_init_writes_a_blank_folder_that_names_what_to_fill_in(tmp_path, capsys)
     assert status == 2 and "already holds a rig.toml" in err
 
 
+@pytest.mark.slow
 def test_the_lab_path_from_raw_exports_to_a_report(tmp_path, capsys):
     """init, the lab's own exports through the column map, check, report: its own rig."""
     from conftest import LAB_RIG, make_lab_folder

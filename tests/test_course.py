@@ -111,6 +111,7 @@ def _command_of(rig_id: str) -> str | None:
     return None
 
 
+@pytest.mark.slow
 def test_a_course_folder_cannot_be_matched_to_its_seed_or_command(course_rig):
     from fes import data, rig
 
@@ -267,6 +268,7 @@ def school(tmp_path_factory) -> dict:
     return {"root": root, "out": root / "class", "truth": truth, "seconds": seconds}
 
 
+@pytest.mark.slow
 def test_a_class_is_one_sealed_rig_and_zip_per_student_and_one_truth(school):
     import zipfile
 

@@ -66,6 +66,7 @@ def test_scaled_weights():
     assert scaled.prefilter is base.prefilter
 
 
+@pytest.mark.slow
 def test_panel_redraws_on_every_slider_move(arguments, timings):
     live = explore.panel(*arguments)
     first = live.widget.children[-1].value

@@ -156,6 +156,7 @@ def test_the_export_never_writes_through_a_link(tmp_path, rig_folder, capsys):
     assert _state(rig_folder) == before
 
 
+@pytest.mark.slow
 def test_an_export_replaces_only_its_own_unchanged_files(exported, tmp_path, capsys):
     rig, out = exported
     copy = tmp_path / "copy"

@@ -184,6 +184,7 @@ def small_book(tmp_path_factory) -> str:
     return (out / "small.tex").read_text(encoding="utf-8")
 
 
+@pytest.mark.slow
 def test_the_latex_numbers_no_heading_and_opens_each_part_with_its_caption(small_book):
     assert r"\setcounter{secnumdepth}{-2}" in small_book
     assert r"\renewcommand{\contentsname}{Contents}\sphinxtableofcontents" in small_book
@@ -192,6 +193,7 @@ def test_the_latex_numbers_no_heading_and_opens_each_part_with_its_caption(small
         r"\chapter{4.8 Another page}")
 
 
+@pytest.mark.slow
 def test_figures_equations_and_exercises_carry_the_sites_chapter_numbers(small_book):
     assert r"\fesnumber{equation}{4.}{1}" in small_book
     figure = small_book.index(r"\fesnumber{figure}{4.}{1}")
@@ -202,6 +204,7 @@ def test_figures_equations_and_exercises_carry_the_sites_chapter_numbers(small_b
     assert not re.search(r"Exercise \\ref", small_book)
 
 
+@pytest.mark.slow
 def test_folded_code_is_left_out_with_a_note_and_shown_code_prints(small_book):
     assert "compute\\PYGZus{}the\\PYGZus{}hidden\\PYGZus{}thing" not in small_book
     assert "walk\\PYGZus{}through\\PYGZus{}this\\PYGZus{}line" in small_book
@@ -209,6 +212,7 @@ def test_folded_code_is_left_out_with_a_note_and_shown_code_prints(small_book):
     assert r"ch04\_x.ipynb" in small_book and "https://example.org/book" in small_book
 
 
+@pytest.mark.slow
 def test_every_output_table_prints_as_a_table_not_as_a_repr(small_book):
     assert not pdf.OBJECT_REPR.search(small_book)
     tables = re.findall(r"\\begin\{fesoutputtable\}(.*?)\\end\{fesoutputtable\}", small_book,

@@ -64,6 +64,7 @@ def test_a_status_that_moves_by_one_step_fails_the_check(reference):
             claims.check(claims.Ledger(results, True), [result.claim.id])
 
 
+@pytest.mark.slow
 def test_inputs_moved_at_the_level_of_rounding_stay_well_inside_every_tolerance(reference):
     """The test that does not need another processor: every rig constant times 1 + 1e-12, every
     log sample times 1 + 1e-12 u (u uniform in [-1, 1]). A value that moves by more than a tenth

@@ -52,6 +52,7 @@ def assert_same_log(name: str, committed: str, made: str, columns: tuple[str, ..
         f"{name}: a row differs beyond a simulation's tolerance")
 
 
+@pytest.mark.slow
 def test_regenerating_gives_the_committed_reference_files(tmp_path):
     """data/ is `python -m fes rig --out data --seed 1`: rig.toml to the byte; the identification
     logs (open-loop simulations) row by row as numbers (:func:`assert_same_log`); the experiment
@@ -145,6 +146,7 @@ def test_command_line_records_the_changes():
         rig.recipe_with(1, colour=3)
 
 
+@pytest.mark.slow
 def test_rig_command_writes_a_loadable_folder_and_refuses_to_overwrite(tmp_path, capsys):
     out = tmp_path / "my-rig"
     command = ["rig", "--out", str(out), "--seed", "7", "--kp", "600", "--tp", "0.07",

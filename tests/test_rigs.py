@@ -34,6 +34,7 @@ def run(capsys, *arguments: str) -> tuple[int, str, str]:
     return status, captured.out, captured.err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(RIGS))
 def test_a_rig_unlike_the_thesis_gets_a_complete_report(name, tmp_path, capsys, timings):
     seed, kp, tp, spring, lead, rate = RIGS[name]

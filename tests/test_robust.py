@@ -105,6 +105,7 @@ def test_mu_bounds_bracket_brute_force_for_robust_stability(setting, timings):
         f"{seconds:.2f} s for {report.omega_rad_s.size} frequencies, when computed")
 
 
+@pytest.mark.slow
 def test_mu_bounds_bracket_brute_force_for_robust_performance(setting, timings):
     p, uncertainty, controller, chosen = setting
     report = pipeline.robustness(data.load(), "ours").performance
@@ -182,6 +183,7 @@ def test_dg_scalings_reach_the_rank_one_mu_as_d_becomes_singular():
     assert ab13md > 1.01 * exact
 
 
+@pytest.mark.slow
 def test_exact_delay_cover_is_the_smallest_and_gives_the_larger_margin(setting):
     """|exp(-j w theta) - 1| lies under the first-order cover everywhere, touching it only
     where the cover's factor was fixed, and the delay's mu with it is smaller."""

@@ -106,6 +106,7 @@ def shifted_folder(source, target, start_s: float, end_s: float):
     return target
 
 
+@pytest.mark.slow
 def test_experiments_with_other_timings_give_the_same_metrics(tmp_path):
     """Cut 0.5 s off the start and 0.4 s off the end of every experiment log: the step is now at
     0.5 s and the move at 1.5 s, and every metric is the same."""

@@ -65,6 +65,56 @@ def glue(name: str, value, display: bool = False):
     return myst_glue(name, plain(value), display=display)
 
 
+def _polynomial_latex(coefficients, variable: str, digits: int) -> str:
+    """A polynomial, highest power first, as LaTeX with ``digits`` significant digits."""
+    terms = []
+    order = len(coefficients) - 1
+    for power, coefficient in zip(range(order, -1, -1), coefficients):
+        if coefficient == 0:
+            continue
+        mantissa, _, exponent = f"{abs(coefficient):.{digits}g}".partition("e")
+        number = mantissa if not exponent else rf"{mantissa} \times 10^{{{int(exponent)}}}"
+        if power and number == "1":
+            number = ""
+        power_text = "" if power == 0 else (variable if power == 1 else f"{variable}^{power}")
+        sign = "-" if coefficient < 0 else "+"
+        terms.append((sign, rf"{number}\,{power_text}" if number and power_text
+                      else (number or power_text)))
+    if not terms:
+        return "0"
+    text = ("-" if terms[0][0] == "-" else "") + terms[0][1]
+    return text + "".join(f" {sign} {term}" for sign, term in terms[1:])
+
+
+def transfer_function_math(system, name: str, variable: str = "s", digits: int = 4):
+    """A SISO transfer function shown as display math on the page, not as its object repr.
+
+    Parameters
+    ----------
+    system : control.LTI
+        The SISO system.
+    name : str
+        Its name in LaTeX, e.g. ``"F_s(s)"``.
+    variable : str, optional
+        The Laplace variable's symbol.
+    digits : int, optional
+        Significant digits of each coefficient.
+
+    Returns
+    -------
+    IPython.display.Markdown
+        ``$$ name = numerator / denominator $$``, which the book renders with MathJax.
+    """
+    import control
+    from IPython.display import Markdown
+
+    tf = control.tf(system)
+    numerator = np.atleast_1d(np.squeeze(tf.num[0][0])).astype(float)
+    denominator = np.atleast_1d(np.squeeze(tf.den[0][0])).astype(float)
+    return Markdown(rf"$${name} = \dfrac{{{_polynomial_latex(numerator, variable, digits)}}}"
+                    rf"{{{_polynomial_latex(denominator, variable, digits)}}}$$")
+
+
 def design_note(designs, design_choices, *, choices_table: bool = False, constants=None):
     """What a page that shows the design must say first: whether the performance weights are
     met (and by how much they are not), which design choices are the thesis's, and (given the
