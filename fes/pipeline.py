@@ -402,6 +402,55 @@ def robustness(rig: DataFolder, controller: str = "ours") -> ControllerRobustnes
     return _stage("robustness", rig, compute, controller=controller)
 
 
+def brute_force(rig: DataFolder) -> "robust.BruteForceLevels":
+    """The brute-force cross-check of our controller's mu margins
+    (:func:`fes.robust.brute_force_levels`).
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    BruteForceLevels
+        The box scales at which sampled plants first fail (cached).
+    """
+    def compute() -> "robust.BruteForceLevels":
+        from fes.design import robust
+
+        p = plants(rig)
+        ours = designs(rig).ours
+        return robust.brute_force_levels(p.ours, p.uncertainty, ours.controller, ours.weights,
+                                         robustness(rig, "ours").performance.omega_rad_s)
+
+    return _stage("brute_force", rig, compute)
+
+
+def delay_study(rig: DataFolder) -> "robust.DelayStudy":
+    """Section 4.7's delay for our controller: :func:`fes.robust.delay_study` at the folder's
+    sample time.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    DelayStudy
+        The delay under the first-order and the exact cover (cached).
+    """
+    def compute() -> "robust.DelayStudy":
+        from fes.design import robust
+
+        p = plants(rig)
+        return robust.delay_study(p.ours, p.uncertainty, designs(rig).ours.controller,
+                                  rig.constants.sample_time_s)
+
+    return _stage("delay_study", rig, compute)
+
+
 # --- appendix A.2: what the reconstructed lead leaves open ----------------------------------------
 
 @dataclass(frozen=True)

@@ -89,12 +89,13 @@ def test_nominal_performance_block_is_the_mixed_sensitivity_map(setting):
                                rtol=1e-9)
 
 
-def test_mu_bounds_bracket_brute_force_for_robust_stability(setting, timings):
-    p, uncertainty, controller, chosen = setting
+@pytest.mark.slow
+def test_mu_bounds_bracket_brute_force_for_robust_stability(timings):
     rig = data.load()
     report = pipeline.robustness(rig, "ours").stability
     seconds = pipeline.compute_seconds(rig, "robustness", controller="ours")
-    level, delta = robust.brute_force_stability_level(p, uncertainty, controller, iterations=25)
+    brute = pipeline.brute_force(rig)
+    level = brute.stability
     assert report.margin_lower_pct / 100 <= level * (1 + 1e-9)
     assert level <= report.margin_upper_pct / 100 * (1 + 2e-3)
     # The destabilizing perturbation of the lower bound puts poles on the imaginary axis.
@@ -106,11 +107,10 @@ def test_mu_bounds_bracket_brute_force_for_robust_stability(setting, timings):
 
 
 @pytest.mark.slow
-def test_mu_bounds_bracket_brute_force_for_robust_performance(setting, timings):
-    p, uncertainty, controller, chosen = setting
-    report = pipeline.robustness(data.load(), "ours").performance
-    n = robust.interconnection(p, uncertainty, controller, chosen, report.omega_rad_s)
-    level = robust.brute_force_performance_level(n, levels=5, iterations=25)
+def test_mu_bounds_bracket_brute_force_for_robust_performance():
+    rig = data.load()
+    report = pipeline.robustness(rig, "ours").performance
+    level = pipeline.brute_force(rig).performance
     assert report.margin_lower_pct / 100 <= level * (1 + 1e-6)
     assert np.all(report.mu_lower <= report.mu_upper * (1 + 1e-6))
     assert np.max(report.nominal_performance) < 1.0
@@ -184,19 +184,21 @@ def test_dg_scalings_reach_the_rank_one_mu_as_d_becomes_singular():
 
 
 @pytest.mark.slow
-def test_exact_delay_cover_is_the_smallest_and_gives_the_larger_margin(setting):
+def test_exact_delay_cover_is_the_smallest_and_gives_the_larger_margin():
     """|exp(-j w theta) - 1| lies under the first-order cover everywhere, touching it only
-    where the cover's factor was fixed, and the delay's mu with it is smaller."""
-    p, uncertainty, controller, _ = setting
-    theta = 1.5e-3
-    omega = np.logspace(0, np.log10(np.pi / 1e-3), 300)
+    where the cover's factor was fixed, and the delay's mu with it is smaller (the stage chapter
+    4.7 reads, so the book's build and this test compute it once)."""
+    rig = data.load()
+    study = pipeline.delay_study(rig)
+    theta, omega = study.delay_s, study.omega_rad_s
+    assert theta == pytest.approx(robust.DELAY_SAMPLES * rig.constants.sample_time_s)
     exact = robust.delay_relative_error(theta, omega)
     cover = np.abs(freq.siso_response(robust.delay_weight(theta, omega), omega))
     np.testing.assert_allclose(exact, 2 * np.abs(np.sin(omega * theta / 2)), atol=1e-14)
+    np.testing.assert_allclose(study.cover_ratio, cover / exact)
     assert np.all(exact <= cover * (1 + 1e-12)) and np.min(cover / exact) < 1 + 1e-9
-    first_order = robust.delay_robustness(p, uncertainty, controller,
-                                          robust.delay_weight(theta, omega), omega)
-    exact_cover = robust.delay_robustness(p, uncertainty, controller, exact, omega)
-    np.testing.assert_allclose(exact_cover.mu_parametric, first_order.mu_parametric)
+    first_order, exact_cover = study.first_order, study.exact
+    np.testing.assert_allclose(exact_cover.mu_delay, exact / np.abs(
+        freq.siso_response(robust.delay_weight(theta, omega), omega)) * first_order.mu_delay)
     assert exact_cover.margin_pct("delay") > first_order.margin_pct("delay")
     assert exact_cover.margin_pct("both") > first_order.margin_pct("both")

@@ -711,12 +711,53 @@ def brute_force_performance_level(n: np.ndarray, levels: int = 7,
     return high
 
 
-# --- delay as a dynamic uncertainty (section 4.8) ----------------------------------------------
+@dataclass(frozen=True)
+class BruteForceLevels:
+    """The brute-force cross-check of the mu margins: the scale of the uncertainty box at which a
+    sampled plant first goes unstable (``stability``, with that perturbation), and at which the
+    worst sampled weighted norm reaches one over the scale (``performance``)."""
+
+    stability: float
+    stability_delta: np.ndarray
+    performance: float
+
+
+def brute_force_levels(p: ForcePlantParameters, uncertainty: Uncertainty, controller: control.LTI,
+                       weights: Weights, performance_omega_rad_s: ArrayLike) -> BruteForceLevels:
+    """:func:`brute_force_stability_level` and :func:`brute_force_performance_level` as chapter 4.7
+    runs them (25 bisections; the performance one on five levels per axis over the robust
+    performance sweep's frequencies).
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The parametric uncertainty.
+    controller : control.LTI
+        K.
+    weights : Weights
+        The performance weights.
+    performance_omega_rad_s : array_like
+        The frequencies of the robust-performance sweep.
+
+    Returns
+    -------
+    BruteForceLevels
+        Both levels.
+    """
+    level, delta = brute_force_stability_level(p, uncertainty, controller, iterations=25)
+    n = interconnection(p, uncertainty, controller, weights, performance_omega_rad_s)
+    return BruteForceLevels(float(level), np.asarray(delta, dtype=float),
+                            float(brute_force_performance_level(n, levels=5, iterations=25)))
+
+
+# --- delay as a dynamic uncertainty (section 4.7) ----------------------------------------------
 
 def delay_weight(delay_s: float, omega_rad_s: ArrayLike) -> control.TransferFunction:
     """A first-order weight W_I(s) = c theta s / (1 + theta s / 2) whose magnitude covers the
     relative error of a delay theta, |exp(-j omega theta) - 1| <= |W_I(j omega)|, on the grid
-    (Skogestad and Postlethwaite, section 7.4.3): c is the smallest factor, from 1 up, that
+    (Skogestad and Postlethwaite, section 7.4, on neglected delay): c is the smallest factor, from 1 up, that
     makes the cover hold at every grid frequency."""
     omega = np.asarray(omega_rad_s, dtype=float)
     theta = float(delay_s)
@@ -791,12 +832,86 @@ class DelayRobustness:
 
 
 def delay_robustness(p: ForcePlantParameters, uncertainty: Uncertainty, controller: control.LTI,
-                     input_weight: control.LTI | ArrayLike,
-                     omega_rad_s: ArrayLike) -> DelayRobustness:
+                     input_weight: control.LTI | ArrayLike, omega_rad_s: ArrayLike,
+                     mu_parametric: ArrayLike | None = None) -> DelayRobustness:
     """:class:`DelayRobustness` of a controller on a grid, for an input weight given as a system
-    (:func:`delay_weight`) or as its magnitude on the grid (:func:`delay_relative_error`)."""
+    (:func:`delay_weight`) or as its magnitude on the grid (:func:`delay_relative_error`).
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The parametric uncertainty.
+    controller : control.LTI
+        K.
+    input_weight : control.LTI or array_like
+        W_I as a system, or its magnitude on ``omega_rad_s``.
+    omega_rad_s : array_like
+        The frequency grid.
+    mu_parametric : array_like or None, optional
+        The parametric block's mu upper bound on the same grid, when already computed (it does
+        not depend on the input weight).
+
+    Returns
+    -------
+    DelayRobustness
+        The three mu upper bounds on the grid.
+    """
     omega = np.asarray(omega_rad_s, dtype=float)
     m = interconnection_with_input_uncertainty(p, uncertainty, controller, input_weight, omega)
-    parametric = mu_upper_bound(m[:, :3, :3], (1, 1, 1), (1, 1, 1), omega).mu
+    parametric = (mu_upper_bound(m[:, :3, :3], (1, 1, 1), (1, 1, 1), omega).mu
+                  if mu_parametric is None else np.asarray(mu_parametric, dtype=float))
     both = mu_upper_bound(m, (1, 1, 1, 1), (1, 1, 1, 2), omega).mu
     return DelayRobustness(omega, parametric, np.abs(m[:, 3, 3]), both)
+
+
+#: The delay section 4.7 analyses, in samples: half a sample for the hold, one for the computation.
+DELAY_SAMPLES = 1.5
+
+
+@dataclass(frozen=True)
+class DelayStudy:
+    """Section 4.7's delay: ``delay_s`` covered by the first-order weight :func:`delay_weight` and
+    by the exact relative error :func:`delay_relative_error`, each analysed with
+    :func:`delay_robustness` on ``omega_rad_s`` (1 rad/s to the Nyquist frequency);
+    ``cover_ratio`` is the first-order cover's magnitude over the exact error."""
+
+    delay_s: float
+    omega_rad_s: np.ndarray
+    cover_ratio: np.ndarray
+    first_order: DelayRobustness
+    exact: DelayRobustness
+
+
+def delay_study(p: ForcePlantParameters, uncertainty: Uncertainty, controller: control.LTI,
+                sample_time_s: float, points: int = 400) -> DelayStudy:
+    """The delay of :data:`DELAY_SAMPLES` samples, under both covers (:class:`DelayStudy`).
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The parametric uncertainty.
+    controller : control.LTI
+        K.
+    sample_time_s : float
+        The sample time.
+    points : int, optional
+        Frequencies of the log-spaced grid from 1 rad/s to the Nyquist frequency.
+
+    Returns
+    -------
+    DelayStudy
+        Both covers and their mu upper bounds.
+    """
+    delay_s = DELAY_SAMPLES * sample_time_s
+    omega = np.logspace(0.0, np.log10(np.pi / sample_time_s), points)
+    cover = delay_weight(delay_s, omega)
+    exact_error = delay_relative_error(delay_s, omega)
+    first_order = delay_robustness(p, uncertainty, controller, cover, omega)
+    exact = delay_robustness(p, uncertainty, controller, exact_error, omega,
+                             mu_parametric=first_order.mu_parametric)
+    ratio = np.abs(freq.siso_response(cover, omega)) / exact_error
+    return DelayStudy(float(delay_s), omega, ratio, first_order, exact)
