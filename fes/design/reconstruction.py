@@ -20,7 +20,23 @@ from fes.folder.params import TWO_PI
 
 
 def lightly_damped_zero(controller: control.LTI) -> complex:
-    """The controller zero with positive imaginary part and the smallest damping ratio."""
+    """The controller zero with positive imaginary part and the smallest damping ratio.
+
+    Parameters
+    ----------
+    controller : control.LTI
+        The controller whose zeros are searched (converted to state space).
+
+    Returns
+    -------
+    complex
+        The zero in the upper half plane with the smallest damping ratio -Re(z) / |z|.
+
+    Raises
+    ------
+    ValueError
+        If the controller has no zero with positive imaginary part.
+    """
     zeros = np.asarray(control.ss(controller).zeros(), dtype=complex)
     upper = zeros[zeros.imag > 0]
     if upper.size == 0:
@@ -30,7 +46,21 @@ def lightly_damped_zero(controller: control.LTI) -> complex:
 
 
 def stiffness_product_N_m(zero: complex, inertia_kg_m2: float) -> float:
-    """k l^2 from a cancelled resonance: omega_n^2 = |zero|^2 = k l^2 / (4 pi^2 J)."""
+    """k l^2 from a cancelled resonance: omega_n^2 = |zero|^2 = k l^2 / (4 pi^2 J).
+
+    Parameters
+    ----------
+    zero : complex
+        The controller zero that cancels the plant's resonant pole (rad/s), as from
+        :func:`lightly_damped_zero`.
+    inertia_kg_m2 : float
+        The plant's inertia J (kg m^2).
+
+    Returns
+    -------
+    float
+        The stiffness product k l^2 (N m), |zero|^2 4 pi^2 J.
+    """
     return float(abs(zero) ** 2 * TWO_PI**2 * inertia_kg_m2)
 
 
@@ -47,7 +77,28 @@ class LeadScan:
 def plant_responses(omega_rad_s: ArrayLike, torque_constant_Nm_per_A: float,
                     inertia_kg_m2: float, damping_N_m_s: float, stiffness_product: float,
                     leads_m: ArrayLike) -> np.ndarray:
-    """P(j omega) of eq. (3.15) for several leads at fixed k l^2, shape (leads, frequencies)."""
+    """P(j omega) of eq. (3.15) for several leads at fixed k l^2, shape (leads, frequencies).
+
+    Parameters
+    ----------
+    omega_rad_s : ArrayLike
+        Frequencies (rad/s).
+    torque_constant_Nm_per_A : float
+        The motor's torque constant kt (N m/A).
+    inertia_kg_m2 : float
+        The inertia J (kg m^2).
+    damping_N_m_s : float
+        The damping B (N m s).
+    stiffness_product : float
+        The product k l^2 (N m), held fixed across the leads.
+    leads_m : ArrayLike
+        The leads l (m); each gives the spring k = (k l^2) / l^2.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex responses P(j omega), one row per lead and one column per frequency.
+    """
     omega = np.asarray(omega_rad_s, dtype=float)[None, :]
     leads = np.asarray(leads_m, dtype=float)[:, None]
     spring = stiffness_product / leads**2
@@ -62,7 +113,32 @@ def lead_scan(controller: control.LTI, torque_constant_Nm_per_A: float, inertia_
               omega_rad_s: ArrayLike, controller_response: np.ndarray | None = None
               ) -> LeadScan:
     """Gain and phase margins of L = P K for each lead (appendix A.2); ``controller_response``,
-    K(j omega) on ``omega_rad_s``, is computed when not given."""
+    K(j omega) on ``omega_rad_s``, is computed when not given.
+
+    Parameters
+    ----------
+    controller : control.LTI
+        The controller K (SISO).
+    torque_constant_Nm_per_A : float
+        The motor's torque constant kt (N m/A).
+    inertia_kg_m2 : float
+        The inertia J (kg m^2).
+    damping_N_m_s : float
+        The damping B (N m s).
+    stiffness_product : float
+        The product k l^2 (N m), fixed across the leads.
+    leads_m : ArrayLike
+        The leads l (m) to scan.
+    omega_rad_s : ArrayLike
+        The frequency grid (rad/s) on which the margins are read.
+    controller_response : numpy.ndarray or None, optional
+        K(j omega) on ``omega_rad_s``; computed from ``controller`` when None.
+
+    Returns
+    -------
+    LeadScan
+        The leads, their springs (N/m) and the gain (dB) and phase (deg) margins of P K at each.
+    """
     leads = np.asarray(leads_m, dtype=float)
     omega = np.asarray(omega_rad_s, dtype=float)
     if controller_response is None:
@@ -76,7 +152,20 @@ def lead_scan(controller: control.LTI, torque_constant_Nm_per_A: float, inertia_
 
 
 def pole_match(reference: ArrayLike, candidate: ArrayLike) -> np.ndarray:
-    """Relative distance of each reference pole to the nearest candidate pole."""
+    """Relative distance of each reference pole to the nearest candidate pole.
+
+    Parameters
+    ----------
+    reference : ArrayLike
+        The reference poles (complex).
+    candidate : ArrayLike
+        The candidate poles (complex).
+
+    Returns
+    -------
+    numpy.ndarray
+        For each reference pole p, min |p - q| over the candidate poles q, divided by |p|.
+    """
     reference = np.asarray(reference, dtype=complex)
     candidate = np.asarray(candidate, dtype=complex)
     distance = np.abs(reference[:, None] - candidate[None, :]).min(axis=1)
@@ -89,6 +178,23 @@ def matching_gamma(controller: control.LTI, generalized: control.StateSpace,
 
     Minimises the largest relative distance between the poles of ``controller`` and those of the
     central controller at gamma (bounded scalar search). Returns gamma and that distance.
+
+    Parameters
+    ----------
+    controller : control.LTI
+        The controller whose poles are to be matched (the printed one).
+    generalized : control.StateSpace
+        The generalized plant from which the central controller is synthesised.
+    bounds : tuple of float, optional
+        The interval of gamma searched; below the optimum the search is sent upward by a
+        finite penalty.
+
+    Returns
+    -------
+    gamma : float
+        The bound whose central controller matches best.
+    distance : float
+        The largest relative pole distance (:func:`pole_match`) at that gamma.
     """
     import scipy.optimize
 
@@ -155,10 +261,40 @@ def consistent_lead_interval(controller: control.LTI, torque_constant_Nm_per_A: 
     a comparison that another processor's last bits flip then moves an end by no more than that,
     not by a grid step's fraction (``fes.pins``, ``direct``).
 
+    Parameters
+    ----------
+    controller : control.LTI
+        The controller K (SISO).
+    torque_constant_Nm_per_A : float
+        The motor's torque constant kt (N m/A).
+    inertia_kg_m2 : float
+        The inertia J (kg m^2).
+    damping_N_m_s : float
+        The damping B (N m s).
+    stiffness_product : float
+        The product k l^2 (N m), fixed across the leads.
+    printed_margins : tuple of float
+        The printed gain margin (dB) and phase margin (deg).
+    half_units : tuple of float
+        Half a unit of the last printed digit of each margin (dB, deg).
+    leads_m : ArrayLike
+        The lead grid (m) scanned; its ends must lie outside the interval.
+    omega_rad_s : ArrayLike
+        The frequency grid (rad/s) on which the margins are read.
+    relative_resolution : float, optional
+        The bracket, relative to the lead, at which the bisection of each end stops.
+
+    Returns
+    -------
+    LeadInterval
+        The smallest and largest consistent leads (m), with ``stiffness_product``,
+        ``printed_margins`` and ``half_units``.
+
     Raises
     ------
     ValueError
-        If no lead of the grid is consistent, or the consistent leads are not one interval.
+        If no lead of the grid is consistent, the consistent leads are not one interval, or
+        they reach an end of the grid.
     """
     leads = np.asarray(leads_m, dtype=float)
     omega = np.asarray(omega_rad_s, dtype=float)
