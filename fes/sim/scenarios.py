@@ -68,7 +68,20 @@ class Setup:
     force_current_limit_A: float = math.inf
 
     def rig(self, delta: np.ndarray | None = None) -> plant.CoupledPlant:
-        """The coupled rig, nominal or for perturbations ``delta`` (S, 3)."""
+        """The coupled rig, nominal or for perturbations ``delta`` (S, 3).
+
+        Parameters
+        ----------
+        delta : numpy.ndarray or None, optional
+            Normalised perturbations of kt, B and k, one row per plant (S, 3), applied through
+            :func:`fes.design.robust.perturbed_parameters` with the setup's ``uncertainty``;
+            None for the nominal rig.
+
+        Returns
+        -------
+        plant.CoupledPlant
+            The force plant coupled to the position part, batched over the rows of ``delta``.
+        """
         p = self.plant
         if delta is None:
             kt, b, k = p.torque_constant_Nm_per_A, p.damping_N_m_s, p.spring_constant_N_per_m
@@ -85,7 +98,31 @@ def make_setup(constants: RigConstants, design: DesignChoices,
                uncertainty: robust.Uncertainty, feedforward_gain: float | None) -> Setup:
     """The sampled loops at the rig's sample rate: the force controller (fast pole removed,
     Tustin), our position PD for P2 and the prefilter of the folder's design choices, and the
-    feedforward (``feedforward_gain``, or the filter Fs of eq. 4.44 when it is ``None``)."""
+    feedforward (``feedforward_gain``, or the filter Fs of eq. 4.44 when it is ``None``).
+
+    Parameters
+    ----------
+    constants : RigConstants
+        The rig's constants: sample time, the position part's process gain, time constant and
+        lead, and the force motor's current limit.
+    design : DesignChoices
+        The folder's design choices: position PD, prefilter, speed, rate and acceleration limits
+        and the load-cell noise variance.
+    force_plant : ForcePlantParameters
+        The force plant's parameters.
+    controller : control.LTI
+        The continuous force controller, sampled by
+        :func:`fes.design.synthesis.sampled_controller`.
+    uncertainty : robust.Uncertainty
+        The parameter uncertainty, kept for :meth:`Setup.rig`.
+    feedforward_gain : float or None
+        The constant of eq. (4.45), or None for the filter Fs of eq. (4.44).
+
+    Returns
+    -------
+    Setup
+        The sampled loops, the limits and the noise's standard deviation (N).
+    """
     c = constants
     dt = c.sample_time_s
     force = simulate.DiscreteController.from_statespace(
@@ -113,7 +150,20 @@ def make_setup(constants: RigConstants, design: DesignChoices,
 
 
 def filter_signal(filter_: simulate.DiscreteController, signal: np.ndarray) -> np.ndarray:
-    """A discrete SISO filter applied to a sampled signal, from rest."""
+    """A discrete SISO filter applied to a sampled signal, from rest.
+
+    Parameters
+    ----------
+    filter_ : simulate.DiscreteController
+        The discrete SISO filter (A, B, C, D).
+    signal : numpy.ndarray
+        The sampled input, one value per sample.
+
+    Returns
+    -------
+    numpy.ndarray
+        The filter's output, the same length as ``signal``, starting from zero state.
+    """
     state = np.zeros(filter_.order)
     out = np.empty_like(np.asarray(signal, dtype=float))
     for i, value in enumerate(signal):
@@ -137,7 +187,27 @@ class References:
 
 def references(setup: Setup, move_m: float = 5e-3, rate_limit: bool = True,
                prefilter: bool = True, duration_s: float = DURATION_S) -> References:
-    """The force step and the position move, shaped as section 5.1 describes."""
+    """The force step and the position move, shaped as section 5.1 describes.
+
+    Parameters
+    ----------
+    setup : Setup
+        The sample time, the rate, speed and acceleration limits and the prefilter.
+    move_m : float, optional
+        The position move (m) commanded at t = 2 s.
+    rate_limit : bool, optional
+        Whether the force step is shaped by the setup's rate limit.
+    prefilter : bool, optional
+        Whether the force reference passes through the prefilter F.
+    duration_s : float, optional
+        The length of the references (s).
+
+    Returns
+    -------
+    References
+        The time base, the force command and reference (N), and the position target and shaped
+        reference (m).
+    """
     time = np.arange(int(round(duration_s / setup.sample_time_s)) + 1) * setup.sample_time_s
     command = np.where(time >= STEP_TIME_S, STEP_N, 0.0)
     force = simulate.rate_limit(command, setup.rate_limit_N_per_s, setup.sample_time_s) \
@@ -161,6 +231,34 @@ def run(setup: Setup, refs: References, *, delta: np.ndarray | None = None, nois
     ``feedforward`` is the constant of eq. (4.45); ``feedforward_filter`` uses Fs of eq. (4.44)
     instead; ``designed_feedforward`` uses the folder's feedforward choice (either); ``observer`` feeds the controller a force estimate (:mod:`fes.observer`); ``record``
     picks the signals to keep (a Monte Carlo batch keeps the force and the current).
+
+    Parameters
+    ----------
+    setup : Setup
+        The rig, controllers, limits and sample time.
+    refs : References
+        The force and position references.
+    delta : numpy.ndarray or None, optional
+        Perturbations (S, 3) of the plant (:meth:`Setup.rig`); None for the nominal plant.
+    noise : bool, optional
+        Whether the load cell adds its noise (the setup's standard deviation).
+    feedforward : float, optional
+        The constant feedforward gain of eq. (4.45); 0 for none.
+    feedforward_filter : bool, optional
+        Whether the filter Fs of eq. (4.44) is used instead.
+    designed_feedforward : bool, optional
+        Whether the folder's feedforward choice is used; it overrides the two above.
+    seed : int, optional
+        Seed of the load-cell noise.
+    observer : simulate.ForceEstimator or None, optional
+        A force observer whose estimate the controller is fed; None for the measured force.
+    record : tuple of str, optional
+        The signals to keep.
+
+    Returns
+    -------
+    simulate.Run
+        The simulated signals, one row per plant.
     """
     if designed_feedforward:
         feedforward_filter = setup.feedforward_gain is None
@@ -199,6 +297,19 @@ def step_metrics(refs: References, force_N: np.ndarray) -> StepMetrics:
     until the force stays within 2 % of the step of its reference. Steady-state error: mean |F - reference| over the 0.2 s
     before the disturbance. Disturbance: largest |F - reference| after t = 2 s, and the time until
     it stays below :data:`RECOVERY_THRESHOLD_N`.
+
+    Parameters
+    ----------
+    refs : References
+        The references of the run, with the rate limit its command was shaped with.
+    force_N : numpy.ndarray
+        The simulated force (N) of one plant, on ``refs.time_s``.
+
+    Returns
+    -------
+    StepMetrics
+        Overshoot (%), both settling times (s), steady-state error (N), and the disturbance's
+        largest deviation (N) and recovery time (s).
     """
     time = refs.time_s
     before = time < DISTURBANCE_TIME_S
@@ -226,7 +337,20 @@ HOLD_S = 0.5
 
 
 def hold_window(time_s: np.ndarray, length_s: float = HOLD_S) -> np.ndarray:
-    """Samples of the last ``length_s`` of the hold, before the position part moves."""
+    """Samples of the last ``length_s`` of the hold, before the position part moves.
+
+    Parameters
+    ----------
+    time_s : numpy.ndarray
+        The samples' times (s).
+    length_s : float, optional
+        The length of the window (s), ending at the move at t = 2 s.
+
+    Returns
+    -------
+    numpy.ndarray
+        Boolean mask of the samples in the window.
+    """
     time = np.asarray(time_s)
     return (time >= DISTURBANCE_TIME_S - length_s) & (time < DISTURBANCE_TIME_S)
 
@@ -244,7 +368,21 @@ class NoiseMetrics:
 
 
 def noise_metrics(run: simulate.Run, sample: int = 0) -> NoiseMetrics:
-    """How much load-cell noise reaches the controller, the motor and the load in one run."""
+    """How much load-cell noise reaches the controller, the motor and the load in one run.
+
+    Parameters
+    ----------
+    run : simulate.Run
+        A run with load-cell noise.
+    sample : int, optional
+        The plant of the batch to read.
+
+    Returns
+    -------
+    NoiseMetrics
+        The standard deviations over the hold of the feedback error (N), the current command (A)
+        and the true force (N).
+    """
     hold = hold_window(run.time_s)
     force = run.force_N[sample][hold]
     return NoiseMetrics(float(np.std(run.feedback_force_N[sample][hold] - force)),
@@ -253,7 +391,20 @@ def noise_metrics(run: simulate.Run, sample: int = 0) -> NoiseMetrics:
 
 def noise_band_N(run: simulate.Run, sample: int = 0) -> float:
     """Peak-to-peak of the simulated load-cell noise (reading less true force) over the hold of
-    :func:`hold_window`: the band the thesis reads off its load cell's record (Figure 5.5)."""
+    :func:`hold_window`: the band the thesis reads off its load cell's record (Figure 5.5).
+
+    Parameters
+    ----------
+    run : simulate.Run
+        A run with load-cell noise.
+    sample : int, optional
+        The plant of the batch to read.
+
+    Returns
+    -------
+    float
+        Peak-to-peak of the measured less the true force over the hold (N).
+    """
     hold = hold_window(run.time_s)
     noise = run.measured_force_N[sample][hold] - run.force_N[sample][hold]
     return float(np.max(noise) - np.min(noise))
@@ -264,7 +415,24 @@ def gaussian_band_N(std_N: float, samples: np.ndarray, draws: int = 400,
     """The mean peak-to-peak of ``samples`` white Gaussian readings of standard deviation
     ``std_N``, for each length in ``samples`` (Monte Carlo, ``draws`` records per length, random
     stream ``numpy.random.default_rng(seed)``). A band read off a record grows with the record's
-    length, roughly as 2 std sqrt(2 ln n)."""
+    length, roughly as 2 std sqrt(2 ln n).
+
+    Parameters
+    ----------
+    std_N : float
+        Standard deviation of the readings (N).
+    samples : numpy.ndarray
+        Record lengths, in samples.
+    draws : int, optional
+        Records drawn per length.
+    seed : int, optional
+        Seed of the random stream.
+
+    Returns
+    -------
+    numpy.ndarray
+        The mean peak-to-peak (N) for each length in ``samples``.
+    """
     rng = np.random.default_rng(seed)
     lengths = np.asarray(samples, dtype=int)
     readings = rng.standard_normal((draws, int(lengths.max())))
@@ -278,6 +446,22 @@ def fit_sine(time_s: np.ndarray, signal: np.ndarray, frequency_Hz: float) -> tup
     """Amplitude and phase (rad) of the sine of a given frequency that best fits a signal.
 
     Least squares on [sin, cos, 1]; used for the bandwidth sweep and the 12 Hz test (Fig. 5.16).
+
+    Parameters
+    ----------
+    time_s : numpy.ndarray
+        The samples' times (s).
+    signal : numpy.ndarray
+        The sampled signal.
+    frequency_Hz : float
+        The frequency of the fitted sine (Hz).
+
+    Returns
+    -------
+    amplitude : float
+        The sine's amplitude, in the signal's units.
+    phase : float
+        Its phase (rad), of a sin(phase) + b cos(phase) read as atan2(b, a).
     """
     phase = TWO_PI * frequency_Hz * np.asarray(time_s)
     basis = np.column_stack([np.sin(phase), np.cos(phase), np.ones_like(phase)])
@@ -334,6 +518,25 @@ def requirements(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
       of that amplitude on top of 1000 N at each frequency of a sweep, with its amplitude ratio
       fitted; the first frequency below 1/sqrt(2).
     * Steady-state error: as in :func:`step_metrics`, of the ``nominal`` scenario's metrics.
+
+    Parameters
+    ----------
+    setup : Setup
+        The rig, controllers, limits and sample time.
+    max_speed_m_per_s : float
+        The largest speed of the position part (m/s), Table 3.1.
+    stroke_m : float
+        The position part's stroke (m).
+    nominal : StepMetrics
+        The nominal scenario's metrics, whose steady-state error is reported.
+    amplitude_N : float, optional
+        The sine amplitude of the bandwidth test (N).
+
+    Returns
+    -------
+    RequirementTests
+        The smallest force at speed (N), the largest tracking error (N), the bandwidth (Hz), the
+        steady-state error (N) and the swept frequencies (Hz) with their amplitude ratios.
     """
     dt = setup.sample_time_s
     rig = setup.rig()
@@ -442,7 +645,22 @@ def _best_frequency(time_s: np.ndarray, signal: np.ndarray) -> float:
 def experiment_timing(time_s: np.ndarray, force_ref_N: np.ndarray,
                       position_ref_mm: np.ndarray) -> ExperimentTiming:
     """Read the step, the move and a sine off a log's reference columns (see
-    :class:`ExperimentTiming`); nothing is taken from a generator's constants."""
+    :class:`ExperimentTiming`); nothing is taken from a generator's constants.
+
+    Parameters
+    ----------
+    time_s : numpy.ndarray
+        The log's time column (s).
+    force_ref_N : numpy.ndarray
+        The log's force reference (N).
+    position_ref_mm : numpy.ndarray
+        The log's position reference (mm).
+
+    Returns
+    -------
+    ExperimentTiming
+        The step, the move and the sine found in the references.
+    """
     time = np.asarray(time_s, dtype=float)
     force = np.asarray(force_ref_N, dtype=float)
     position = np.asarray(position_ref_mm, dtype=float)
@@ -567,6 +785,23 @@ def experiment_metrics(time_s: np.ndarray, force_ref_N: np.ndarray, force_N: np.
     """Largest |F - reference| after the position move at ``move_time_s`` and the time until it
     stays within :data:`RECOVERY_THRESHOLD_N`, from a log's columns, both read off the error
     smoothed over :data:`LOG_SMOOTHING_S` (:func:`smoothed`) so that no single sample sets them.
+
+    Parameters
+    ----------
+    time_s : numpy.ndarray
+        The log's time column (s).
+    force_ref_N : numpy.ndarray
+        The log's force reference (N).
+    force_N : numpy.ndarray
+        The log's measured force (N).
+    move_time_s : float
+        The start of the position move (s).
+
+    Returns
+    -------
+    ExperimentMetrics
+        The largest smoothed deviation (N), the recovery time (s), and the recovery time with the
+        largest error sample removed (s).
     """
     time = np.asarray(time_s, dtype=float)
     step = float(np.median(np.diff(time)))
@@ -583,7 +818,26 @@ def experiment_metrics(time_s: np.ndarray, force_ref_N: np.ndarray, force_N: np.
 
 def sine_amplitude_ratio(time_s: np.ndarray, force_N: np.ndarray, frequency_Hz: float,
                          command_amplitude_N: float, start_s: float) -> float:
-    """Amplitude of the logged force's sine over the commanded amplitude (Figure 5.16)."""
+    """Amplitude of the logged force's sine over the commanded amplitude (Figure 5.16).
+
+    Parameters
+    ----------
+    time_s : numpy.ndarray
+        The log's time column (s).
+    force_N : numpy.ndarray
+        The logged force (N).
+    frequency_Hz : float
+        The sine's frequency (Hz).
+    command_amplitude_N : float
+        The commanded amplitude (N).
+    start_s : float
+        The fit uses the samples from this time on (s).
+
+    Returns
+    -------
+    float
+        The fitted force amplitude over ``command_amplitude_N``.
+    """
     window = np.asarray(time_s) >= start_s
     amplitude, _ = fit_sine(np.asarray(time_s)[window], np.asarray(force_N)[window],
                             frequency_Hz)
@@ -592,7 +846,22 @@ def sine_amplitude_ratio(time_s: np.ndarray, force_N: np.ndarray, frequency_Hz: 
 
 def prefilter_gain(prefilter: simulate.DiscreteController, frequency_Hz: float,
                    sample_time_s: float) -> float:
-    """|F(e^{j w Ts})| of the sampled prefilter at one frequency."""
+    """|F(e^{j w Ts})| of the sampled prefilter at one frequency.
+
+    Parameters
+    ----------
+    prefilter : simulate.DiscreteController
+        The sampled prefilter.
+    frequency_Hz : float
+        The frequency (Hz).
+    sample_time_s : float
+        The prefilter's sample time Ts (s).
+
+    Returns
+    -------
+    float
+        The gain's magnitude at that frequency.
+    """
     z = np.exp(2j * math.pi * frequency_Hz * sample_time_s)
     resolvent = np.linalg.solve(z * np.eye(prefilter.order) - prefilter.A, prefilter.B)
     return float(abs(prefilter.C @ resolvent + prefilter.D))
@@ -639,7 +908,24 @@ def experiments(logs: Mapping[str, Any], prefilter: simulate.DiscreteController,
                 sample_time_s: float) -> Experiments:
     """The timing and metrics of every experiment log (by scenario), and the sine of Figure
     5.16 from the first log that has one (the prefilter is the rig's, sampled, to recover the
-    commanded amplitude)."""
+    commanded amplitude).
+
+    Parameters
+    ----------
+    logs : Mapping[str, Any]
+        The experiment logs by scenario, each with columns ``time_s``, ``force_ref_N``,
+        ``force_N`` and ``position_ref_mm``.
+    prefilter : simulate.DiscreteController
+        The rig's prefilter, sampled.
+    sample_time_s : float
+        The prefilter's sample time (s).
+
+    Returns
+    -------
+    Experiments
+        The timing of every log, the metrics of every log with a move, and the sine result (None
+        if no log has a sine).
+    """
     timing = {scenario: experiment_timing(log["time_s"], log["force_ref_N"],
                                           log["position_ref_mm"])
               for scenario, log in logs.items()}
@@ -664,13 +950,39 @@ def experiments(logs: Mapping[str, Any], prefilter: simulate.DiscreteController,
 
 def uses_feedforward(scenario: str) -> bool:
     """Whether an experiment ran with the feedforward: its scenario name says so
-    (``feedforward_5mm``; data/README.md)."""
+    (``feedforward_5mm``; data/README.md).
+
+    Parameters
+    ----------
+    scenario : str
+        The experiment's scenario name.
+
+    Returns
+    -------
+    bool
+        True if the name starts with ``feedforward``.
+    """
     return scenario.startswith("feedforward")
 
 
 def simulate_log(setup: Setup, log: Any, feedforward: bool) -> simulate.Run:
     """The simulation of section 5.1 run on a log's own references and time base: the twin of
-    that experiment, at the rig's sample rate (``feedforward``: the folder's choice)."""
+    that experiment, at the rig's sample rate (``feedforward``: the folder's choice).
+
+    Parameters
+    ----------
+    setup : Setup
+        The rig, controllers, limits and sample time.
+    log : Any
+        The experiment log, with columns ``force_ref_N`` (N) and ``position_ref_mm`` (mm).
+    feedforward : bool
+        Whether the folder's feedforward choice is used.
+
+    Returns
+    -------
+    simulate.Run
+        The simulated force and current on the nominal rig.
+    """
     return simulate.simulate(setup.rig(), setup.force_controller, setup.position_controller,
                              np.asarray(log["force_ref_N"]),
                              1e-3 * np.asarray(log["position_ref_mm"]), setup.sample_time_s,
@@ -712,7 +1024,29 @@ def simulations(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
                 bandwidth_amplitude_N: float = 100.0) -> Simulations:
     """Every scenario of section 5.1: step and 5 mm disturbance, with and without noise and
     feedforward, the 10 mm move, the Monte Carlo batches (``samples`` plants drawn uniformly from
-    the box with ``seed``, which also seeds the noise) and the requirement tests."""
+    the box with ``seed``, which also seeds the noise) and the requirement tests.
+
+    Parameters
+    ----------
+    setup : Setup
+        The rig, controllers, limits and sample time.
+    max_speed_m_per_s : float
+        The largest speed of the position part (m/s), for :func:`requirements`.
+    stroke_m : float
+        The position part's stroke (m), for :func:`requirements`.
+    samples : int, optional
+        Plants drawn for the Monte Carlo batches.
+    seed : int, optional
+        Seed of the draw and of the noise.
+    bandwidth_amplitude_N : float, optional
+        The sine amplitude of the bandwidth test (N).
+
+    Returns
+    -------
+    Simulations
+        The references, runs, step metrics, Monte Carlo draw, requirement tests and the Monte
+        Carlo loops' spectral radii.
+    """
     refs5 = references(setup, 5e-3)
     refs10 = references(setup, 10e-3)
     delta = np.random.default_rng(seed).uniform(-1.0, 1.0, (samples, 3))
@@ -739,7 +1073,22 @@ def simulations(setup: Setup, max_speed_m_per_s: float, stroke_m: float,
 
 def loop_spectral_radius(setup: Setup, delta: np.ndarray,
                          observer: simulate.ForceEstimator | None = None) -> np.ndarray:
-    """The spectral radius of the sampled closed loop for each perturbation of ``delta``."""
+    """The spectral radius of the sampled closed loop for each perturbation of ``delta``.
+
+    Parameters
+    ----------
+    setup : Setup
+        The rig, controllers and sample time.
+    delta : numpy.ndarray
+        Perturbations (S, 3) of the plant (:meth:`Setup.rig`).
+    observer : simulate.ForceEstimator or None, optional
+        A force observer in the loop; None for none.
+
+    Returns
+    -------
+    numpy.ndarray
+        The spectral radius of each plant's sampled closed loop (read-only); below 1 is stable.
+    """
     radius = simulate.spectral_radius(simulate.closed_loop_matrix(
         setup.rig(delta), setup.force_controller, setup.position_controller,
         setup.sample_time_s, force_observer=observer))
@@ -763,7 +1112,21 @@ class ObserverStudy:
 
 
 def observer_study(result: Simulations, observer: simulate.ForceEstimator) -> ObserverStudy:
-    """The observer in the loop of section 5.1, against the runs of ``result`` without it."""
+    """The observer in the loop of section 5.1, against the runs of ``result`` without it.
+
+    Parameters
+    ----------
+    result : Simulations
+        The simulations whose noise runs, Monte Carlo draw and seed are reused.
+    observer : simulate.ForceEstimator
+        The force observer.
+
+    Returns
+    -------
+    ObserverStudy
+        The runs without and with the observer, nominal and over the batch, and the batch's
+        spectral radii without and with it.
+    """
     setup, refs, seed = result.setup, result.references_5mm, result.monte_carlo_seed
     return ObserverStudy(
         observer, result.runs["noise"],
@@ -781,7 +1144,22 @@ def deviation_by_move(setup: Setup, moves_m: np.ndarray) -> tuple[np.ndarray, np
 
     The surplus force is made by the move's start and its stop; how their answers overlap
     depends on the move's duration against the force loop's own response, so the deviation need
-    not grow with the move."""
+    not grow with the move.
+
+    Parameters
+    ----------
+    setup : Setup
+        The rig, controllers, limits and sample time.
+    moves_m : numpy.ndarray
+        The move sizes (m).
+
+    Returns
+    -------
+    deviations : numpy.ndarray
+        The largest |F - reference| after the move starts (N), one per move.
+    instants : numpy.ndarray
+        When it occurs, after the move's start (s).
+    """
     moves = np.asarray(moves_m, dtype=float)
     deviations, instants = np.empty(moves.size), np.empty(moves.size)
     for i, move in enumerate(moves):
