@@ -70,7 +70,22 @@ def truth_document(recipe: virtual_rig.RigRecipe, logs: Mapping[str, str] | None
     """What the teacher keeps: the rig id, the command (with the seed that makes the logs
     again), the SHA-256 of each identification log (``logs``), the teacher's own seed
     (``label``), and every quantity a student estimates or designs from, in SI units (B and J
-    from Kp and Tp1 by eq. 3.22)."""
+    from Kp and Tp1 by eq. 3.22).
+
+    Parameters
+    ----------
+    recipe : virtual_rig.RigRecipe
+        The rig's recipe: its truth, rig id, seed, spring and sample rate.
+    logs : Mapping[str, str] or None, optional
+        Identification log file to its SHA-256; None for none.
+    label : int or None, optional
+        The teacher's own seed, kept as a label.
+
+    Returns
+    -------
+    dict
+        The truth document (format :data:`TRUTH_FORMAT`), JSON-serialisable.
+    """
     truth = recipe.truth
     return {
         "format": TRUTH_FORMAT,
@@ -145,6 +160,16 @@ ANSWER_KEYS = {
 def answer_kind(answer: Any) -> str:
     """``identify`` or ``report``: which documented JSON the answer is.
 
+    Parameters
+    ----------
+    answer : Any
+        The student's answer, as read from its JSON.
+
+    Returns
+    -------
+    str
+        ``"identify"`` or ``"report"``.
+
     Raises
     ------
     AnswerError
@@ -168,6 +193,16 @@ def answer_values(answer: Mapping[str, Any]) -> dict[str, float | None]:
     with friction) or ``python -m fes report --json`` (its ``values``); ``None`` for one it
     lacks.
 
+    Parameters
+    ----------
+    answer : Mapping[str, Any]
+        The student's answer, as read from its JSON.
+
+    Returns
+    -------
+    dict
+        Each key of :data:`GRADED` to the answer's number, or None where it lacks one.
+
     Raises
     ------
     AnswerError
@@ -179,7 +214,18 @@ def answer_values(answer: Mapping[str, Any]) -> dict[str, float | None]:
 
 def answer_rig_id(answer: Mapping[str, Any]) -> str:
     """The rig id the answer was computed on (``rig_id`` of identify's JSON, ``data.rig_id`` of
-    report's), or ``""``."""
+    report's), or ``""``.
+
+    Parameters
+    ----------
+    answer : Mapping[str, Any]
+        The student's answer, as read from its JSON.
+
+    Returns
+    -------
+    str
+        The rig id, or ``""`` where the answer names none (or not as a string).
+    """
     data_part = answer.get("data")
     raw = data_part.get("rig_id", "") if isinstance(data_part, Mapping) else answer.get(
         "rig_id", "")
@@ -188,7 +234,18 @@ def answer_rig_id(answer: Mapping[str, Any]) -> str:
 
 def answer_logs(answer: Mapping[str, Any]) -> dict[str, str]:
     """The identification logs the answer was computed on, file to SHA-256 (``logs`` of
-    identify's JSON, ``data.identification`` of report's); empty where it names none."""
+    identify's JSON, ``data.identification`` of report's); empty where it names none.
+
+    Parameters
+    ----------
+    answer : Mapping[str, Any]
+        The student's answer, as read from its JSON.
+
+    Returns
+    -------
+    dict
+        Log file name to its SHA-256, for each listed log that has a string ``sha256``.
+    """
     data_part = answer.get("data")
     listed = (data_part.get("identification") if isinstance(data_part, Mapping)
               else answer.get("logs"))
@@ -200,6 +257,11 @@ def answer_logs(answer: Mapping[str, Any]) -> dict[str, str]:
 
 def check_truth(truth: Any) -> None:
     """Refuse a truth document that :func:`write_truth` did not write.
+
+    Parameters
+    ----------
+    truth : Any
+        The truth document, as read from its JSON.
 
     Raises
     ------
@@ -253,6 +315,20 @@ def grade(truth: Mapping[str, Any], answer: Mapping[str, Any],
           tolerance_pct: float = DEFAULT_TOLERANCE_PCT) -> tuple[Grade, ...]:
     """Each quantity of :data:`GRADED` of the answer against the truth document.
 
+    Parameters
+    ----------
+    truth : Mapping[str, Any]
+        The truth document of the rig.
+    answer : Mapping[str, Any]
+        The student's answer, as read from its JSON.
+    tolerance_pct : float, optional
+        The relative error (%) within which a quantity passes.
+
+    Returns
+    -------
+    tuple of Grade
+        One per quantity of :data:`GRADED`, in its order.
+
     Raises
     ------
     AnswerError
@@ -288,7 +364,29 @@ def grade(truth: Mapping[str, Any], answer: Mapping[str, Any],
 
 def grade_text(truth: Mapping[str, Any], answer: Mapping[str, Any],
                tolerance_pct: float = DEFAULT_TOLERANCE_PCT) -> tuple[str, bool]:
-    """The verdict as the command line prints it, and whether every quantity passed."""
+    """The verdict as the command line prints it, and whether every quantity passed.
+
+    Parameters
+    ----------
+    truth : Mapping[str, Any]
+        The truth document of the rig.
+    answer : Mapping[str, Any]
+        The student's answer, as read from its JSON.
+    tolerance_pct : float, optional
+        The relative error (%) within which a quantity passes.
+
+    Returns
+    -------
+    text : str
+        The verdict, one line per quantity and a closing count.
+    passed : bool
+        Whether every quantity is within tolerance.
+
+    Raises
+    ------
+    AnswerError
+        As :func:`grade` does.
+    """
     verdicts = grade(truth, answer, tolerance_pct)
     lines = [f"rig {truth['rig_id']}: identification of section 3.3"]
     lines += ["  " + verdict.line() for verdict in verdicts]
@@ -301,6 +399,13 @@ def grade_text(truth: Mapping[str, Any], answer: Mapping[str, Any],
 def check_truth_path(path: str | Path, folder: str | Path) -> None:
     """Refuse a truth file inside the student's ``folder``: the student would get the answer
     with the data (call it before writing either).
+
+    Parameters
+    ----------
+    path : str or Path
+        Where the truth file is to be written.
+    folder : str or Path
+        The student's folder.
 
     Raises
     ------
@@ -315,7 +420,29 @@ def write_truth(path: str | Path, recipe: virtual_rig.RigRecipe, folder: str | P
                 label: int | None = None) -> Path:
     """Write the truth document to ``path``, which must lie outside the student's ``folder``
     (:func:`check_truth_path`), with the SHA-256 of each identification log the folder holds
-    (written before it) and the teacher's seed ``label``."""
+    (written before it) and the teacher's seed ``label``.
+
+    Parameters
+    ----------
+    path : str or Path
+        Where to write the truth file; its parent folders are made.
+    recipe : virtual_rig.RigRecipe
+        The rig's recipe.
+    folder : str or Path
+        The student's folder, already written.
+    label : int or None, optional
+        The teacher's own seed, kept as a label.
+
+    Returns
+    -------
+    Path
+        The resolved path written.
+
+    Raises
+    ------
+    ValueError
+        If ``path`` lies inside ``folder`` (:func:`check_truth_path`).
+    """
     check_truth_path(path, folder)
     document = folder_truth(recipe, folder, label)
     target = Path(path).resolve()
@@ -326,6 +453,16 @@ def write_truth(path: str | Path, recipe: virtual_rig.RigRecipe, folder: str | P
 
 def read_json(path: str | Path) -> Any:
     """A JSON file as the grader reads it: UTF-8 (with or without a byte-order mark).
+
+    Parameters
+    ----------
+    path : str or Path
+        The JSON file.
+
+    Returns
+    -------
+    Any
+        The parsed JSON value.
 
     Raises
     ------
@@ -404,6 +541,16 @@ def read_roster(path: str | Path) -> tuple[Student, ...]:
     """The students of a roster CSV: a header row with a ``name`` column (and optionally an
     ``id`` column), then one student per row; blank rows are skipped.
 
+    Parameters
+    ----------
+    path : str or Path
+        The roster CSV file.
+
+    Returns
+    -------
+    tuple of Student
+        One per student, in the file's order.
+
     Raises
     ------
     fes.data.RigDataError
@@ -475,7 +622,20 @@ def read_roster(path: str | Path) -> tuple[Student, ...]:
 
 def student_readme(folder: str = "", rig_id: str = "") -> str:
     """The README of a class for its students: what the rig is, what to do, what to hand in
-    (for one student's ``folder`` and ``rig_id``, or for the class)."""
+    (for one student's ``folder`` and ``rig_id``, or for the class).
+
+    Parameters
+    ----------
+    folder : str, optional
+        The student's folder name; empty for the class's README.
+    rig_id : str, optional
+        The student's rig id.
+
+    Returns
+    -------
+    str
+        The README, in Markdown.
+    """
     own = folder or "<your folder>"
     what = (f"This folder, `{folder}`, is your own virtual rig, rig id `{rig_id}`"
             if folder else "Each of you gets an own virtual rig, a folder in a zip")
@@ -513,7 +673,22 @@ def _zip_bytes(files: Mapping[str, bytes]) -> bytes:
 def folder_truth(recipe: virtual_rig.RigRecipe, folder: str | Path,
                  label: int | None = None) -> dict[str, Any]:
     """The truth document of the sealed rig written to ``folder``, with the SHA-256 of each
-    identification log as the folder holds it (:func:`truth_document`)."""
+    identification log as the folder holds it (:func:`truth_document`).
+
+    Parameters
+    ----------
+    recipe : virtual_rig.RigRecipe
+        The sealed rig's recipe.
+    folder : str or Path
+        The folder it was written to.
+    label : int or None, optional
+        The teacher's own seed, kept as a label.
+
+    Returns
+    -------
+    dict
+        The truth document, with the digests of the folder's identification logs.
+    """
     from fes import data
 
     written = data.load(folder)
@@ -534,6 +709,26 @@ def class_files(students: tuple[Student, ...], recipe: virtual_rig.RigRecipe,
     of the recipe's; the rest of the truth and the excitation (its record length too) are the
     recipe's. The logs are made by the virtual bench as ``python -m fes rig --truth`` makes
     them (:func:`fes.lab.write_data_folder`); ``experiments`` adds chapter 5's.
+
+    Parameters
+    ----------
+    students : tuple of Student
+        The roster (:func:`read_roster`).
+    recipe : virtual_rig.RigRecipe
+        The recipe every rig is drawn from.
+    spread_pct : float, optional
+        The half-width (%) of the uniform draw of each rig's Kp and Tp1 around the recipe's.
+    experiments : bool, optional
+        Whether the rigs also get chapter 5's experiment logs.
+    tolerance_pct : float, optional
+        The grading tolerance (%) kept in the class truth file.
+    progress : callable or None, optional
+        Called as ``progress(number, student)`` after each rig is made; None for silence.
+
+    Returns
+    -------
+    dict
+        Relative path to file content (bytes), for every file of the class folder.
     """
     import tempfile
 
@@ -576,6 +771,11 @@ def class_files(students: tuple[Student, ...], recipe: virtual_rig.RigRecipe,
 def check_class_truth(document: Any) -> None:
     """Refuse a class truth file that :func:`class_files` did not write.
 
+    Parameters
+    ----------
+    document : Any
+        The class truth document, as read from its JSON.
+
     Raises
     ------
     AnswerError
@@ -598,6 +798,18 @@ def check_class_truth(document: Any) -> None:
 
 def class_member(truth: Mapping[str, Any], answer: Any) -> Mapping[str, Any]:
     """The truth of the class's rig that ``answer`` names (its rig id).
+
+    Parameters
+    ----------
+    truth : Mapping[str, Any]
+        The class truth document.
+    answer : Any
+        The student's answer, as read from its JSON.
+
+    Returns
+    -------
+    Mapping[str, Any]
+        The student's entry of the class truth, a truth document of that rig.
 
     Raises
     ------
@@ -676,7 +888,20 @@ def grade_class(truth: Mapping[str, Any], answers: str | Path,
 
 def gradebook_csv(rows: tuple[GradeRow, ...], tolerance_pct: float) -> str:
     """The gradebook: one row per student, for each quantity of :data:`GRADED` its verdict
-    (``pass`` or ``fail`` within the tolerance) and the relative error in per cent."""
+    (``pass`` or ``fail`` within the tolerance) and the relative error in per cent.
+
+    Parameters
+    ----------
+    rows : tuple of GradeRow
+        The graded students (:func:`grade_class`).
+    tolerance_pct : float
+        The tolerance (%) the rows were graded with, written on every row.
+
+    Returns
+    -------
+    str
+        The CSV text, with a header row.
+    """
     import csv
     import io
 
@@ -706,7 +931,22 @@ def gradebook_csv(rows: tuple[GradeRow, ...], tolerance_pct: float) -> str:
 def class_summary(rows: tuple[GradeRow, ...], unmatched: tuple[str, ...],
                   tolerance_pct: float) -> str:
     """A few lines: how many passed, failed, handed in nothing or an answer that was refused;
-    each quantity's passes; the refused and the unmatched files."""
+    each quantity's passes; the refused and the unmatched files.
+
+    Parameters
+    ----------
+    rows : tuple of GradeRow
+        The graded students (:func:`grade_class`).
+    unmatched : tuple of str
+        The answer files that are no student's.
+    tolerance_pct : float
+        The tolerance (%) the rows were graded with.
+
+    Returns
+    -------
+    str
+        The summary, newline-terminated.
+    """
     counts = {result: sum(row.result == result for row in rows)
               for result in ("pass", "fail", "missing", "refused")}
     graded = [row for row in rows if row.verdicts]
