@@ -28,7 +28,21 @@ ValueMap = dict[str, float]
 
 
 def identification_values(result: "Identification") -> ValueMap:
-    """The key numbers of section 3.3."""
+    """The key numbers of section 3.3.
+
+    Parameters
+    ----------
+    result : Identification
+        The identification of section 3.3: the model with friction, the linear fit, the per-record
+        fits and the validation.
+
+    Returns
+    -------
+    dict
+        ``ident.*`` key to value: Kp (rad/(A s)) and Tp1 (s) with their standard errors, the
+        friction torque (N m), VAF and fit (%), the linear fit's numbers, and the validation's and
+        the per-record damping ratio where there are any.
+    """
     model_fit, linear = result.model, result.linear
     values = {
         "ident.process_gain_rad_per_A_s": model_fit.process_gain_rad_per_A_s,
@@ -64,7 +78,20 @@ def identification_values(result: "Identification") -> ValueMap:
 
 
 def model_values(parameters: "ForcePlantParameters") -> ValueMap:
-    """The key numbers of chapter 3 for the plant in use (eq. 3.15, 3.22, 3.26)."""
+    """The key numbers of chapter 3 for the plant in use (eq. 3.15, 3.22, 3.26).
+
+    Parameters
+    ----------
+    parameters : ForcePlantParameters
+        The force plant in use.
+
+    Returns
+    -------
+    dict
+        ``params.*``: the plant's parameters in SI units; ``model.*``: its natural and damped
+        frequencies, damping ratio, DC gain (N/A) and the upper pole's real and imaginary parts
+        (rad/s).
+    """
     modes = model.force_plant_modes(parameters)
     upper_pole = modes.poles_rad_s[0]
     return {
@@ -87,7 +114,22 @@ def model_values(parameters: "ForcePlantParameters") -> ValueMap:
 
 
 def single_design_values(name: str, design: "synthesis.Design") -> ValueMap:
-    """The key numbers of one design of section 4.6 (``printed``, ``ours`` or ``optimal``)."""
+    """The key numbers of one design of section 4.6 (``printed``, ``ours`` or ``optimal``).
+
+    Parameters
+    ----------
+    name : str
+        The design's name in the keys: ``printed``, ``ours`` or ``optimal``.
+    design : synthesis.Design
+        The design and its analysis.
+
+    Returns
+    -------
+    dict
+        ``design.<name>.*``: gamma, the closed loop's H-infinity norm, the margins (dB, deg) and
+        crossovers (rad/s), the bandwidth (Hz), the peak sensitivity, the peak control gain (A/N)
+        and internal stability (1 or 0).
+    """
     a = design.analysis
     return {
         f"design.{name}.gamma": design.gamma,
@@ -160,7 +202,21 @@ INTERVAL_SEPARATOR = "@"
 
 def interval_design_values(study: "LeadIntervalDesigns | None") -> ValueMap:
     """The design values at each end of the lead interval (appendix A.2), keyed
-    ``<key>@<end>``, and the interval itself (``recon.*``); empty without a study."""
+    ``<key>@<end>``, and the interval itself (``recon.*``); empty without a study.
+
+    Parameters
+    ----------
+    study : LeadIntervalDesigns or None
+        The designs at each end of the lead interval; None for none.
+
+    Returns
+    -------
+    dict
+        ``recon.*``: k l^2 (N m), the ends of the nominal interval and of the interval over
+        every rounding (mm), the springs (N/mm), each end's k l^2 and the count of printed
+        numbers; and the printed and our designs' values (:func:`single_design_values`,
+        :func:`map_values`) keyed ``<key>@<end>``.
+    """
     if study is None:
         return {}
     interval = study.interval
@@ -214,7 +270,18 @@ def rig_point_values(study: "reconstruction.RoundingStudy", lead_m: float,
 
 def interval_robustness_values(
         study: "Mapping[str, tuple[ControllerRobustness, ...]] | None") -> ValueMap:
-    """The values of section 4.7 at each end of the lead interval, keyed ``<key>@<end>``."""
+    """The values of section 4.7 at each end of the lead interval, keyed ``<key>@<end>``.
+
+    Parameters
+    ----------
+    study : Mapping[str, tuple of ControllerRobustness] or None
+        Each end's name to the robustness results of its controllers; None for none.
+
+    Returns
+    -------
+    dict
+        :func:`robustness_values` of each result, keyed ``<key>@<end>``; empty without a study.
+    """
     values: ValueMap = {}
     for end, results in (study or {}).items():
         for result in results:
@@ -224,7 +291,20 @@ def interval_robustness_values(
 
 
 def design_values(designs: "Designs") -> ValueMap:
-    """The key numbers of chapter 4 (sections 4.1-4.6 and 4.8)."""
+    """The key numbers of chapter 4 (sections 4.1-4.6 and 4.8).
+
+    Parameters
+    ----------
+    designs : Designs
+        The designs of chapter 4 (``printed``, ``ours``, ``optimal``), the feedforward filters and
+        constants, and the prefilter's step.
+
+    Returns
+    -------
+    dict
+        :func:`single_design_values` of the three designs, :func:`map_values` of the printed one,
+        and ``design.*`` and ``ff.*`` values of the gamma bound, the prefilter and the feedforward.
+    """
     values: ValueMap = {}
     for name in ("printed", "ours", "optimal"):
         values.update(single_design_values(name, getattr(designs, name)))
@@ -259,7 +339,21 @@ def design_values(designs: "Designs") -> ValueMap:
 
 
 def robustness_values(name: str, result: "ControllerRobustness") -> ValueMap:
-    """The key numbers of section 4.7 for one controller (``printed`` or ``ours``)."""
+    """The key numbers of section 4.7 for one controller (``printed`` or ``ours``).
+
+    Parameters
+    ----------
+    name : str
+        The controller's name in the keys: ``printed`` or ``ours``.
+    result : ControllerRobustness
+        Its robust stability and performance results.
+
+    Returns
+    -------
+    dict
+        ``robust.<name>.*``: the RS and RP margins' lower and upper bounds (%), their critical
+        frequencies (rad/s), the worst-case gain and the largest nominal performance.
+    """
     stability, performance = result.stability, result.performance
     return {
         f"robust.{name}.rs_margin_lower_pct": stability.margin_lower_pct,
@@ -313,7 +407,19 @@ def sampled_loop_values(plant: "control.LTI", controller: "control.StateSpace") 
 
 
 def simulation_values(result: scenarios.Simulations) -> ValueMap:
-    """The key numbers of section 5.1 and of the requirement tests (section 3.1.2)."""
+    """The key numbers of section 5.1 and of the requirement tests (section 3.1.2).
+
+    Parameters
+    ----------
+    result : scenarios.Simulations
+        The simulations of section 5.1.
+
+    Returns
+    -------
+    dict
+        ``sim.*``: step and disturbance metrics, noise band (N), feedforward ratios and the Monte
+        Carlo batch's stability and deviations; ``req.*``: the requirement tests.
+    """
     m = result.metrics
     req = result.requirements
     return {
@@ -375,7 +481,20 @@ def uncertain_run_values(result: scenarios.Simulations) -> ValueMap:
 
 
 def experiment_values(result: scenarios.Experiments) -> ValueMap:
-    """The key numbers of section 5.2, for the experiment logs the folder has."""
+    """The key numbers of section 5.2, for the experiment logs the folder has.
+
+    Parameters
+    ----------
+    result : scenarios.Experiments
+        The metrics and sine read off the folder's experiment logs.
+
+    Returns
+    -------
+    dict
+        ``exp.*``: the deviations (N) and recovery times (s) of the logs present, the feedforward
+        ratios where both logs of a move are present, the largest recovery change (%) and the
+        sine's ratios, frequency (Hz) and command amplitude (N) where there is a sine.
+    """
     measured = result.metrics
     values: ValueMap = {}
     if "step_disturbance_5mm" in measured:
@@ -412,7 +531,22 @@ def observer_values(study: scenarios.ObserverStudy,
                     references: scenarios.References) -> ValueMap:
     """The key numbers of the observer demonstration (chapter 6.2): noise in the force the
     controller acts on, in the current command and in the force itself over the hold before the
-    move; the 5 mm disturbance; the worst Monte Carlo deviation and unstable runs."""
+    move; the 5 mm disturbance; the worst Monte Carlo deviation and unstable runs.
+
+    Parameters
+    ----------
+    study : scenarios.ObserverStudy
+        The runs without and with the observer.
+    references : scenarios.References
+        The references of the 5 mm scenario, for :func:`fes.sim.scenarios.step_metrics`.
+
+    Returns
+    -------
+    dict
+        ``observer.*``: the observer's process noise (A) and predicted noise ratio, and for
+        ``without`` and ``with`` the standard deviations over the hold, the 5 mm deviation (N), the
+        worst Monte Carlo deviation (N) and the number of unstable Monte Carlo loops.
+    """
     values = {"observer.process_noise_std_A": study.observer.process_noise_std_A,
               "observer.predicted_noise_ratio": study.observer.estimate_noise_ratio}
     for name, run, batch, radius in (
