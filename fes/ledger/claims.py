@@ -80,6 +80,18 @@ that is not finite."""
 def printed_half_unit(printed: str) -> float:
     """Half a unit of the last printed digit: the tolerance a printed number implies.
 
+    Parameters
+    ----------
+    printed : str
+        A number as printed, e.g. ``"0.9807"`` or ``"7.92e-5"``.
+
+    Returns
+    -------
+    float
+        Half of ten to the power of the last printed digit's exponent.
+
+    Examples
+    --------
     >>> printed_half_unit("0.9807"), printed_half_unit("951"), printed_half_unit("7.92e-5")
     (5e-05, 0.5, 5e-08)
     """
@@ -168,7 +180,19 @@ class Claim:
         return printed_half_unit(self.printed) if self.tolerance is None else self.tolerance
 
     def agrees(self, ours: float) -> bool:
-        """Whether ``ours`` reproduces the claim."""
+        """Whether ``ours`` reproduces the claim.
+
+        Parameters
+        ----------
+        ours : float
+            Our value of the claim's quantity, in the claim's unit.
+
+        Returns
+        -------
+        bool
+            For ``"="``, whether ``ours`` lies within :attr:`allowed_deviation` of the thesis's
+            value; for a bound, whether ``ours`` satisfies it.
+        """
         if self.relation == "<=":
             return ours <= self.thesis
         if self.relation == ">=":
@@ -740,7 +764,18 @@ def pinned_values() -> dict[str, float]:
 
 def pin_entries(result: "ClaimResult") -> dict[str, float]:
     """What a claim's result pins: our value under the claim's id and, for a claim with a lead
-    interval, its two ends under ``<id>@low`` and ``<id>@high``."""
+    interval, its two ends under ``<id>@low`` and ``<id>@high``.
+
+    Parameters
+    ----------
+    result : ClaimResult
+        A compared claim.
+
+    Returns
+    -------
+    dict
+        Pin key to value; empty for a claim without a value and without an interval.
+    """
     entries = {} if result.ours is None else {result.claim.id: result.ours}
     if result.interval is not None:
         entries[f"{result.claim.id}@low"], entries[f"{result.claim.id}@high"] = result.interval
@@ -841,7 +876,20 @@ def lead_interval(values: Mapping[str, float], key: str) -> tuple[float, float] 
     """The range of a value over the reconstruction's interval: the smallest and largest of its
     values at the two outermost corners of every rounding (``<key>@lead_min``, ``<key>@lead_max``,
     appendix A.2) and at the rig file's own point, which lies on the reconstruction's curve
-    (``<key>``); ``None`` where the corners were not computed or a value is not finite."""
+    (``<key>``); ``None`` where the corners were not computed or a value is not finite.
+
+    Parameters
+    ----------
+    values : Mapping[str, float]
+        Our computed values by dotted key, with the interval ends keyed ``<key>@<end>``.
+    key : str
+        The value's dotted key.
+
+    Returns
+    -------
+    tuple of float or None
+        (smallest, largest) of the three values, or None.
+    """
     ends = [values.get(f"{key}@{end}") for end in INTERVAL_ENDS] + [values.get(key)]
     if any(end is None or not math.isfinite(float(end)) for end in ends):
         return None
@@ -859,9 +907,17 @@ def evaluate(values: Mapping[str, float], reference: bool,
     reference
         Whether the data folder is the thesis reference; if not, outcomes read ``n/a`` for every
         computed value, since a different rig is not expected to give the thesis's numbers.
+    claims
+        The claims to compare (default: the registry, :data:`CLAIMS`).
     no_data
         Prefixes of value keys (``exp.``) whose logs the folder does not have: their claims read
         ``no data`` instead of ``pending``.
+
+    Returns
+    -------
+    Ledger
+        One :class:`ClaimResult` per claim, in the order of ``claims``, with its outcome and,
+        where the values hold one, its lead interval (:func:`lead_interval`).
     """
     results = []
     lacking = tuple(no_data)
@@ -970,6 +1026,22 @@ def check(ledger: Ledger, ids: Iterable[str] | None = None) -> None:
 def thesis_text(relation: str, value: str, unit: str) -> str:
     """A thesis value in words, as chapter 6 and the README state it.
 
+    Parameters
+    ----------
+    relation : str
+        The claim's relation: ``"="``, ``"<="``, ``">="``, ``"<"`` or ``">"``.
+    value : str
+        The value as printed.
+    unit : str
+        Its unit (``""`` for none).
+
+    Returns
+    -------
+    str
+        The value in words, with its unit.
+
+    Examples
+    --------
     >>> thesis_text(">=", "0.707", ""), thesis_text("<=", "10", "%"), thesis_text("=", "750", "N")
     ('at least 0.707', 'at most 10 %', '750 N')
     """
@@ -1020,7 +1092,18 @@ def derived_basis(claim: Claim, kinds: Iterable[str], reads_logs: bool, estimate
 def basis_counts(records: Iterable[Mapping]) -> dict[str, dict[str, int]]:
     """How many claims of each basis have each outcome, from ``Ledger.records()`` (or the
     ``claims`` of ``_build/ledger.json``); a claim counted in another (``counted_in``) is left
-    out, so that each computation counts once."""
+    out, so that each computation counts once.
+
+    Parameters
+    ----------
+    records : Iterable[Mapping]
+        Claim records with ``basis``, ``status`` and optionally ``counted_in``.
+
+    Returns
+    -------
+    dict
+        Each basis of :data:`BASES` to the count of each outcome of :data:`OUTCOMES`.
+    """
     table = {basis: dict.fromkeys(OUTCOMES, 0) for basis in BASES}
     for record in records:
         if not record.get("counted_in"):
@@ -1073,6 +1156,18 @@ def basis_headline(records: Iterable[Mapping]) -> str:
     """The ledger in one line, counting as reproduced only the independent claims, the synthetic
     bench apart, and each computation once (:func:`headline_counts`).
 
+    Parameters
+    ----------
+    records : Iterable[Mapping]
+        ``Ledger.records()`` (or the ``claims`` of ``_build/ledger.json``).
+
+    Returns
+    -------
+    str
+        The headline.
+
+    Examples
+    --------
     >>> basis_headline([{"basis": "independent", "status": "reproduced"},
     ...                 {"basis": "independent", "status": "differs"},
     ...                 {"basis": "construction", "status": "reproduced"}])
@@ -1104,6 +1199,19 @@ def basis_headline(records: Iterable[Mapping]) -> str:
 def headline(counts: Mapping[str, int]) -> str:
     """The ledger's counts in one line, as the README and the ledger page state them.
 
+    Parameters
+    ----------
+    counts : Mapping[str, int]
+        The count of each outcome (:meth:`Ledger.counts`).
+
+    Returns
+    -------
+    str
+        The total, then each outcome's count; ``invalid``, ``no data`` and ``consistent`` only
+        where their count is not zero.
+
+    Examples
+    --------
     >>> headline({"reproduced": 2, "differs": 1, "pending": 0, "n/a": 0})
     '3 claims: 2 reproduced, 1 differs, 0 pending, 0 n/a'
     >>> headline({"reproduced": 2, "differs": 0, "pending": 0, "n/a": 0, "invalid": 1})
