@@ -120,6 +120,28 @@ def magnitude(omega_rad_s: ArrayLike, magnitudes: Mapping[str, ArrayLike], *, ti
     """Magnitudes (singular values, |G|, bounds) against frequency on one axis.
 
     ``magnitudes`` holds real, non-negative arrays; with ``db`` they are drawn in dB.
+
+    Parameters
+    ----------
+    omega_rad_s : ArrayLike
+        The grid in rad/s.
+    magnitudes : Mapping[str, ArrayLike]
+        Legend label to real, non-negative magnitudes on the grid.
+    title : str
+        The figure title.
+    ylabel : str
+        The vertical axis's label, with its unit.
+    frequency_unit : str, optional
+        ``"rad/s"`` or ``"Hz"`` for the horizontal axis.
+    db : bool, optional
+        Draw 20 log10 of the magnitudes (dB) instead of the magnitudes.
+    styles : Mapping[str, dict] or None, optional
+        Optional matplotlib keyword arguments per label.
+
+    Returns
+    -------
+    figure, axis
+        The matplotlib figure and its one axis.
     """
     frequency, frequency_label = _frequency_axis(omega_rad_s, frequency_unit)
     figure, axis = plt.subplots()
@@ -140,6 +162,24 @@ def nyquist(responses: Mapping[str, ArrayLike], *, title: str, limits: float | N
     """A Nyquist plot of loop responses L(j omega), with the critical point -1.
 
     The mirror image for negative frequencies is drawn dashed in the same colour.
+
+    Parameters
+    ----------
+    responses : Mapping[str, ArrayLike]
+        Legend label to complex loop response L(j omega) over positive frequencies.
+    title : str
+        The figure title.
+    limits : float or None, optional
+        Both axes span ``-limits`` to ``limits``; None leaves them to matplotlib.
+    unit_circle : bool, optional
+        Draw the unit circle.
+    styles : Mapping[str, dict] or None, optional
+        Optional matplotlib keyword arguments per label.
+
+    Returns
+    -------
+    figure, axis
+        The matplotlib figure and its one axis (equal aspect).
     """
     figure, axis = plt.subplots(figsize=(5.6, 5.2))
     styles = styles or {}
@@ -168,7 +208,22 @@ def nyquist(responses: Mapping[str, ArrayLike], *, title: str, limits: float | N
 
 def pole_zero(poles: Mapping[str, Sequence[complex]], *, title: str,
               zeros: Mapping[str, Sequence[complex]] | None = None):
-    """Poles (crosses) and zeros (circles) in the complex plane, in rad/s."""
+    """Poles (crosses) and zeros (circles) in the complex plane, in rad/s.
+
+    Parameters
+    ----------
+    poles : Mapping[str, Sequence[complex]]
+        Legend label to poles (rad/s).
+    title : str
+        The figure title.
+    zeros : Mapping[str, Sequence[complex]] or None, optional
+        Legend label to zeros (rad/s); None for none.
+
+    Returns
+    -------
+    figure, axis
+        The matplotlib figure and its one axis.
+    """
     figure, axis = plt.subplots(figsize=(5.6, 4.4))
     for label, values in poles.items():
         values = np.asarray(values, dtype=complex)
@@ -189,7 +244,33 @@ def pole_zero(poles: Mapping[str, Sequence[complex]], *, title: str,
 
 def time_plot(time_s: ArrayLike, series: Mapping[str, ArrayLike], *, title: str, ylabel: str,
               styles: Mapping[str, dict] | None = None, time_unit: str = "s"):
-    """Signals against time on one axis. ``time_unit`` is ``"s"`` or ``"ms"``."""
+    """Signals against time on one axis. ``time_unit`` is ``"s"`` or ``"ms"``.
+
+    Parameters
+    ----------
+    time_s : ArrayLike
+        The time base in s.
+    series : Mapping[str, ArrayLike]
+        Legend label to signal on the time base.
+    title : str
+        The figure title.
+    ylabel : str
+        The vertical axis's label, with its unit.
+    styles : Mapping[str, dict] or None, optional
+        Optional matplotlib keyword arguments per label.
+    time_unit : str, optional
+        ``"s"`` or ``"ms"`` for the horizontal axis.
+
+    Returns
+    -------
+    figure, axis
+        The matplotlib figure and its one axis.
+
+    Raises
+    ------
+    ValueError
+        If ``time_unit`` is neither ``"s"`` nor ``"ms"``.
+    """
     time = np.asarray(time_s, dtype=float)
     if time_unit == "ms":
         time = 1e3 * time
@@ -210,6 +291,16 @@ def rig_schematic(*, title: str = "The test rig (after thesis Figure 3.2)"):
     """A schematic of the rig: the force part on the left, the position part on the right.
 
     Drawn from the description of section 3.1.3; no dimensions are to scale.
+
+    Parameters
+    ----------
+    title : str, optional
+        The figure title.
+
+    Returns
+    -------
+    figure, axis
+        The matplotlib figure and its one axis (axes hidden).
     """
     from matplotlib.patches import FancyBboxPatch
 
@@ -261,6 +352,21 @@ def exploration(result, figure=None, *, live: bool = False):
     axes, ticks and labels are drawn once and kept as a bitmap; an update then redraws only the
     curves and titles on top of it (blitting), which is what lets a slider follow. A live figure
     is read with :func:`exploration_png`, not ``savefig``.
+
+    Parameters
+    ----------
+    result : fes.design.explore.Exploration
+        The result of :func:`fes.design.explore.explore` to draw.
+    figure : matplotlib.figure.Figure or None, optional
+        A figure this function returned before, redrawn in place; None for a new one.
+    live : bool, optional
+        For a new figure: draw it on its own Agg canvas and redraw only the curves and titles
+        (blitting).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, with three panels.
     """
     limits = EXPLORATION_LIMITS
     if figure is None:
@@ -369,7 +475,18 @@ def exploration(result, figure=None, *, live: bool = False):
 
 
 def exploration_png(figure) -> bytes:
-    """PNG bytes of a live exploration figure as last blitted (no full redraw)."""
+    """PNG bytes of a live exploration figure as last blitted (no full redraw).
+
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure
+        A live figure from :func:`exploration`.
+
+    Returns
+    -------
+    bytes
+        The canvas's buffer as a PNG.
+    """
     import io
 
     from PIL import Image
