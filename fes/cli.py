@@ -565,7 +565,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     each stage that has to be computed prints a line on standard error, so that a first report
     (some seconds) shows it is working. A terminal without UTF-8 gets ASCII in place of the
     signs it lacks (:data:`ASCII_FALLBACKS`); a reader that closes the pipe early (``| head``)
-    ends the output quietly, with status 0."""
+    ends the output quietly, with status 0.
+
+    Parameters
+    ----------
+    argv : Sequence[str] or None, optional
+        The arguments after the program name; None reads them from ``sys.argv``.
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success, 1 for an answer that ``grade`` fails, and
+        :data:`EXIT_BAD_DATA` (2) for data, an answer or an output folder that cannot be used.
+    """
     previous = cache.progress
     if sys.stderr.isatty() or settings.read(settings.PROGRESS) not in ("", "0"):
         cache.progress = _progress

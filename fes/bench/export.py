@@ -538,6 +538,8 @@ def owned_files(root: Path, out: str | Path, owner: Ownership = EXPORT) -> dict[
         The output folder.
     out : str or pathlib.Path
         The folder as the user named it (for messages).
+    owner : Ownership, optional
+        The command whose manifest is read (default ``fes export``, :data:`EXPORT`).
 
     Returns
     -------
@@ -643,6 +645,22 @@ def write_owned(files: Mapping[str, bytes], out: str | Path, owner: Ownership,
     it and renamed into place; an existing one gets each file staged in it and moved over the
     old one with :func:`os.replace` (atomic, and it never follows a link); files of the earlier
     run that this one does not write are removed. The manifest is written last.
+
+    Parameters
+    ----------
+    files : Mapping[str, bytes]
+        Relative path (``/``-separated) to the file's content.
+    out : str or pathlib.Path
+        The output folder.
+    owner : Ownership
+        The command that writes, and whose manifest the folder gets.
+    overwrite : bool, optional
+        Replace what an earlier run of the command wrote.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, the manifest last.
 
     Raises
     ------
