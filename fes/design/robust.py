@@ -63,7 +63,24 @@ class Uncertainty:
 
 def perturbed_parameters(p: ForcePlantParameters, uncertainty: Uncertainty,
                          delta: ArrayLike) -> dict[str, np.ndarray]:
-    """kt, B and k for normalized perturbations ``delta`` of shape (..., 3)."""
+    """kt, B and k for normalized perturbations ``delta`` of shape (..., 3).
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The relative uncertainty of kt, B and k (the weights w_p).
+    delta : array_like
+        Normalized perturbations ``(delta_kt, delta_B, delta_k)`` along the last axis, shape
+        (..., 3); ``|delta_p| <= 1`` is the modelled uncertainty.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        ``"kt"``, ``"B"`` and ``"k"``, each ``p0 (1 + w_p delta_p)`` in the units of the nominal
+        value (N m/A, N m s and N/m, as ``p``'s fields), shape (...).
+    """
     d = np.asarray(delta, dtype=float)
     w = uncertainty.weights
     return {
@@ -75,7 +92,23 @@ def perturbed_parameters(p: ForcePlantParameters, uncertainty: Uncertainty,
 
 def perturbed_plant(p: ForcePlantParameters, uncertainty: Uncertainty,
                     delta: ArrayLike) -> ForcePlantParameters:
-    """The plant's parameters for one normalized perturbation ``delta`` (3,)."""
+    """The plant's parameters for one normalized perturbation ``delta`` (3,).
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The relative uncertainty of kt, B and k.
+    delta : array_like
+        One normalized perturbation ``(delta_kt, delta_B, delta_k)``, shape (3,).
+
+    Returns
+    -------
+    ForcePlantParameters
+        ``p`` with the perturbed torque constant, damping and spring constant (from
+        :func:`perturbed_parameters`); its other fields unchanged.
+    """
     values = perturbed_parameters(p, uncertainty, np.asarray(delta, dtype=float))
     return dataclasses.replace(p, torque_constant_Nm_per_A=float(values["kt"]),
                                damping_N_m_s=float(values["B"]),
@@ -88,6 +121,19 @@ def uncertain_plant(p: ForcePlantParameters, uncertainty: Uncertainty) -> contro
     Inputs ``[w_kt, w_B, w_k, I]``, outputs ``[z_kt, z_B, z_k, F]``; closing
     ``w = diag(delta) z`` over the first three channels gives the plant with
     ``kt0 (1 + w_kt delta_kt)``, ``B0 (1 + w_B delta_B)`` and ``k0 (1 + w_k delta_k)``.
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The relative uncertainty of kt, B and k (the weights w_kt, w_B and w_k).
+
+    Returns
+    -------
+    control.StateSpace
+        The LFT plant: two states (the force F and its rate F'), the four inputs and the four
+        outputs above.
     """
     c = p.lead_m / (2.0 * math.pi)
     kt, b, k, inertia = (p.torque_constant_Nm_per_A, p.damping_N_m_s,
@@ -112,6 +158,24 @@ def interconnection(p: ForcePlantParameters, uncertainty: Uncertainty, controlle
 
     Rows: ``[z_kt, z_B, z_k, W1 e, W2 u, W3 y]``; columns: ``[w_kt, w_B, w_k, r]``. ``N[:, :3, :3]``
     is M = N11 and ``N[:, 3:, 3:]`` the nominal performance map ``[W1 S; W2 K S; W3 T]``.
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The parametric uncertainty (relative uncertainty of kt, B and k).
+    controller : control.LTI
+        K, single-input single-output, in unity feedback.
+    weights : Weights
+        The performance weights W1, W2 and W3.
+    omega_rad_s : array_like
+        The frequencies, rad/s.
+
+    Returns
+    -------
+    numpy.ndarray
+        N(j omega), complex, shape (frequencies, 6, 4).
     """
     omega = np.asarray(omega_rad_s, dtype=float)
     g = freq.frequency_response(uncertain_plant(p, uncertainty), omega)
@@ -137,6 +201,20 @@ def upper_lft(n: np.ndarray, delta: np.ndarray) -> np.ndarray:
     """F_u(N, diag(delta)) for real perturbations: the performance map, (..., 3, 1).
 
     ``n`` has shape (F, 6, 4) and ``delta`` shape (..., 3) broadcast against F as (F, S, 3).
+
+    Parameters
+    ----------
+    n : numpy.ndarray
+        N(j omega) of :func:`interconnection`, shape (F, 6, 4).
+    delta : numpy.ndarray
+        Real normalized perturbations ``(delta_kt, delta_B, delta_k)``, shape (S, 3) (the same
+        at every frequency) or (F, S, 3).
+
+    Returns
+    -------
+    numpy.ndarray
+        F_u(N, diag(delta)), the map from the reference to the three weighted outputs, complex,
+        shape (F, S, 3, 1).
     """
     n11, n12, n21, n22 = n[:, None, :3, :3], n[:, None, :3, 3:], n[:, None, 3:, :3], n[:, None,
                                                                                         3:, 3:]
@@ -165,6 +243,22 @@ def mu_upper_bound(matrices: np.ndarray, block_sizes: tuple[int, ...],
     ``block_types``: 1 for a real scalar, 2 for a full complex block (square). Each frequency
     starts afresh: warm-starting AB13MD from the previous frequency's scalings was seen to hang
     (slycot 0.7.1) on the robust-performance sweep.
+
+    Parameters
+    ----------
+    matrices : numpy.ndarray
+        The matrix at each frequency, complex, shape (frequencies, n, n).
+    block_sizes : tuple of int
+        The size of each block of the structure, in order; they sum to n.
+    block_types : tuple of int
+        The type of each block: 1 for a real scalar, 2 for a full complex block.
+    omega_rad_s : array_like
+        The frequencies of ``matrices``, rad/s (stored in the result, not used).
+
+    Returns
+    -------
+    UpperBound
+        The bound at each frequency, with the D and G scalings AB13MD returns for it.
     """
     sizes = np.asarray(block_sizes, dtype=np.int64)
     types = np.asarray(block_types, dtype=np.int64)
@@ -185,6 +279,21 @@ def complex_d_scaling_bound(matrices: np.ndarray, block_sizes: tuple[int, ...],
     Every block is treated as complex (so the bound ignores realness). D is constant over each
     block and is found by Osborne-type balancing of the block norms, vectorized over frequency;
     any D gives a valid bound, the balancing only makes it tight.
+
+    Parameters
+    ----------
+    matrices : numpy.ndarray
+        The matrix M at each frequency, shape (frequencies, n, n).
+    block_sizes : tuple of int
+        The size of each block, in order; they sum to n.
+    iterations : int, optional
+        Balancing sweeps over the blocks.
+
+    Returns
+    -------
+    numpy.ndarray
+        The bound at each frequency, shape (frequencies,): the smaller of sigma_bar(D M D^-1)
+        for the balanced D and sigma_bar(M).
     """
     m = np.asarray(matrices, dtype=complex)
     edges = np.cumsum((0,) + tuple(block_sizes))
@@ -448,6 +557,25 @@ def real_mu_lower_bound(m: np.ndarray, omega_rad_s: ArrayLike,
     and the grid is refined around it. ``mu = 1 / ||delta||_inf`` (0 where none is found).
     ``radius`` may be one value per frequency (three times 1 / mu_upper is a good choice: no
     solution is smaller than 1 / mu_upper).
+
+    Parameters
+    ----------
+    m : numpy.ndarray
+        M = N11 at each frequency, shape (frequencies, 3, 3).
+    omega_rad_s : array_like
+        The frequencies of ``m``, rad/s (stored in the result, not used).
+    radius : float or numpy.ndarray, optional
+        Half-width of the first grid of delta_1: one value, or one per frequency.
+    points : int, optional
+        Points of each grid of delta_1.
+    refinements : int, optional
+        How many times the grid is narrowed around the best perturbation found so far.
+
+    Returns
+    -------
+    RealLowerBound
+        mu at each frequency and the perturbation ``(delta_kt, delta_B, delta_k)`` that reaches
+        it, shape (frequencies, 3) (NaN where none is found).
     """
     m = np.asarray(m, dtype=complex)
     frequencies = m.shape[0]
@@ -473,7 +601,18 @@ def real_mu_lower_bound(m: np.ndarray, omega_rad_s: ArrayLike,
 
 
 def box_samples(levels: int = 3) -> np.ndarray:
-    """Points of the unit box [-1, 1]^3: ``levels`` per axis (3: vertices, face and edge centres)."""
+    """Points of the unit box [-1, 1]^3: ``levels`` per axis (3: vertices, face and edge centres).
+
+    Parameters
+    ----------
+    levels : int, optional
+        Points per axis, evenly spaced from -1 to 1 (2: the vertices only).
+
+    Returns
+    -------
+    numpy.ndarray
+        The ``levels**3`` points, shape (levels**3, 3).
+    """
     axis = np.linspace(-1.0, 1.0, levels)
     return np.array(list(itertools.product(axis, repeat=3)))
 
@@ -483,6 +622,23 @@ def worst_case_gain(n: np.ndarray, scale: float | np.ndarray,
     """Largest sigma_bar(F_u(N, scale diag(delta))) over box samples, per frequency.
 
     Returns the gains (F,) (or (F, len(scale)) for an array of scales) and the worst samples.
+
+    Parameters
+    ----------
+    n : numpy.ndarray
+        N(j omega) of :func:`interconnection`, shape (F, 6, 4).
+    scale : float or numpy.ndarray
+        The factor applied to every sample: one value, or a 1-D array of them.
+    samples : numpy.ndarray or None, optional
+        Normalized perturbations, shape (P, 3); ``None`` for ``box_samples(3)``.
+
+    Returns
+    -------
+    gains : numpy.ndarray
+        The largest gain of the performance channel over the samples, shape (F,) for one scale,
+        (F, len(scale)) for an array.
+    worst : numpy.ndarray
+        The sample (unscaled) that reaches it, shape (F, 3) or (F, len(scale), 3).
     """
     samples = box_samples(3) if samples is None else samples
     scales = np.atleast_1d(np.asarray(scale, dtype=float))
@@ -502,6 +658,18 @@ def rp_lower_bound(n: np.ndarray, scales: ArrayLike | None = None) -> np.ndarray
 
     For a perturbation of size s whose performance gain is g(s), mu(N) >= min(1/s, g(s)); the
     largest such value over a grid of s, at the box's vertices, is returned per frequency.
+
+    Parameters
+    ----------
+    n : numpy.ndarray
+        N(j omega) of :func:`interconnection`, shape (F, 6, 4).
+    scales : array_like or None, optional
+        The grid of perturbation sizes s; ``None`` for 81 log-spaced from 0.05 to 20.
+
+    Returns
+    -------
+    numpy.ndarray
+        The lower bound at each frequency, shape (F,).
     """
     scales = np.geomspace(0.05, 20.0, 81) if scales is None else np.asarray(scales, float)
     gains, _ = worst_case_gain(n, scales, box_samples(2))
@@ -512,7 +680,25 @@ def rp_lower_bound(n: np.ndarray, scales: ArrayLike | None = None) -> np.ndarray
 
 def closed_loop_matrices(p: ForcePlantParameters, uncertainty: Uncertainty,
                          controller: control.LTI, delta: ArrayLike) -> np.ndarray:
-    """Closed-loop A matrices of the perturbed plants under unity feedback, shape (S, n, n)."""
+    """Closed-loop A matrices of the perturbed plants under unity feedback, shape (S, n, n).
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The parametric uncertainty (relative uncertainty of kt, B and k).
+    controller : control.LTI
+        K, single-input single-output, in unity feedback.
+    delta : array_like
+        Normalized perturbations ``(delta_kt, delta_B, delta_k)``, shape (3,) or (S, 3).
+
+    Returns
+    -------
+    numpy.ndarray
+        The A matrices, shape (S, n, n) with n = 2 + the controller's order; the states are the
+        force, its rate and the controller's states.
+    """
     values = perturbed_parameters(p, uncertainty, np.atleast_2d(delta))
     c = p.lead_m / (2.0 * math.pi)
     k = control.ss(controller)
@@ -532,7 +718,25 @@ def closed_loop_matrices(p: ForcePlantParameters, uncertainty: Uncertainty,
 
 def largest_real_part(p: ForcePlantParameters, uncertainty: Uncertainty, controller: control.LTI,
                       delta: ArrayLike) -> np.ndarray:
-    """Largest real part of the closed-loop poles for each perturbation."""
+    """Largest real part of the closed-loop poles for each perturbation.
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The parametric uncertainty (relative uncertainty of kt, B and k).
+    controller : control.LTI
+        K, single-input single-output, in unity feedback.
+    delta : array_like
+        Normalized perturbations ``(delta_kt, delta_B, delta_k)``, shape (3,) or (S, 3).
+
+    Returns
+    -------
+    numpy.ndarray
+        The largest real part of the poles of :func:`closed_loop_matrices`, 1/s, shape (S,);
+        negative where the perturbed loop is stable.
+    """
     return np.max(np.linalg.eigvals(closed_loop_matrices(p, uncertainty, controller,
                                                          delta)).real, axis=-1)
 
@@ -572,7 +776,18 @@ class PerformanceReport:
 
 
 def robustness_grid(points: int = 500) -> np.ndarray:
-    """Frequencies of the mu sweeps: 0.1 to 1e4 rad/s."""
+    """Frequencies of the mu sweeps: 0.1 to 1e4 rad/s.
+
+    Parameters
+    ----------
+    points : int, optional
+        How many frequencies, log-spaced.
+
+    Returns
+    -------
+    numpy.ndarray
+        The frequencies, rad/s.
+    """
     return freq.frequency_grid(1e-1, 1e4, points)
 
 
@@ -597,6 +812,26 @@ def robust_stability(p: ForcePlantParameters, uncertainty: Uncertainty, controll
     A coarse sweep, then a dense one around its peak, then a denser one around the new peak:
     real mu peaks sharply at the frequency where a real perturbation puts closed-loop poles on
     the imaginary axis, and a peak missed between grid points would overstate the margin.
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The parametric uncertainty (relative uncertainty of kt, B and k).
+    controller : control.LTI
+        K, single-input single-output, in unity feedback.
+    weights : Weights
+        The performance weights (M = N11 does not depend on them).
+    omega_rad_s : array_like or None, optional
+        The coarse grid, rad/s; ``None`` for :func:`robustness_grid`.
+
+    Returns
+    -------
+    StabilityReport
+        The bounds on the refined grid, the margins (100 over the peak of the upper bound and of
+        the lower bound), the critical frequency and the destabilizing perturbation with its
+        parameters and closed-loop poles.
     """
     omega = robustness_grid() if omega_rad_s is None else np.asarray(omega_rad_s, dtype=float)
 
@@ -632,6 +867,18 @@ def performance_mu_upper_bound(n: np.ndarray, omega_rad_s: ArrayLike) -> UpperBo
     The performance block maps the three weighted outputs back to the one reference: a 1 x 3
     full complex block. AB13MD needs square complex blocks, so N is padded with two zero columns;
     that leaves mu unchanged.
+
+    Parameters
+    ----------
+    n : numpy.ndarray
+        N(j omega) of :func:`interconnection`, shape (F, 6, 4).
+    omega_rad_s : array_like
+        The frequencies of ``n``, rad/s.
+
+    Returns
+    -------
+    UpperBound
+        The bound at each frequency, with the AB13MD scalings of the padded N.
     """
     n = np.asarray(n, dtype=complex)
     padded = np.concatenate([n, np.zeros((n.shape[0], 6, 2), dtype=complex)], axis=2)
@@ -645,6 +892,26 @@ def robust_performance(p: ForcePlantParameters, uncertainty: Uncertainty,
 
     The upper bound is :func:`performance_mu_upper_bound`; a coarse sweep is refined around the
     peak of the worst-case gain.
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The parametric uncertainty (relative uncertainty of kt, B and k).
+    controller : control.LTI
+        K, single-input single-output, in unity feedback.
+    weights : Weights
+        The performance weights W1, W2 and W3.
+    omega_rad_s : array_like or None, optional
+        The coarse grid, rad/s; ``None`` for :func:`robustness_grid`.
+
+    Returns
+    -------
+    PerformanceReport
+        On the refined grid: the upper bound, the lower bound of :func:`rp_lower_bound` and the
+        nominal performance; the margins, the critical frequency, and the worst sampled gain
+        (:func:`worst_case_gain`) with its frequency and perturbation.
     """
     omega = robustness_grid() if omega_rad_s is None else np.asarray(omega_rad_s, dtype=float)
 
@@ -680,6 +947,30 @@ def brute_force_stability_level(p: ForcePlantParameters, uncertainty: Uncertaint
 
     The box's vertices and a grid of ``levels`` points per axis are scaled; bisection on the
     scale finds where the first sample goes unstable. Returns the scale and that sample.
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The parametric uncertainty (relative uncertainty of kt, B and k).
+    controller : control.LTI
+        K, single-input single-output, in unity feedback.
+    levels : int, optional
+        Points per axis of the sampled grid, besides the box's vertices.
+    bracket : tuple of float, optional
+        The scales (low, high) the bisection starts from.
+    iterations : int, optional
+        Bisection steps (each at the geometric mean of the bracket).
+
+    Returns
+    -------
+    scale : float
+        The upper end of the final bracket; ``inf`` if every sample is stable at
+        ``bracket[1]``.
+    delta : numpy.ndarray
+        The destabilizing sample, scaled by ``scale``, shape (3,); NaN when ``scale`` is
+        ``inf``.
     """
     samples = np.unique(np.vstack([box_samples(2), box_samples(levels)]), axis=0)
     low, high = bracket
@@ -698,7 +989,24 @@ def brute_force_stability_level(p: ForcePlantParameters, uncertainty: Uncertaint
 def brute_force_performance_level(n: np.ndarray, levels: int = 7,
                                   bracket: tuple[float, float] = (0.05, 20.0),
                                   iterations: int = 40) -> float:
-    """The scale s at which the worst sampled weighted norm reaches 1/s (robust performance)."""
+    """The scale s at which the worst sampled weighted norm reaches 1/s (robust performance).
+
+    Parameters
+    ----------
+    n : numpy.ndarray
+        N(j omega) of :func:`interconnection`, shape (F, 6, 4).
+    levels : int, optional
+        Points per axis of the sampled grid, besides the box's vertices.
+    bracket : tuple of float, optional
+        The scales (low, high) the bisection starts from.
+    iterations : int, optional
+        Bisection steps (each at the geometric mean of the bracket).
+
+    Returns
+    -------
+    float
+        s, the upper end of the final bracket (``bracket[1]`` if the norm stays below 1/s).
+    """
     samples = np.unique(np.vstack([box_samples(2), box_samples(levels)]), axis=0)
     low, high = bracket
     for _ in range(iterations):
@@ -757,8 +1065,21 @@ def brute_force_levels(p: ForcePlantParameters, uncertainty: Uncertainty, contro
 def delay_weight(delay_s: float, omega_rad_s: ArrayLike) -> control.TransferFunction:
     """A first-order weight W_I(s) = c theta s / (1 + theta s / 2) whose magnitude covers the
     relative error of a delay theta, |exp(-j omega theta) - 1| <= |W_I(j omega)|, on the grid
-    (Skogestad and Postlethwaite, section 7.4, on neglected delay): c is the smallest factor, from 1 up, that
-    makes the cover hold at every grid frequency."""
+    (Skogestad and Postlethwaite, section 7.4, on neglected delay): c is the smallest factor,
+    from 1 up, that makes the cover hold at every grid frequency.
+
+    Parameters
+    ----------
+    delay_s : float
+        The delay theta, s.
+    omega_rad_s : array_like
+        The frequencies on which the cover must hold, rad/s.
+
+    Returns
+    -------
+    control.TransferFunction
+        W_I(s).
+    """
     omega = np.asarray(omega_rad_s, dtype=float)
     theta = float(delay_s)
     base = control.tf([theta, 0.0], [theta / 2.0, 1.0])
@@ -798,7 +1119,26 @@ def interconnection_with_input_uncertainty(p: ForcePlantParameters, uncertainty:
     through W_I, so M[3, 3] = -W_I T. ``input_weight`` is a system or its values on the grid
     (mu is computed frequency by frequency, so a magnitude such as
     :func:`delay_relative_error` serves as well as a rational weight: the complex delta_I
-    absorbs any phase)."""
+    absorbs any phase).
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The parametric uncertainty (relative uncertainty of kt, B and k).
+    controller : control.LTI
+        K, single-input single-output, in unity feedback.
+    input_weight : control.LTI or array_like
+        W_I as a system, or its values on ``omega_rad_s`` (one value or one per frequency).
+    omega_rad_s : array_like
+        The frequencies, rad/s.
+
+    Returns
+    -------
+    numpy.ndarray
+        M(j omega), complex, shape (frequencies, 4, 4).
+    """
     omega = np.asarray(omega_rad_s, dtype=float)
     g = freq.frequency_response(uncertain_plant(p, uncertainty), omega)
     k = freq.siso_response(controller, omega)
@@ -827,7 +1167,18 @@ class DelayRobustness:
     mu_both: np.ndarray
 
     def margin_pct(self, which: str) -> float:
-        """100 / peak of ``parametric``, ``delay`` or ``both``."""
+        """100 / peak of ``parametric``, ``delay`` or ``both``.
+
+        Parameters
+        ----------
+        which : str
+            ``"parametric"``, ``"delay"`` or ``"both"``: the mu upper bound ``mu_<which>``.
+
+        Returns
+        -------
+        float
+            The robust-stability margin, in percent.
+        """
         return 100.0 / float(np.max(getattr(self, f"mu_{which}")))
 
 
