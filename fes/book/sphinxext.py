@@ -100,7 +100,20 @@ class BuildInputs:
 
 
 def git_commit(root: Path = cache.REPOSITORY_ROOT) -> str:
-    """The repository's commit, with a note when the ``fes`` sources differ from it."""
+    """The repository's commit, with a note when the ``fes`` sources differ from it.
+
+    Parameters
+    ----------
+    root : pathlib.Path, optional
+        The checkout git is asked about; by default :data:`fes.cache.REPOSITORY_ROOT`.
+
+    Returns
+    -------
+    str
+        ``"commit <12 hex digits>"``, followed by the ``fes`` source digest when ``git status``
+        shows local changes under ``fes``; ``"sources <digest>, not a git checkout"`` when git
+        cannot be run or fails there.
+    """
     try:
         commit = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=root,
                                 capture_output=True, text=True, check=True,
@@ -524,7 +537,19 @@ def _write_downloads(app, rig, ledger, document: dict) -> None:
 def book_notebooks(app) -> list[str]:
     """The documents of the table of contents that are notebooks, in its order: only these are
     offered for download (never another notebook Sphinx found in the tree, such as Jupyter
-    Book's own templates in a virtual environment inside the checkout)."""
+    Book's own templates in a virtual environment inside the checkout).
+
+    Parameters
+    ----------
+    app : sphinx.application.Sphinx
+        The Sphinx application; its environment holds the table of contents and the documents
+        found.
+
+    Returns
+    -------
+    list of str
+        The notebooks' docnames, in the order of the table of contents.
+    """
     return [docname for docname in _toc_order(app.env)
             if docname in app.env.found_docs
             and Path(app.env.doc2path(docname)).suffix == ".ipynb"]
@@ -534,6 +559,13 @@ def executed_notebook(app, docname: str):
     """The notebook of ``docname`` as the page shows it, outputs included: merged from the
     executed-notebook cache the build read (myst-nb's ``cache`` mode leaves the source, without
     outputs, in ``jupyter_execute``), else the copy myst-nb executed in ``jupyter_execute``.
+
+    Parameters
+    ----------
+    app : sphinx.application.Sphinx
+        The Sphinx application of the build (its configuration, environment and output folder).
+    docname : str
+        The notebook's document name.
 
     Returns
     -------
@@ -616,6 +648,19 @@ appendix A. Pages of no chapter (the landing page, the ledger) keep Sphinx's own
 def chapter_of(docname: str) -> str | None:
     """The chapter label of a page, or ``None``.
 
+    Parameters
+    ----------
+    docname : str
+        The page's document name, such as ``book/ch04_robustness``.
+
+    Returns
+    -------
+    str or None
+        The chapter's number (``"4"``) or appendix letter (``"B"``), from
+        :data:`CHAPTER_OF_PAGE`; ``None`` for a page of no chapter.
+
+    Examples
+    --------
     >>> chapter_of("book/ch04_robustness"), chapter_of("book/appB_own_rig"), chapter_of("book/ledger")
     ('4', 'B', None)
     """
@@ -666,6 +711,19 @@ def _number_per_chapter(app, env) -> list[str]:
 
 
 def setup(app) -> dict[str, Any]:
+    """Register the extension: its config values, its event handlers and :mod:`fes.pdf`.
+
+    Parameters
+    ----------
+    app : sphinx.application.Sphinx
+        The Sphinx application loading the extension.
+
+    Returns
+    -------
+    dict of str to Any
+        The extension's metadata: its version (``fes.__version__``) and that it is safe for
+        parallel reading and writing.
+    """
     app.add_config_value("fes_inputs_stamp", "", "env")
     app.add_config_value("fes_execution_jobs", 0, "")
     app.add_config_value("fes_notebook_caches_kept", 6, "")
