@@ -37,7 +37,7 @@ import pytest
 import yaml
 
 from conftest import LAB_RIG, make_lab_folder
-from fes import cache, claims, data, pipeline, sphinxext
+from fes import cache, claims, data, pipeline, prose, sphinxext
 from sentences import check_sentences
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -371,7 +371,10 @@ def test_the_labs_sentences_agree_with_its_numbers(own_rig, builds, report):
     assert said["robust_performance"] in pages["ch04_robustness"]
     assert said["feedforward_5mm"] in pages["ch05_simulation"]
     assert "with room to spare. The whole" not in pages["ch05_simulation"]
-    assert said["requirements"] in pages["ch05_simulation"]
+    bandwidth_bound = rig.requirements.bandwidth.bound
+    ratio = pipeline.simulations(rig).requirements.amplitude_ratio_at(bandwidth_bound)
+    summary = prose.requirements_summary(pipeline.requirement_results(rig), ratio)
+    assert summary.replace("’", "'") in pages["ch05_simulation"]
     assert "warning at the top" not in pages["ch05_experiments"]
     assert "logged (the bench)" in pages["ch05_experiments"]
     assert "happen to grow" not in pages["ch06_conclusions"]

@@ -14,6 +14,7 @@ import pytest
 import scipy.io
 
 from fes import cli, data, export, pipeline, scenarios
+from fes.ledger import lessons
 
 
 @pytest.fixture(scope="module")
@@ -46,10 +47,14 @@ def test_json_and_mat_hold_the_simulators_matrices_to_the_last_bit(exported):
         assert struct["D"][0, 0] == controller.D
     assert document["limits"]["force_current_A"] == setup.force_current_limit_A
     margins = document["sampled_loop_margins"]
-    assert abs(margins["without_delay"]["gain_margin_dB"] - 7.38) < 0.05
-    assert abs(margins["with_one_sample_delay"]["phase_margin_deg"] - 18.98) < 0.05
+    assert lessons.problem("sampled.held.gain_margin_dB",
+                           margins["without_delay"]["gain_margin_dB"]) is None
+    assert lessons.problem("sampled.delayed.phase_margin_deg",
+                           margins["with_one_sample_delay"]["phase_margin_deg"]) is None
     assert document["warnings"]  # the delayed loop is below the stated floor
-    assert "3.84" in (out / "README.md").read_text(encoding="utf-8")
+    delayed_gm = margins["with_one_sample_delay"]["gain_margin_dB"]
+    assert lessons.problem("sampled.delayed.gain_margin_dB", delayed_gm) is None
+    assert f"{delayed_gm:.2f}" in (out / "README.md").read_text(encoding="utf-8")
 
 
 def test_the_export_refuses_the_data_folder_and_an_existing_export(exported, capsys):

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from fes import cancellation, data, freq, loop, model, pipeline, robust, sampled, synthesis, weights
+from fes.ledger import lessons
 
 
 @pytest.fixture(scope="module")
@@ -61,10 +62,16 @@ def test_the_sampled_loop_loses_margin_to_the_hold_and_the_delay(reference):
     continuous = sampled.continuous_margins(synthesis.analyse(ours.plant, reduced, ours.weights))
     held = sampled.sampled_margins(ours.plant, discrete, 0)
     delayed = sampled.sampled_margins(ours.plant, discrete, 1)
-    assert abs(continuous.gain_margin_dB - 10.34) < 0.05
-    assert abs(held.gain_margin_dB - 7.38) < 0.05 and abs(held.phase_margin_deg - 31.98) < 0.05
-    assert abs(delayed.gain_margin_dB - 3.84) < 0.05 and abs(delayed.phase_margin_deg - 18.98) < 0.05
-    assert abs(delayed.peak_sensitivity - 3.86) < 0.01
+    # The same computation as the cached stage the page reads, and both on their pins.
+    assert pipeline.sampled_loops(rig) == sampled.SampledLoops(continuous, held, delayed)
+    for key, value in (("sampled.continuous.gain_margin_dB", continuous.gain_margin_dB),
+                       ("sampled.held.gain_margin_dB", held.gain_margin_dB),
+                       ("sampled.held.phase_margin_deg", held.phase_margin_deg),
+                       ("sampled.delayed.gain_margin_dB", delayed.gain_margin_dB),
+                       ("sampled.delayed.phase_margin_deg", delayed.phase_margin_deg),
+                       ("sampled.delayed.peak_sensitivity", delayed.peak_sensitivity)):
+        assert lessons.problem(key, value) is None, lessons.problem(key, value)
+    assert held.gain_margin_dB < continuous.gain_margin_dB and delayed.gain_margin_dB < held.gain_margin_dB
 
 
 def test_bandwidth_by_s_rewards_the_optimal_controller_and_ft_does_not(reference):
@@ -166,8 +173,10 @@ def test_the_observer_changes_the_loop_at_the_plant_input(reference):
                                              force_observer=chosen)
         margins[label] = loop.stability_margins(grid, response)
     without, with_observer = margins["without"], margins["with"]
-    # The loop at the plant input without the observer is the sampled loop of section 4.8.
-    assert abs(without.phase_margin_deg - 31.98) < 0.1 and abs(without.gain_margin_dB - 7.38) < 0.05
+    # The loop at the plant input without the observer is chapter 4's sampled loop.
+    held = pipeline.sampled_loops(rig).held
+    assert abs(without.phase_margin_deg - held.phase_margin_deg) < 0.1
+    assert abs(without.gain_margin_dB - held.gain_margin_dB) < 0.05
     assert with_observer.gain_crossover_rad_s < 0.7 * without.gain_crossover_rad_s
     assert abs(with_observer.phase_margin_deg - 44.6) < 0.2
 

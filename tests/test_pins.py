@@ -99,3 +99,18 @@ def test_values_print_with_the_digits_they_hold():
     assert pins.format_pinned("ff.numerator_s2", 20.25) == "20.2500"
     assert pins.format_pinned("robust.printed.rs_critical_frequency_rad_s", 48.98) == "49.0"
     assert pins.format_pinned("exp.amplitude_ratio_12Hz", math.nan) == "nan"
+
+
+def test_every_lesson_value_is_pinned_and_the_reference_sits_on_its_pin():
+    """The numbers the pages' lessons rest on (fes.ledger.lessons) are pinned like the claims:
+    every one has a pin, the reference data give it, and a move of REGRESSION fails it."""
+    from fes.ledger import lessons
+
+    pinned = lessons.pinned()
+    assert set(pinned) == {lesson.key for lesson in lessons.LESSONS}
+    values = pipeline.lesson_values(data.load(data.DEFAULT_DATA_DIR))
+    assert set(values) == set(pinned)
+    for key, value in values.items():
+        assert lessons.problem(key, value, pinned) is None, lessons.problem(key, value, pinned)
+        moved = value * (1 + pins.REGRESSION) if value else pins.REGRESSION
+        assert lessons.problem(key, moved, pinned) is not None, key

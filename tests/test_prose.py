@@ -51,6 +51,22 @@ def test_requirement_verdicts_follow_the_slack():
     assert "met narrowly: force bandwidth" in text and "10.2 Hz against at least 10 Hz" in text
 
 
+def test_the_summary_reads_the_bandwidth_by_both_readings():
+    """A first crossing 14 % above the bound is "room to spare" alone; beside a ratio within 5 %
+    of 1/sqrt(2) at the required frequency, the summary says so instead."""
+    bandwidth = requirements.thesis_requirements().bandwidth
+    error = requirements.thesis_requirements().max_force_error
+    results = [RequirementResult(bandwidth, 11.4, True), RequirementResult(error, 34.3, True)]
+    text = prose.requirements_summary(results, 0.724)
+    assert text.startswith("met with room to spare: largest force error")
+    assert "force bandwidth" not in text.split(";")[0]
+    assert "met by the first crossing (11.4 Hz against at least 10 Hz)" in text
+    assert "ratio 0.724 meets the 1/√2 line with little to spare" in text
+    assert "misses the 1/√2 line clearly" in prose.requirements_summary(results, 0.5)
+    assert prose.requirements_summary(results[1:], 0.724) == prose.requirements_sentence(
+        results[1:])
+
+
 def test_robust_performance_from_both_bounds():
     assert "meets robust performance" in prose.robust_performance(101.2, 0.97)
     assert "misses robust performance" in prose.robust_performance(95.0, 1.06)

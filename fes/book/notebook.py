@@ -288,6 +288,29 @@ class Checks:
             self.failures.append(message)
         return held
 
+    def pinned(self, key: str, value: float) -> bool:
+        """Record a failure unless ``value`` is the pinned lesson value ``key`` within its
+        tolerance (:mod:`fes.ledger.lessons`).
+
+        Parameters
+        ----------
+        key : str
+            One of :data:`fes.ledger.lessons.LESSONS`.
+        value : float
+            This build's value.
+
+        Returns
+        -------
+        bool
+            Whether it held.
+        """
+        from fes.ledger import lessons
+
+        found = lessons.problem(key, float(value))
+        if found is not None:
+            self.failures.append(found)
+        return found is None
+
     def done(self):
         """End the cell's checks: nothing if all held; else raise, or (in a book build) return
         the warning box that the page shows.

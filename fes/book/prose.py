@@ -289,6 +289,48 @@ def requirements_sentence(results: Iterable[RequirementResult], room: float = RO
                      for verdict in order if verdict in groups)
 
 
+#: The key of the force-bandwidth requirement (section 3.1.2), which two readings judge.
+BANDWIDTH_KEY = "bandwidth_Hz"
+
+
+def requirements_summary(results: Iterable[RequirementResult], ratio_at_required: float,
+                         room: float = ROOM) -> str:
+    """:func:`requirements_sentence` for every requirement but the force bandwidth, then the
+    bandwidth by both of chapter 5.1's readings: the first crossing of 1/sqrt(2), which the
+    table scores as the thesis does, and the amplitude ratio at the required frequency, the
+    well-conditioned question, "with little to spare" within 5 % of the line.
+
+    Parameters
+    ----------
+    results
+        The requirements beside our values (:func:`fes.requirements.check`).
+    ratio_at_required : float
+        The simulated amplitude ratio at the required bandwidth.
+    room
+        As for :func:`requirement_verdict`.
+
+    Returns
+    -------
+    str
+        The summary; without a bandwidth requirement, :func:`requirements_sentence` itself.
+    """
+    results = list(results)
+    bandwidth = next((r for r in results if r.requirement.key == BANDWIDTH_KEY), None)
+    if bandwidth is None or bandwidth.ours is None:
+        return requirements_sentence(results, room)
+    others = requirements_sentence([r for r in results if r is not bandwidth], room)
+    bound = bandwidth.requirement.bound
+    line = 1.0 / math.sqrt(2.0)
+    reading = ("meets" if ratio_at_required >= line else "misses") + (
+        " the 1/√2 line with little to spare" if abs(ratio_at_required / line - 1) < ROOM
+        else " the 1/√2 line clearly")
+    clause = (f"the force bandwidth is {'met' if bandwidth.met else 'not met'} by the first "
+              f"crossing ({bandwidth.ours:.3g} {bandwidth.requirement.unit} against at least "
+              f"{bound:g} {bandwidth.requirement.unit}), and at {bound:g} "
+              f"{bandwidth.requirement.unit} the ratio {ratio_at_required:.3f} {reading}")
+    return f"{others}; {clause}" if others else clause
+
+
 def robust_performance(margin_pct: float, worst_gain: float) -> str:
     """What the two robust-performance numbers say together: the RP margin (the reciprocal of
     the mu upper bound's peak, a guarantee) and the worst weighted gain over a grid of plants in

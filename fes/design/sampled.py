@@ -173,3 +173,42 @@ def closed_loop_poles(plant: control.LTI, controller: control.StateSpace,
         delay = control.ss(control.tf([1.0], [1.0] + [0.0] * int(delay_samples), sample_time))
         forward = control.series(delay, forward)
     return np.asarray(control.feedback(forward, 1).poles())
+
+
+@dataclass(frozen=True)
+class SampledLoops:
+    """The three loops of chapter 4's sampled-margins table for one controller: the continuous
+    loop with the fast state removed, the sampled loop (ZOH plant, Tustin controller) and the
+    sampled loop with one sample of computation delay."""
+
+    continuous: SampledLoop
+    held: SampledLoop
+    delayed: SampledLoop
+
+
+def sampled_loops(plant: control.LTI, controller: control.LTI, weights,
+                  sample_time_s: float) -> SampledLoops:
+    """Reduce the controller by its fast state, discretize it (Tustin) and read the margins of
+    the continuous, the sampled and the delayed sampled loop (:class:`SampledLoops`).
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The force plant P.
+    controller : control.LTI
+        The continuous controller K.
+    weights : Weights
+        The weights the continuous loop is analysed with.
+    sample_time_s : float
+        The sample time.
+
+    Returns
+    -------
+    SampledLoops
+        The three loops' margins.
+    """
+    reduced = synthesis.without_fast_state(controller)
+    discrete = synthesis.discretize(reduced, sample_time_s)
+    continuous = continuous_margins(synthesis.analyse(plant, reduced, weights))
+    return SampledLoops(continuous, sampled_margins(plant, discrete, 0),
+                        sampled_margins(plant, discrete, 1))
