@@ -34,3 +34,23 @@ def test_a_reused_kernel_keeps_no_variable_and_sets_each_notebooks_directory(tmp
     assert by_name["broken"].error is not None and by_name["one"].error is None
     assert text["after"].split()[0] != pid_one, "a failed notebook's kernel was reused"
     assert [c.execution_count for c in by_name["two"].notebook.cells] == [1]
+    # As jupyter-cache executes: no timing in the cells, so the cache matches the source.
+    assert all("execution" not in c.metadata for e in finished for c in e.notebook.cells)
+
+
+def test_an_executed_notebook_matches_its_source_in_jupyter_cache(tmp_path):
+    """The build stores what these kernels execute in jupyter-cache, and myst-nb looks it up by
+    the source notebook: if the two did not match, myst-nb would execute every notebook again."""
+    from jupyter_cache import get_cache
+    from jupyter_cache.base import CacheBundleIn
+
+    source = notebook("x = 1 + 1\nprint(x)")
+    path = tmp_path / "page.ipynb"
+    nbformat.write(source, path)
+    executed = nbformat.read(path, as_version=4)
+    kernels.execute_notebooks([("page", path, executed)], jobs=1, timeout=60,
+                              allow_errors=False, done=lambda _: None)
+    store = get_cache(str(tmp_path / "cache"))
+    store.cache_notebook_bundle(CacheBundleIn(executed, str(path)), check_validity=False,
+                                overwrite=True)
+    assert store.match_cache_notebook(nbformat.read(path, as_version=4)) is not None

@@ -60,7 +60,7 @@ async def _reset(kernel_manager, cwd: Path, timeout: int | None) -> None:
 
     reset = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
         RESET_SOURCE.format(cwd=str(cwd)))])
-    client = NotebookClient(reset, km=kernel_manager, timeout=timeout)
+    client = NotebookClient(reset, km=kernel_manager, timeout=timeout, record_timing=False)
     try:
         await client.async_execute(cleanup_kc=False)
     finally:
@@ -99,6 +99,9 @@ async def _execute_all(items: list[tuple[str, Path, object]], jobs: int, timeout
                         await _reset(kernel_manager, path.parent, notebook_timeout)
                     client = NotebookClient(notebook, km=kernel_manager, timeout=notebook_timeout,
                                             allow_errors=notebook_allow_errors,
+                                            # as jupyter-cache records it: no timings in the
+                                            # cells, whose metadata the cache's match compares
+                                            record_timing=False,
                                             resources={"metadata": {"path": str(path.parent)}})
                     await client.async_execute(cleanup_kc=False)
                 except (CellExecutionError, CellTimeoutError, DeadKernelError, RuntimeError) as err:
