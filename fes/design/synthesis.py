@@ -67,10 +67,10 @@ def central_controller(generalized: control.StateSpace, gamma: float,
     SB10FD returns the central controller whenever its two Riccati equations have solutions; it
     does not look at the loop, so below the optimum it can return a controller that does not
     stabilize. The closed loop F_l(G, K) is therefore checked here, as SB10AD does. SB10AD itself
-    (``job = 4``) is not used: on a plant with more exogenous inputs than measurements its test of
-    the bound against the feedthrough rejects bounds far above the optimum (the four-block plant
-    of :mod:`fes.design.cancellation`, even with the disturbance column set to zero, where the
-    problem is the three-block one; ``tests/test_synthesis.py`` shows it). On the three-block
+    (``job = 4``) is not used: on the plants seen here with a second exogenous input it reports
+    "not admissible (too small value of gamma)" (INFO = 6) for bounds far above the optimum (the
+    four-block plant of :mod:`fes.design.cancellation`, even with the disturbance column set to
+    zero, where the problem is the three-block one; ``tests/test_synthesis.py`` shows it). On the three-block
     plant the two routines give the same controller to rounding, which a test checks.
 
     Parameters
