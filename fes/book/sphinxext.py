@@ -50,9 +50,7 @@ import re
 import shutil
 import subprocess
 import tempfile
-import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -413,33 +411,30 @@ def _env_before_read_docs(app, env, docnames: list[str]) -> None:
     logger = logging.getLogger(__name__)
     logger.info(f"fes: executing {len(pending)} notebooks, {jobs} at a time "
                 f"(inputs {app.config.fes_inputs_stamp[:12]})")
-    lock = threading.Lock()
     start = time.perf_counter()
 
-    def execute(item):
-        docname, path, notebook = item
-        from jupyter_cache.executors.utils import single_nb_execution
+    def record(executed) -> None:
+        if executed.error is None:
+            from jupyter_cache.base import CacheBundleIn
 
-        result = single_nb_execution(notebook, cwd=str(path.parent),
-                                     timeout=app.config.nb_execution_timeout,
-                                     allow_errors=app.config.nb_execution_allow_errors,
-                                     meta_override=True)
-        with lock:
-            if result.err is None:
-                from jupyter_cache.base import CacheBundleIn
+            store.cache_notebook_bundle(
+                CacheBundleIn(executed.notebook, str(executed.path),
+                              data={"execution_seconds": executed.seconds}),
+                check_validity=False, overwrite=True)
+            durations[executed.docname] = executed.seconds
+            logger.info(f"fes: executed {executed.docname} in {executed.seconds:.1f} s")
+        else:
+            last = (str(executed.error).strip().splitlines()[-1:]
+                    or [type(executed.error).__name__])
+            logger.warning(f"fes: {executed.docname} failed ({last[0][:200]}); myst-nb executes "
+                           "it again and reports the traceback")
 
-                store.cache_notebook_bundle(
-                    CacheBundleIn(notebook, str(path), data={"execution_seconds": result.time}),
-                    check_validity=False, overwrite=True)
-                durations[docname] = result.time
-                logger.info(f"fes: executed {docname} in {result.time:.1f} s")
-            else:
-                last = str(result.err).strip().splitlines()[-1:] or [type(result.err).__name__]
-                logger.warning(f"fes: {docname} failed ({last[0][:200]}); myst-nb executes it "
-                               "again and reports the traceback")
+    # A few long-lived kernels, one per job, each running one notebook after another
+    # (fes.book.kernels): a kernel's start and imports are paid once per job, not per notebook.
+    from fes.book import kernels
 
-    with ThreadPoolExecutor(jobs) as pool:
-        list(pool.map(execute, pending))
+    kernels.execute_notebooks(pending, jobs, app.config.nb_execution_timeout,
+                              app.config.nb_execution_allow_errors, record)
     _write_durations(durations_path, durations)
     logger.info(f"fes: executed {len(pending)} notebooks in {time.perf_counter() - start:.1f} s")
 
