@@ -8,7 +8,7 @@ share one computation.
 Key
     SHA-256 over the stage's name and parameters, the data folder's content digest
     (:attr:`fes.data.DataFolder.content_digest`, every file of the folder), the digest of the ``fes``
-    sources (:func:`source_digest`) and the versions of Python, numpy, scipy, python-control and
+    sources a stage can import (:func:`source_digest`, the front ends left out) and the versions of Python, numpy, scipy, python-control and
     slycot (:func:`library_versions`). A change to any of them is a miss; the folder's path is not
     part of the key, so a copy of a folder shares its entries.
 Place
@@ -109,33 +109,62 @@ def cache_dir() -> Path:
 
 _SOURCE_SUFFIXES = (".py", ".json", ".mplstyle")
 
+FRONT_ENDS = ("bench", "book", "cli", "__main__")
+"""The layers above the pipeline (``tests/test_architecture.py`` holds the order). No stage can
+import them, so their sources are not part of a stage's key: a new figure or a sentence of the
+book does not recompute the pipeline. The executed notebooks' cache keys on every source."""
 
-def source_files() -> list[Path]:
-    """The files of the ``fes`` package that results can depend on, sorted."""
+
+def source_files(*, stages_only: bool = False) -> list[Path]:
+    """The files of the ``fes`` package that results can depend on, sorted.
+
+    Parameters
+    ----------
+    stages_only : bool, optional
+        Leave out the front ends (:data:`FRONT_ENDS`), which no stage imports.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The ``.py``, ``.json`` and ``.mplstyle`` files below :data:`PACKAGE_DIR`.
+    """
+    def front_end(path: Path) -> bool:
+        return Path(path.relative_to(PACKAGE_DIR).parts[0]).stem in FRONT_ENDS
+
     return sorted(p for p in PACKAGE_DIR.rglob("*") if p.is_file() and p.suffix in _SOURCE_SUFFIXES
-                  and "__pycache__" not in p.parts)
+                  and "__pycache__" not in p.parts and not (stages_only and front_end(p)))
 
 
-_source_digest: tuple[tuple, str] | None = None
+_source_digests: dict[bool, tuple[tuple, str]] = {}
 
 
-def source_digest() -> str:
+def source_digest(*, stages_only: bool = False) -> str:
     """SHA-256 over the ``fes`` sources (paths and contents), recomputed when a file changes.
 
     The files' sizes and modification times are checked on every call (cheap), so an edited module
     changes the digest even within a running kernel.
+
+    Parameters
+    ----------
+    stages_only : bool, optional
+        Over the sources a stage can import only (:func:`source_files`); a stage's key uses it.
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
     """
-    global _source_digest
-    files = source_files()
+    files = source_files(stages_only=stages_only)
     stamp = tuple((p.name, p.stat().st_size, p.stat().st_mtime_ns) for p in files)
-    if _source_digest is not None and _source_digest[0] == stamp:
-        return _source_digest[1]
+    known = _source_digests.get(stages_only)
+    if known is not None and known[0] == stamp:
+        return known[1]
     digest = hashlib.sha256()
     for path in files:
         digest.update(path.relative_to(PACKAGE_DIR).as_posix().encode() + b"\0")
         digest.update(hashlib.sha256(path.read_bytes()).hexdigest().encode() + b"\n")
-    _source_digest = (stamp, digest.hexdigest())
-    return _source_digest[1]
+    _source_digests[stages_only] = (stamp, digest.hexdigest())
+    return digest.hexdigest()
 
 
 LIBRARIES = ("numpy", "scipy", "control", "slycot")
@@ -174,10 +203,12 @@ def key_document(stage: str, parameters: Mapping[str, Any], data_digest: str) ->
     Returns
     -------
     dict
-        The format, stage, parameters, data digest, ``fes`` sources' digest and library versions.
+        The format, stage, parameters, data digest, the digest of the ``fes`` sources a stage can
+        import and the library versions.
     """
     return {"format": FORMAT, "stage": stage, "parameters": _canonical(parameters),
-            "data": data_digest, "fes": source_digest(), "libraries": library_versions()}
+            "data": data_digest, "fes": source_digest(stages_only=True),
+            "libraries": library_versions()}
 
 
 def entry_key(stage: str, parameters: Mapping[str, Any], data_digest: str) -> str:
@@ -926,7 +957,7 @@ def describe(root: Path | None = None) -> str:
     """
     folder = root or cache_dir()
     lines = [f"cache folder: {folder} ({'enabled' if enabled() else 'disabled by FES_CACHE'})",
-             f"fes sources: {source_digest()[:12]}; "
+             f"fes sources of the stages: {source_digest(stages_only=True)[:12]}; "
              + ", ".join(f"{k} {v}" for k, v in library_versions().items())]
     found = entries(folder)
     by_stage: dict[str, list[Entry]] = {}

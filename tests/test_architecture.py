@@ -132,6 +132,15 @@ def test_the_import_graph_has_no_cycle():
             visit(module, [module])
 
 
+def test_the_stage_keys_leave_out_exactly_the_layers_above_the_pipeline():
+    """fes.cache keys a stage on the sources below the front ends only; that is sound because
+    no stage's layer imports them (the rule above), and complete only if it names them all."""
+    from fes import cache
+
+    above = {name for names in LAYERS[RANK["pipeline"] + 1:] for name in names}
+    assert set(cache.FRONT_ENDS) == above
+
+
 def test_the_lti_kernel_imports_nothing_else_of_fes():
     graph = imports()
     assert all(graph[m] <= {t for t in graph if layer(t) == "lti"} for m in graph

@@ -95,6 +95,21 @@ def test_changed_fes_sources_are_a_miss(store, tmp_path, monkeypatch):
     assert computed("identification") == 2
 
 
+def test_an_edited_front_end_is_not_a_miss(store, tmp_path, monkeypatch):
+    """No stage imports the book, the bench or the command line (tests/test_architecture.py), so
+    a new figure or sentence keeps the pipeline's entries; the notebooks' digest still moves."""
+    copy = tmp_path / "fes"
+    shutil.copytree(cache.PACKAGE_DIR, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setattr(cache, "PACKAGE_DIR", copy)
+    rig = data.load()
+    before = cache.entry_key("identification", {}, rig.content_digest)
+    every_source = cache.source_digest()
+    for edited in (copy / "book" / "plots.py", copy / "bench" / "export.py", copy / "cli.py"):
+        edited.write_text(edited.read_text() + "\n# edited\n")
+    assert cache.entry_key("identification", {}, rig.content_digest) == before
+    assert cache.source_digest() != every_source
+
+
 def test_parameters_and_library_versions_are_part_of_the_key(store, monkeypatch):
     digest = data.load().content_digest
     keys = {cache.entry_key("simulations", {"samples": n, "seed": 1}, digest) for n in (10, 20)}
