@@ -426,37 +426,6 @@ def sampled_loops(rig: DataFolder) -> "sampled.SampledLoops":
     return _stage("sampled_loops", rig, compute)
 
 
-def lesson_values(rig: DataFolder) -> dict[str, float]:
-    """The values of :data:`fes.ledger.lessons.LESSONS` for a data folder.
-
-    Parameters
-    ----------
-    rig : DataFolder
-        The data folder.
-
-    Returns
-    -------
-    dict
-        Lesson key to value.
-    """
-    from fes.design import reconstruction, synthesis
-
-    loops = sampled_loops(rig)
-    zero = reconstruction.lightly_damped_zero(synthesis.printed_controller())
-    return {
-        "sampled.held.gain_margin_dB": loops.held.gain_margin_dB,
-        "sampled.held.phase_margin_deg": loops.held.phase_margin_deg,
-        "sampled.delayed.gain_margin_dB": loops.delayed.gain_margin_dB,
-        "sampled.delayed.phase_margin_deg": loops.delayed.phase_margin_deg,
-        "sampled.delayed.peak_sensitivity": loops.delayed.peak_sensitivity,
-        "sampled.continuous.gain_margin_dB": loops.continuous.gain_margin_dB,
-        "reconstruction.zero_real_rad_s": float(zero.real),
-        "reconstruction.zero_imag_rad_s": float(zero.imag),
-        "reconstruction.stiffness_product_N_m": reconstruction.stiffness_product_N_m(
-            zero, plants(rig).thesis.inertia_kg_m2),
-    }
-
-
 def brute_force(rig: DataFolder) -> "robust.BruteForceLevels":
     """The brute-force cross-check of our controller's mu margins
     (:func:`fes.robust.brute_force_levels`).

@@ -14,7 +14,7 @@ import pytest
 import scipy.io
 
 from fes import cli, data, export, pipeline, scenarios
-from fes.ledger import lessons
+from fes.book import lessons
 
 
 @pytest.fixture(scope="module")

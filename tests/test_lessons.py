@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from fes import cancellation, data, freq, loop, model, pipeline, robust, sampled, synthesis, weights
-from fes.ledger import lessons
+from fes.book import lessons
 
 
 @pytest.fixture(scope="module")

@@ -102,13 +102,13 @@ def test_values_print_with_the_digits_they_hold():
 
 
 def test_every_lesson_value_is_pinned_and_the_reference_sits_on_its_pin():
-    """The numbers the pages' lessons rest on (fes.ledger.lessons) are pinned like the claims:
+    """The numbers the pages' lessons rest on (fes.book.lessons) are pinned like the claims:
     every one has a pin, the reference data give it, and a move of REGRESSION fails it."""
-    from fes.ledger import lessons
+    from fes.book import lessons
 
     pinned = lessons.pinned()
     assert set(pinned) == {lesson.key for lesson in lessons.LESSONS}
-    values = pipeline.lesson_values(data.load(data.DEFAULT_DATA_DIR))
+    values = lessons.values(data.load(data.DEFAULT_DATA_DIR))
     assert set(values) == set(pinned)
     for key, value in values.items():
         assert lessons.problem(key, value, pinned) is None, lessons.problem(key, value, pinned)

@@ -290,12 +290,12 @@ class Checks:
 
     def pinned(self, key: str, value: float) -> bool:
         """Record a failure unless ``value`` is the pinned lesson value ``key`` within its
-        tolerance (:mod:`fes.ledger.lessons`).
+        tolerance (:mod:`fes.book.lessons`).
 
         Parameters
         ----------
         key : str
-            One of :data:`fes.ledger.lessons.LESSONS`.
+            One of :data:`fes.book.lessons.LESSONS`.
         value : float
             This build's value.
 
@@ -304,7 +304,7 @@ class Checks:
         bool
             Whether it held.
         """
-        from fes.ledger import lessons
+        from fes.book import lessons
 
         found = lessons.problem(key, float(value))
         if found is not None:

@@ -4,8 +4,11 @@ A page's hidden checks state facts of its lesson ("the sampled loop keeps a gain
 Where such a fact is a number on the reference data, it is pinned here like a claim's value
 (:mod:`fes.ledger.pins`), with the numerics that compute it and the tolerance that follows, so
 that neither a notebook nor a test writes the number itself: :data:`LESSONS` names them,
-``fes/lesson_values.json`` holds their values (``python tools/pin_values.py`` writes both files),
+``fes/book/lesson_values.json`` holds their values (``python tools/pin_values.py`` writes both files),
 and :func:`problem` compares.
+
+They belong to the book, above the pipeline: :func:`values` reads the stages, and the pins are not
+part of any stage's key, so a new lesson value recomputes nothing.
 """
 
 from __future__ import annotations
@@ -15,9 +18,11 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from fes import pipeline
+from fes.folder.data import DataFolder
 from fes.ledger import pins
 
-LESSON_FILE = Path(__file__).parents[1] / "lesson_values.json"
+LESSON_FILE = Path(__file__).parent / "lesson_values.json"
 """Our value of every lesson value on the reference data, with its numerics and tolerance."""
 
 
@@ -52,6 +57,37 @@ LESSONS = (
 """Every pinned lesson value."""
 
 BY_KEY = {lesson.key: lesson for lesson in LESSONS}
+
+
+def values(rig: DataFolder) -> dict[str, float]:
+    """The values of :data:`LESSONS` for a data folder, from the pipeline's stages.
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    dict
+        Lesson key to value.
+    """
+    from fes.design import reconstruction, synthesis
+
+    loops = pipeline.sampled_loops(rig)
+    zero = reconstruction.lightly_damped_zero(synthesis.printed_controller())
+    return {
+        "sampled.held.gain_margin_dB": loops.held.gain_margin_dB,
+        "sampled.held.phase_margin_deg": loops.held.phase_margin_deg,
+        "sampled.delayed.gain_margin_dB": loops.delayed.gain_margin_dB,
+        "sampled.delayed.phase_margin_deg": loops.delayed.phase_margin_deg,
+        "sampled.delayed.peak_sensitivity": loops.delayed.peak_sensitivity,
+        "sampled.continuous.gain_margin_dB": loops.continuous.gain_margin_dB,
+        "reconstruction.zero_real_rad_s": float(zero.real),
+        "reconstruction.zero_imag_rad_s": float(zero.imag),
+        "reconstruction.stiffness_product_N_m": reconstruction.stiffness_product_N_m(
+            zero, pipeline.plants(rig).thesis.inertia_kg_m2),
+    }
 
 
 def pinned(path: Path = LESSON_FILE) -> dict[str, float]:
@@ -149,7 +185,7 @@ def document(values: dict[str, float], fingerprint: str) -> dict:
     return {
         "note": "Our value of every pinned lesson value on the thesis reference data (data/, "
                 f"fingerprint {fingerprint[:12]}), with its numerics and tolerance "
-                "(fes/ledger/lessons.py, fes/ledger/pins.py). Rewrite with python "
+                "(fes/book/lessons.py, fes/ledger/pins.py). Rewrite with python "
                 "tools/pin_values.py after a deliberate change.",
         "values": {key: {"value": float(values[key]), "description": BY_KEY[key].description,
                          "numerics": BY_KEY[key].numerics,
