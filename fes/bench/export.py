@@ -153,7 +153,6 @@ def bench_export(rig) -> BenchExport:
         Its controller blocks, limits, feedforward and sampled-loop margins.
     """
     from fes import pipeline
-    from fes.design import sampled, synthesis
 
     setup = pipeline.setup(rig)
     design = pipeline.designs(rig).ours
@@ -180,13 +179,13 @@ def bench_export(rig) -> BenchExport:
     discrete = control.ss(setup.force_controller.A, setup.force_controller.B[:, None],
                           setup.force_controller.C[None, :], [[setup.force_controller.D]],
                           setup.sample_time_s)
-    margins = {}
-    for label, delay in (("without_delay", 0), ("with_one_sample_delay", 1)):
-        loop_margins = sampled.sampled_margins(design.plant, discrete, delay)
-        margins[label] = {"gain_margin_dB": loop_margins.gain_margin_dB,
-                          "phase_margin_deg": loop_margins.phase_margin_deg,
-                          "peak_sensitivity": loop_margins.peak_sensitivity}
-    continuous = synthesis.analyse(design.plant, design.controller, design.weights).margins
+    loops = pipeline.sampled_loops(rig)  # the same reduced, Tustin controller as setup's
+    margins = {label: {"gain_margin_dB": loop.gain_margin_dB,
+                       "phase_margin_deg": loop.phase_margin_deg,
+                       "peak_sensitivity": loop.peak_sensitivity}
+               for label, loop in (("without_delay", loops.held),
+                                   ("with_one_sample_delay", loops.delayed))}
+    continuous = design.analysis.margins
     margins["continuous_design"] = {"gain_margin_dB": continuous.gain_margin_dB,
                                     "phase_margin_deg": continuous.phase_margin_deg}
     check_sampled_loop(design.plant, discrete, margins, str(rig.directory / "rig.toml"))
