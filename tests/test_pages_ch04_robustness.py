@@ -168,7 +168,7 @@ def test_stability_report(reports):
     values = page.stability_values(stability)
     assert values["rs_times"] == stability.margin_upper_pct / 100
     assert values["rs_pole_imag"] == abs(pole.imag)
-    table = page.stability_table(reports, page.printed_label(True))
+    table = page.report_table(reports, page.printed_label(True), "stability")
     assert list(table.columns) == ["thesis (section 4.7.3)", "printed controller, thesis's plant",
                                    "our central controller, our plant"]
     assert table.loc["stability margin, lower bound (%)", "our central controller, our plant"] \
@@ -177,13 +177,15 @@ def test_stability_report(reports):
 
 def test_performance_report(rig, reports, ours):
     performance = reports["ours"].performance
-    table = page.performance_table(reports, "printed")
+    table = page.report_table(reports, "printed", "performance")
     assert table.loc["worst-case gain at 100 %", "our central controller, our plant"] \
         == performance.worst_gain
     values = page.performance_values(rig, ours[2], reports)
     assert list(values)[:3] == ["rp_margin", "rp_gain", "rp_freq"]
     assert values["plant_resonance_rad_s"] == page.resonance_rad_s(ours[0]) > 0
     assert values["rp_nearer"].startswith("nearer")
+    with pytest.raises(KeyError):
+        page.report_table(reports, "printed", "delay")
     conditions = page.conditions_table(reports, ours[2], "printed")
     assert conditions.shape == (4, 2)
 

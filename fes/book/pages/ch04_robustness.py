@@ -623,34 +623,6 @@ def _stability_row(report: robust.StabilityReport) -> dict:
     }
 
 
-def stability_table(reports: Mapping[str, pipeline.ControllerRobustness], label: str
-                    ) -> pd.DataFrame:
-    """The robust-stability report: the thesis's section 4.7.3, the printed controller, ours.
-
-    Parameters
-    ----------
-    reports : Mapping[str, pipeline.ControllerRobustness]
-        The reports of :func:`reports`.
-    label : str
-        The printed controller's column (:func:`printed_label`).
-
-    Returns
-    -------
-    pandas.DataFrame
-        One column per source.
-    """
-    by_id = claims.claims_by_id()
-    return pd.DataFrame({
-        "thesis (section 4.7.3)": {
-            "stability margin, lower bound (%)": by_id["robust.ours.rs_margin_lower_pct"].thesis,
-            "destabilizing perturbation (%)": by_id["robust.ours.rs_margin_upper_pct"].thesis,
-            "critical frequency (rad/s)": by_id["robust.ours.rs_critical_frequency_rad_s"].thesis,
-        },
-        label: _stability_row(reports["printed"].stability),
-        "our central controller, our plant": _stability_row(reports["ours"].stability),
-    })
-
-
 def stability_values(stability: robust.StabilityReport) -> dict[str, float]:
     """The numbers of the robust-stability prose.
 
@@ -761,9 +733,21 @@ def _performance_row(report: robust.PerformanceReport) -> dict:
     }
 
 
-def performance_table(reports: Mapping[str, pipeline.ControllerRobustness], label: str
-                      ) -> pd.DataFrame:
-    """The robust-performance report: the thesis's section 4.7.3, the printed controller, ours.
+THESIS_CLAIMS = {
+    "stability": {"stability margin, lower bound (%)": "robust.ours.rs_margin_lower_pct",
+                  "destabilizing perturbation (%)": "robust.ours.rs_margin_upper_pct",
+                  "critical frequency (rad/s)": "robust.ours.rs_critical_frequency_rad_s"},
+    "performance": {"performance margin, lower bound (%)": "robust.ours.rp_margin_pct",
+                    "worst-case gain at 100 %": "robust.ours.rp_worst_gain",
+                    "at frequency (rad/s)": "robust.ours.rp_critical_frequency_rad_s"},
+}
+"""The rows of each report's table that the thesis's section 4.7.3 states, by claim id."""
+
+
+def report_table(reports: Mapping[str, pipeline.ControllerRobustness], label: str,
+                 which: str) -> pd.DataFrame:
+    """The robust-stability or robust-performance report: the thesis's section 4.7.3, the
+    printed controller and ours.
 
     Parameters
     ----------
@@ -771,21 +755,26 @@ def performance_table(reports: Mapping[str, pipeline.ControllerRobustness], labe
         The reports of :func:`reports`.
     label : str
         The printed controller's column (:func:`printed_label`).
+    which : str
+        ``"stability"`` or ``"performance"``.
 
     Returns
     -------
     pandas.DataFrame
         One column per source.
+
+    Raises
+    ------
+    KeyError
+        For another ``which``.
     """
+    row = {"stability": _stability_row, "performance": _performance_row}[which]
     by_id = claims.claims_by_id()
     return pd.DataFrame({
-        "thesis (section 4.7.3)": {
-            "performance margin, lower bound (%)": by_id["robust.ours.rp_margin_pct"].thesis,
-            "worst-case gain at 100 %": by_id["robust.ours.rp_worst_gain"].thesis,
-            "at frequency (rad/s)": by_id["robust.ours.rp_critical_frequency_rad_s"].thesis,
-        },
-        label: _performance_row(reports["printed"].performance),
-        "our central controller, our plant": _performance_row(reports["ours"].performance),
+        "thesis (section 4.7.3)": {name: by_id[key].thesis
+                                   for name, key in THESIS_CLAIMS[which].items()},
+        label: row(getattr(reports["printed"], which)),
+        "our central controller, our plant": row(getattr(reports["ours"], which)),
     })
 
 

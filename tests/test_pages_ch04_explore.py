@@ -1,0 +1,75 @@
+"""The page module of ch04_explore on the reference data: presets, table, panel timing, checks."""
+
+from __future__ import annotations
+
+import matplotlib
+import numpy as np
+import pandas as pd
+import pytest
+
+matplotlib.use("Agg")
+
+from fes import data, pipeline  # noqa: E402
+from fes.book import explore_panel  # noqa: E402
+from fes.book.notebook import Checks  # noqa: E402
+from fes.book.pages import ch04_explore as page  # noqa: E402
+from fes.modelling import model  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return data.load()
+
+
+@pytest.fixture(scope="module")
+def arguments(rig):
+    plants = pipeline.plants(rig)
+    return (plants.ours, model.force_plant_tf(plants.ours), plants.uncertainty,
+            rig.design.weights())
+
+
+@pytest.fixture(scope="module")
+def results(rig, arguments):
+    return page.preset_results(*arguments, pipeline.designs(rig).ours.gamma)
+
+
+def failed(function, *arguments) -> list[str]:
+    check = Checks("test")
+    function(check, *arguments)
+    return check.failures
+
+
+def test_preset_results_and_table(rig, results):
+    assert list(results) == list(explore_panel.presets(pipeline.designs(rig).ours.gamma))
+    first = next(iter(results.values()))
+    assert first.feasible
+    table = page.preset_table(results)
+    assert list(table.index) == list(results)
+    assert table.iloc[0]["controller"] == "central"
+    assert table.iloc[0]["PM (deg)"] == round(first.margins.phase_margin_deg, 1)
+
+
+@pytest.mark.slow
+def test_time_panel_and_check_panel(rig, results, arguments):
+    live = explore_panel.panel(*arguments, explore_panel.Tuning(
+        gamma=pipeline.designs(rig).ours.gamma))
+    timings = page.time_panel(live)
+    assert timings.updates == len(page.PANEL_MOVES)
+    assert timings.compute_ms > 0 and timings.draw_ms > 0
+    assert list(page.panel_values(timings)) == ["panel_compute_ms", "panel_draw_ms",
+                                                "panel_updates"]
+    assert failed(page.check_panel, rig, results, live, arguments) == []
+    live.timings_ms.append((0.0, 0.0))
+    reordered = dict(reversed(list(results.items())))
+    assert len(failed(page.check_panel, rig, reordered, live, arguments)) >= 2
+    live.widget.close_all()
+
+
+def test_check_gamma_sweep():
+    good = pd.DataFrame({"gamma": [0.6, 1.0, 2.0], "GM (dB)": [np.nan, 10.0, 9.0],
+                         "PM (deg)": [np.nan, 40.0, 35.0],
+                         "zero's gap from the plant pole": [np.nan, 1e-8, 1e-8]})
+    assert failed(page.check_gamma_sweep, True, good) == []
+    bad = good.assign(**{"PM (deg)": [np.nan, 40.0, 45.0], "GM (dB)": [np.nan, 9.0, 10.0]})
+    assert len(failed(page.check_gamma_sweep, True, bad)) == 2
+    assert failed(page.check_gamma_sweep, False, bad) == []
