@@ -6,7 +6,6 @@ import dataclasses
 
 import matplotlib
 import numpy as np
-import pandas as pd
 import pytest
 
 matplotlib.use("Agg")
