@@ -35,6 +35,7 @@ import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import control
 import numpy as np
@@ -152,6 +153,52 @@ def uncertain_plant(p: ForcePlantParameters, uncertainty: Uncertainty) -> contro
     return control.ss(a, bm, cm, dm)
 
 
+class ParametricLoop(NamedTuple):
+    """The uncertain plant closed by K at each frequency (:func:`parametric_loop`)."""
+
+    k: np.ndarray
+    s: np.ndarray
+    g_zu: np.ndarray
+    g_yw: np.ndarray
+    g_yu: np.ndarray
+    u_w: np.ndarray
+    m: np.ndarray
+
+
+def parametric_loop(p: ForcePlantParameters, uncertainty: Uncertainty, controller: control.LTI,
+                    omega: np.ndarray) -> ParametricLoop:
+    """The loop of :func:`uncertain_plant` closed by K in unity feedback, at each frequency: the
+    maps that :func:`interconnection` and :func:`interconnection_with_input_uncertainty` are
+    built from.
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The parametric uncertainty (relative uncertainty of kt, B and k).
+    controller : control.LTI
+        K, single-input single-output, in unity feedback.
+    omega : numpy.ndarray
+        The frequencies, rad/s, a float array of shape (F,).
+
+    Returns
+    -------
+    ParametricLoop
+        ``k``, K(j omega), shape (F,); ``s``, S = 1 / (1 + G_yu K), shape (F,); the plant's
+        blocks ``g_zu`` (F, 3) from the current to ``[z_kt, z_B, z_k]``, ``g_yw`` (F, 3) from
+        ``[w_kt, w_B, w_k]`` to the force and ``g_yu`` (F,) from the current to the force;
+        ``u_w``, the map -S K G_yw from the perturbation inputs to the current, shape (F, 3);
+        and ``m``, M = N11 = G_zw + G_zu u_w, shape (F, 3, 3).
+    """
+    g = freq.frequency_response(uncertain_plant(p, uncertainty), omega)
+    k = freq.siso_response(controller, omega)
+    g_zw, g_zu, g_yw, g_yu = g[:, :3, :3], g[:, :3, 3], g[:, 3, :3], g[:, 3, 3]
+    s = 1.0 / (1.0 + g_yu * k)
+    u_w = -(s * k)[:, None] * g_yw
+    return ParametricLoop(k, s, g_zu, g_yw, g_yu, u_w, g_zw + g_zu[:, :, None] * u_w[:, None, :])
+
+
 def interconnection(p: ForcePlantParameters, uncertainty: Uncertainty, controller: control.LTI,
                     weights: Weights, omega_rad_s: ArrayLike) -> np.ndarray:
     """N(j omega) of eq. (4.41), shape (frequencies, 6, 4).
@@ -178,18 +225,14 @@ def interconnection(p: ForcePlantParameters, uncertainty: Uncertainty, controlle
         N(j omega), complex, shape (frequencies, 6, 4).
     """
     omega = np.asarray(omega_rad_s, dtype=float)
-    g = freq.frequency_response(uncertain_plant(p, uncertainty), omega)
-    k = freq.siso_response(controller, omega)
+    k, s, g_zu, g_yw, g_yu, u_w, m = parametric_loop(p, uncertainty, controller, omega)
     w1, w2, w3 = (freq.siso_response(w, omega) for w in (weights.W1, weights.W2, weights.W3))
-    g_zw, g_zu, g_yw, g_yu = g[:, :3, :3], g[:, :3, 3], g[:, 3, :3], g[:, 3, 3]
-    s = 1.0 / (1.0 + g_yu * k)
-    u_w = -(s * k)[:, None] * g_yw
     u_r = s * k
     y_w = s[:, None] * g_yw
     y_r = g_yu * s * k
     e_w, e_r = -y_w, 1.0 - y_r
     n = np.empty((omega.size, 6, 4), dtype=complex)
-    n[:, :3, :3] = g_zw + g_zu[:, :, None] * u_w[:, None, :]
+    n[:, :3, :3] = m
     n[:, :3, 3] = g_zu * u_r[:, None]
     n[:, 3, :3], n[:, 3, 3] = w1[:, None] * e_w, w1 * e_r
     n[:, 4, :3], n[:, 4, 3] = w2[:, None] * u_w, w2 * u_r
@@ -1140,18 +1183,14 @@ def interconnection_with_input_uncertainty(p: ForcePlantParameters, uncertainty:
         M(j omega), complex, shape (frequencies, 4, 4).
     """
     omega = np.asarray(omega_rad_s, dtype=float)
-    g = freq.frequency_response(uncertain_plant(p, uncertainty), omega)
-    k = freq.siso_response(controller, omega)
+    loop = parametric_loop(p, uncertainty, controller, omega)
     w_i = (freq.siso_response(input_weight, omega) if isinstance(input_weight, control.LTI)
            else np.broadcast_to(np.asarray(input_weight, dtype=complex), omega.shape))
-    g_zw, g_zu, g_yw, g_yu = g[:, :3, :3], g[:, :3, 3], g[:, 3, :3], g[:, 3, 3]
-    s = 1.0 / (1.0 + g_yu * k)
-    u_w = -(s * k)[:, None] * g_yw
     m = np.empty((omega.size, 4, 4), dtype=complex)
-    m[:, :3, :3] = g_zw + g_zu[:, :, None] * u_w[:, None, :]
-    m[:, :3, 3] = g_zu * (w_i * s)[:, None]
-    m[:, 3, :3] = u_w
-    m[:, 3, 3] = -(g_yu * k * s) * w_i
+    m[:, :3, :3] = loop.m
+    m[:, :3, 3] = loop.g_zu * (w_i * loop.s)[:, None]
+    m[:, 3, :3] = loop.u_w
+    m[:, 3, 3] = -(loop.g_yu * loop.k * loop.s) * w_i
     return m
 
 
