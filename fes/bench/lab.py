@@ -169,6 +169,26 @@ class OutputExists(FileExistsError):
     """The output folder already holds a rig; the virtual rig never overwrites one unasked."""
 
 
+def refuse_existing_rig(root: Path, overwrite: bool) -> None:
+    """Refuse a folder that already holds a ``rig.toml``, unless ``overwrite`` is set: what
+    :func:`write_data_folder` and :func:`fes.bench.template.write_blank_folder` check first.
+
+    Parameters
+    ----------
+    root : pathlib.Path
+        The folder about to be written.
+    overwrite : bool
+        Replace a folder that already holds a ``rig.toml``.
+
+    Raises
+    ------
+    OutputExists
+        If ``root`` holds a ``rig.toml`` and ``overwrite`` is not set.
+    """
+    if (root / "rig.toml").exists() and not overwrite:
+        raise OutputExists(f"{root}: already holds a rig.toml; pass --overwrite to replace it")
+
+
 def write_data_folder(out: str | Path, recipe: rig.RigRecipe, overwrite: bool = False,
                       experiments: bool = True, hide_truth: bool = False) -> list[Path]:
     """Write the recipe's data folder to ``out`` and return the files written.
@@ -200,8 +220,7 @@ def write_data_folder(out: str | Path, recipe: rig.RigRecipe, overwrite: bool = 
         If ``out`` holds a ``rig.toml`` and ``overwrite`` is not set.
     """
     root = Path(out)
-    if (root / "rig.toml").exists() and not overwrite:
-        raise OutputExists(f"{root}: already holds a rig.toml; pass --overwrite to replace it")
+    refuse_existing_rig(root, overwrite)
     written = []
     for name, text in folder_files(recipe, experiments, hide_truth).items():
         path = root / name

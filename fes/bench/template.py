@@ -191,11 +191,10 @@ def write_blank_folder(out: str | Path, name: str | None = None,
     OutputExists
         If ``out`` holds a ``rig.toml`` and ``overwrite`` is not set.
     """
-    from fes.bench.lab import OutputExists
+    from fes.bench.lab import refuse_existing_rig
 
     root = Path(out)
-    if (root / "rig.toml").exists() and not overwrite:
-        raise OutputExists(f"{root}: already holds a rig.toml; pass --overwrite to replace it")
+    refuse_existing_rig(root, overwrite)
     title = name or root.resolve().name
     written = []
     for folder in ("identification", "experiments"):
