@@ -23,7 +23,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Any, Iterable, Iterator, Mapping
 
 from fes import settings
 from fes.folder import choices, requirements
@@ -444,37 +444,65 @@ def read_design_choices(document: dict, where: str, sample_rate_Hz: float) -> De
     return choices.read_design(document.get(_DESIGN_SECTION), fault, sample_rate_Hz)
 
 
+def _listing_entries(document: dict, section: str, allowed: Iterable[str], where: str,
+                     unknown: str, expected: str) -> Iterator[tuple[str, Any]]:
+    """The entries of a listing table of ``rig.toml`` (``[identification]`` or
+    ``[experiments]``), its ``description`` left out, each key checked as it is reached.
+
+    Parameters
+    ----------
+    document : dict
+        The parsed ``rig.toml``.
+    section : str
+        The table's name.
+    allowed : iterable of str
+        The keys the table may have besides ``description``.
+    where : str
+        The file as messages name it.
+    unknown : str
+        The problem an unknown key is (``"unknown key"``), before the "did you mean" hint.
+    expected : str
+        What an unknown key's message says is expected.
+
+    Yields
+    ------
+    key : str
+        An allowed key, in the table's order.
+    value : Any
+        Its value, not checked.
+
+    Raises
+    ------
+    RigDataError
+        If the section is not a table, or at the first key it does not allow.
+    """
+    allowed = tuple(allowed)
+    table = document.get(section, {})
+    if not isinstance(table, dict):
+        raise RigDataError(where, f"[{section}] is not a table", key=section)
+    for key, value in table.items():
+        if key == "description":
+            continue
+        if key not in allowed:
+            hint = choices.closest(key, allowed)
+            raise RigDataError(where, unknown + (f"; did you mean '{hint}'?" if hint else ""),
+                               key=f"[{section}] {key}", expected=expected)
+        yield key, value
+
+
 def _log_listing(document: dict, where: str) -> list[tuple[str, str, str]]:
     """(kind, role, relative file) for every log that ``rig.toml`` lists."""
     listing: list[tuple[str, str, str]] = []
-    identification = document.get("identification", {})
-    if not isinstance(identification, dict):
-        raise RigDataError(where, "[identification] is not a table", key="identification")
-    for role, files in identification.items():
-        if role == "description":
-            continue
-        if role not in IDENTIFICATION_ROLES:
-            hint = choices.closest(role, IDENTIFICATION_ROLES)
-            raise RigDataError(where, "unknown key" + (f"; did you mean '{hint}'?" if hint
-                                                       else ""),
-                               key=f"[identification] {role}",
-                               expected="estimation = [...] and validation = [...]")
+    for role, files in _listing_entries(document, "identification", IDENTIFICATION_ROLES, where,
+                                        "unknown key",
+                                        "estimation = [...] and validation = [...]"):
         if not isinstance(files, list) or not all(isinstance(f, str) for f in files):
             raise RigDataError(where, "not a list of file names", key=f"[identification] {role}",
                                expected='a list such as ["identification/rbs_1.csv"]')
         listing += [("identification", role, name) for name in files]
-    experiments = document.get("experiments", {})
-    if not isinstance(experiments, dict):
-        raise RigDataError(where, "[experiments] is not a table", key="experiments")
-    for scenario, name in experiments.items():
-        if scenario == "description":
-            continue
-        if scenario not in EXPERIMENT_SCENARIOS:
-            hint = choices.closest(scenario, tuple(EXPERIMENT_SCENARIOS))
-            raise RigDataError(where, "unknown experiment" + (f"; did you mean '{hint}'?" if hint
-                                                              else ""),
-                               key=f"[experiments] {scenario}",
-                               expected="one of " + ", ".join(EXPERIMENT_SCENARIOS))
+    for scenario, name in _listing_entries(document, "experiments", EXPERIMENT_SCENARIOS, where,
+                                           "unknown experiment",
+                                           "one of " + ", ".join(EXPERIMENT_SCENARIOS)):
         if not isinstance(name, str):
             raise RigDataError(where, "not a file name", key=f"[experiments] {scenario}",
                                expected='a file name such as "experiments/step.csv"')
