@@ -35,7 +35,7 @@ import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Callable, NamedTuple
 
 import control
 import numpy as np
@@ -982,6 +982,52 @@ def robust_performance(p: ForcePlantParameters, uncertainty: Uncertainty,
 
 # --- brute force, for the cross-check -------------------------------------------------------
 
+def brute_force_samples(levels: int) -> np.ndarray:
+    """The perturbations the brute-force levels try: the box's vertices and a grid of ``levels``
+    points per axis (:func:`box_samples`), each once.
+
+    Parameters
+    ----------
+    levels : int
+        Points per axis of the grid, besides the vertices.
+
+    Returns
+    -------
+    numpy.ndarray
+        The distinct normalized perturbations, sorted, shape (S, 3).
+    """
+    return np.unique(np.vstack([box_samples(2), box_samples(levels)]), axis=0)
+
+
+def geometric_bisection(fails: Callable[[float], bool], bracket: tuple[float, float],
+                        iterations: int) -> float:
+    """Bisection on a scale at the geometric mean of its bracket: each step keeps the half in
+    which ``fails`` changes from false (low end) to true (high end).
+
+    Parameters
+    ----------
+    fails : callable
+        ``fails(scale)``: whether the test fails at ``scale``.
+    bracket : tuple of float
+        The scales (low, high) the bisection starts from.
+    iterations : int
+        Bisection steps.
+
+    Returns
+    -------
+    float
+        The upper end of the final bracket.
+    """
+    low, high = bracket
+    for _ in range(iterations):
+        middle = math.sqrt(low * high)
+        if fails(middle):
+            high = middle
+        else:
+            low = middle
+    return high
+
+
 def brute_force_stability_level(p: ForcePlantParameters, uncertainty: Uncertainty,
                                 controller: control.LTI, levels: int = 9,
                                 bracket: tuple[float, float] = (0.1, 100.0),
@@ -1015,16 +1061,14 @@ def brute_force_stability_level(p: ForcePlantParameters, uncertainty: Uncertaint
         The destabilizing sample, scaled by ``scale``, shape (3,); NaN when ``scale`` is
         ``inf``.
     """
-    samples = np.unique(np.vstack([box_samples(2), box_samples(levels)]), axis=0)
-    low, high = bracket
-    if np.all(largest_real_part(p, uncertainty, controller, high * samples) < 0):
+    samples = brute_force_samples(levels)
+    if np.all(largest_real_part(p, uncertainty, controller, bracket[1] * samples) < 0):
         return math.inf, np.full(3, np.nan)
-    for _ in range(iterations):
-        middle = math.sqrt(low * high)
-        if np.any(largest_real_part(p, uncertainty, controller, middle * samples) >= 0):
-            high = middle
-        else:
-            low = middle
+
+    def unstable(scale: float) -> bool:
+        return bool(np.any(largest_real_part(p, uncertainty, controller, scale * samples) >= 0))
+
+    high = geometric_bisection(unstable, bracket, iterations)
     worst = samples[int(np.argmax(largest_real_part(p, uncertainty, controller, high * samples)))]
     return high, high * worst
 
@@ -1050,16 +1094,13 @@ def brute_force_performance_level(n: np.ndarray, levels: int = 7,
     float
         s, the upper end of the final bracket (``bracket[1]`` if the norm stays below 1/s).
     """
-    samples = np.unique(np.vstack([box_samples(2), box_samples(levels)]), axis=0)
-    low, high = bracket
-    for _ in range(iterations):
-        middle = math.sqrt(low * high)
-        gain, _ = worst_case_gain(n, middle, samples)
-        if np.max(gain) * middle >= 1.0:
-            high = middle
-        else:
-            low = middle
-    return high
+    samples = brute_force_samples(levels)
+
+    def fails(scale: float) -> bool:
+        gain, _ = worst_case_gain(n, scale, samples)
+        return bool(np.max(gain) * scale >= 1.0)
+
+    return geometric_bisection(fails, bracket, iterations)
 
 
 @dataclass(frozen=True)
