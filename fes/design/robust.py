@@ -35,6 +35,7 @@ import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
+from typing import Callable, NamedTuple
 
 import control
 import numpy as np
@@ -152,6 +153,52 @@ def uncertain_plant(p: ForcePlantParameters, uncertainty: Uncertainty) -> contro
     return control.ss(a, bm, cm, dm)
 
 
+class ParametricLoop(NamedTuple):
+    """The uncertain plant closed by K at each frequency (:func:`parametric_loop`)."""
+
+    k: np.ndarray
+    s: np.ndarray
+    g_zu: np.ndarray
+    g_yw: np.ndarray
+    g_yu: np.ndarray
+    u_w: np.ndarray
+    m: np.ndarray
+
+
+def parametric_loop(p: ForcePlantParameters, uncertainty: Uncertainty, controller: control.LTI,
+                    omega: np.ndarray) -> ParametricLoop:
+    """The loop of :func:`uncertain_plant` closed by K in unity feedback, at each frequency: the
+    maps that :func:`interconnection` and :func:`interconnection_with_input_uncertainty` are
+    built from.
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The parametric uncertainty (relative uncertainty of kt, B and k).
+    controller : control.LTI
+        K, single-input single-output, in unity feedback.
+    omega : numpy.ndarray
+        The frequencies, rad/s, a float array of shape (F,).
+
+    Returns
+    -------
+    ParametricLoop
+        ``k``, K(j omega), shape (F,); ``s``, S = 1 / (1 + G_yu K), shape (F,); the plant's
+        blocks ``g_zu`` (F, 3) from the current to ``[z_kt, z_B, z_k]``, ``g_yw`` (F, 3) from
+        ``[w_kt, w_B, w_k]`` to the force and ``g_yu`` (F,) from the current to the force;
+        ``u_w``, the map -S K G_yw from the perturbation inputs to the current, shape (F, 3);
+        and ``m``, M = N11 = G_zw + G_zu u_w, shape (F, 3, 3).
+    """
+    g = freq.frequency_response(uncertain_plant(p, uncertainty), omega)
+    k = freq.siso_response(controller, omega)
+    g_zw, g_zu, g_yw, g_yu = g[:, :3, :3], g[:, :3, 3], g[:, 3, :3], g[:, 3, 3]
+    s = 1.0 / (1.0 + g_yu * k)
+    u_w = -(s * k)[:, None] * g_yw
+    return ParametricLoop(k, s, g_zu, g_yw, g_yu, u_w, g_zw + g_zu[:, :, None] * u_w[:, None, :])
+
+
 def interconnection(p: ForcePlantParameters, uncertainty: Uncertainty, controller: control.LTI,
                     weights: Weights, omega_rad_s: ArrayLike) -> np.ndarray:
     """N(j omega) of eq. (4.41), shape (frequencies, 6, 4).
@@ -178,18 +225,14 @@ def interconnection(p: ForcePlantParameters, uncertainty: Uncertainty, controlle
         N(j omega), complex, shape (frequencies, 6, 4).
     """
     omega = np.asarray(omega_rad_s, dtype=float)
-    g = freq.frequency_response(uncertain_plant(p, uncertainty), omega)
-    k = freq.siso_response(controller, omega)
+    k, s, g_zu, g_yw, g_yu, u_w, m = parametric_loop(p, uncertainty, controller, omega)
     w1, w2, w3 = (freq.siso_response(w, omega) for w in (weights.W1, weights.W2, weights.W3))
-    g_zw, g_zu, g_yw, g_yu = g[:, :3, :3], g[:, :3, 3], g[:, 3, :3], g[:, 3, 3]
-    s = 1.0 / (1.0 + g_yu * k)
-    u_w = -(s * k)[:, None] * g_yw
     u_r = s * k
     y_w = s[:, None] * g_yw
     y_r = g_yu * s * k
     e_w, e_r = -y_w, 1.0 - y_r
     n = np.empty((omega.size, 6, 4), dtype=complex)
-    n[:, :3, :3] = g_zw + g_zu[:, :, None] * u_w[:, None, :]
+    n[:, :3, :3] = m
     n[:, :3, 3] = g_zu * u_r[:, None]
     n[:, 3, :3], n[:, 3, 3] = w1[:, None] * e_w, w1 * e_r
     n[:, 4, :3], n[:, 4, 3] = w2[:, None] * u_w, w2 * u_r
@@ -939,6 +982,52 @@ def robust_performance(p: ForcePlantParameters, uncertainty: Uncertainty,
 
 # --- brute force, for the cross-check -------------------------------------------------------
 
+def brute_force_samples(levels: int) -> np.ndarray:
+    """The perturbations the brute-force levels try: the box's vertices and a grid of ``levels``
+    points per axis (:func:`box_samples`), each once.
+
+    Parameters
+    ----------
+    levels : int
+        Points per axis of the grid, besides the vertices.
+
+    Returns
+    -------
+    numpy.ndarray
+        The distinct normalized perturbations, sorted, shape (S, 3).
+    """
+    return np.unique(np.vstack([box_samples(2), box_samples(levels)]), axis=0)
+
+
+def geometric_bisection(fails: Callable[[float], bool], bracket: tuple[float, float],
+                        iterations: int) -> float:
+    """Bisection on a scale at the geometric mean of its bracket: each step keeps the half in
+    which ``fails`` changes from false (low end) to true (high end).
+
+    Parameters
+    ----------
+    fails : callable
+        ``fails(scale)``: whether the test fails at ``scale``.
+    bracket : tuple of float
+        The scales (low, high) the bisection starts from.
+    iterations : int
+        Bisection steps.
+
+    Returns
+    -------
+    float
+        The upper end of the final bracket.
+    """
+    low, high = bracket
+    for _ in range(iterations):
+        middle = math.sqrt(low * high)
+        if fails(middle):
+            high = middle
+        else:
+            low = middle
+    return high
+
+
 def brute_force_stability_level(p: ForcePlantParameters, uncertainty: Uncertainty,
                                 controller: control.LTI, levels: int = 9,
                                 bracket: tuple[float, float] = (0.1, 100.0),
@@ -972,16 +1061,14 @@ def brute_force_stability_level(p: ForcePlantParameters, uncertainty: Uncertaint
         The destabilizing sample, scaled by ``scale``, shape (3,); NaN when ``scale`` is
         ``inf``.
     """
-    samples = np.unique(np.vstack([box_samples(2), box_samples(levels)]), axis=0)
-    low, high = bracket
-    if np.all(largest_real_part(p, uncertainty, controller, high * samples) < 0):
+    samples = brute_force_samples(levels)
+    if np.all(largest_real_part(p, uncertainty, controller, bracket[1] * samples) < 0):
         return math.inf, np.full(3, np.nan)
-    for _ in range(iterations):
-        middle = math.sqrt(low * high)
-        if np.any(largest_real_part(p, uncertainty, controller, middle * samples) >= 0):
-            high = middle
-        else:
-            low = middle
+
+    def unstable(scale: float) -> bool:
+        return bool(np.any(largest_real_part(p, uncertainty, controller, scale * samples) >= 0))
+
+    high = geometric_bisection(unstable, bracket, iterations)
     worst = samples[int(np.argmax(largest_real_part(p, uncertainty, controller, high * samples)))]
     return high, high * worst
 
@@ -1007,16 +1094,13 @@ def brute_force_performance_level(n: np.ndarray, levels: int = 7,
     float
         s, the upper end of the final bracket (``bracket[1]`` if the norm stays below 1/s).
     """
-    samples = np.unique(np.vstack([box_samples(2), box_samples(levels)]), axis=0)
-    low, high = bracket
-    for _ in range(iterations):
-        middle = math.sqrt(low * high)
-        gain, _ = worst_case_gain(n, middle, samples)
-        if np.max(gain) * middle >= 1.0:
-            high = middle
-        else:
-            low = middle
-    return high
+    samples = brute_force_samples(levels)
+
+    def fails(scale: float) -> bool:
+        gain, _ = worst_case_gain(n, scale, samples)
+        return bool(np.max(gain) * scale >= 1.0)
+
+    return geometric_bisection(fails, bracket, iterations)
 
 
 @dataclass(frozen=True)
@@ -1140,18 +1224,14 @@ def interconnection_with_input_uncertainty(p: ForcePlantParameters, uncertainty:
         M(j omega), complex, shape (frequencies, 4, 4).
     """
     omega = np.asarray(omega_rad_s, dtype=float)
-    g = freq.frequency_response(uncertain_plant(p, uncertainty), omega)
-    k = freq.siso_response(controller, omega)
+    loop = parametric_loop(p, uncertainty, controller, omega)
     w_i = (freq.siso_response(input_weight, omega) if isinstance(input_weight, control.LTI)
            else np.broadcast_to(np.asarray(input_weight, dtype=complex), omega.shape))
-    g_zw, g_zu, g_yw, g_yu = g[:, :3, :3], g[:, :3, 3], g[:, 3, :3], g[:, 3, 3]
-    s = 1.0 / (1.0 + g_yu * k)
-    u_w = -(s * k)[:, None] * g_yw
     m = np.empty((omega.size, 4, 4), dtype=complex)
-    m[:, :3, :3] = g_zw + g_zu[:, :, None] * u_w[:, None, :]
-    m[:, :3, 3] = g_zu * (w_i * s)[:, None]
-    m[:, 3, :3] = u_w
-    m[:, 3, 3] = -(g_yu * k * s) * w_i
+    m[:, :3, :3] = loop.m
+    m[:, :3, 3] = loop.g_zu * (w_i * loop.s)[:, None]
+    m[:, 3, :3] = loop.u_w
+    m[:, 3, 3] = -(loop.g_yu * loop.k * loop.s) * w_i
     return m
 
 
