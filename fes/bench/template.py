@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from fes.folder import choices
+from fes.folder import choices, requirements
 from fes.folder.data import EXPERIMENT_SCENARIOS, PLACEHOLDER
 from fes.folder.params import RIG_KEYS
 
@@ -90,11 +90,7 @@ def template_rig_toml(name: str) -> str:
         "",
         "# Your requirements (thesis section 3.1.2 until you give your own):",
         "# [requirements]",
-        "# force_at_max_speed_N = 1000.0",
-        "# max_force_error_N = 150.0",
-        "# bandwidth_Hz = 10.0",
-        "# bandwidth_amplitude_N = 100.0",
-        "# steady_state_error_N = 20.0",
+        *(f"# {line}" for line in requirements.toml_lines(requirements.thesis_requirements())),
         "",
         "# Your target's own CSV export: its delimiter, decimal mark, headers and units. Leave",
         "# these out for logs that already follow the contract (comma-separated, columns named",

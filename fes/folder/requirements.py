@@ -84,6 +84,30 @@ def thesis_requirements() -> Requirements:
     )
 
 
+def toml_lines(requirements: Requirements) -> list[str]:
+    """The ``[requirements]`` lines of ``rig.toml`` that state ``requirements``.
+
+    Parameters
+    ----------
+    requirements : Requirements
+        The requirements (:func:`thesis_requirements` for the thesis's).
+
+    Returns
+    -------
+    list of str
+        ``key = value`` lines, the bandwidth test's amplitude after the bandwidth.
+
+    >>> toml_lines(thesis_requirements())[2:4]
+    ['bandwidth_Hz = 10.0', 'bandwidth_amplitude_N = 100.0']
+    """
+    lines = []
+    for item in requirements.items:
+        lines.append(f"{item.key} = {item.bound!r}")
+        if item is requirements.bandwidth:
+            lines.append(f"bandwidth_amplitude_N = {requirements.bandwidth_amplitude_N!r}")
+    return lines
+
+
 KEYS = ("description", "force_at_max_speed_N", "max_force_error_N", "bandwidth_Hz",
         "steady_state_error_N", "bandwidth_amplitude_N")
 """The keys ``[requirements]`` may have."""
