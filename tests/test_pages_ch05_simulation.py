@@ -161,7 +161,7 @@ def test_claims_table_and_check(rig, result):
     ledger = pipeline.ledger(rig, ("sim",))
     ids = page.claim_ids()
     assert ids and all(i.startswith(("sim.", "req.")) for i in ids)
-    table = page.claims_table(ledger)
+    table = page.claims_table(ledger, ids)
     assert isinstance(table, pd.DataFrame) and set(table.index) <= set(ids)
     check = Checks()
     page.check_claims(check, ledger, result)

@@ -253,7 +253,7 @@ def check_step(check: Checks, step: StepReading, is_reference: bool) -> None:
         check.that(abs(error - step.steady_state_predicted_N)
                    < STEP_PREDICTION_TOLERANCE * error,
                    "the simulated steady-state error before the move is the design's "
-                   "1000 |S(0)| to within 5 %")
+                   f"1000 |S(0)| to within {100 * STEP_PREDICTION_TOLERANCE:g} %")
 
 
 def noise_band_N(result: scenarios.Simulations) -> float:
@@ -825,31 +825,37 @@ def bandwidth_values(rig: DataFolder, result: scenarios.Simulations) -> dict[str
     }
 
 
-def claim_ids() -> list[str]:
-    """The claims of this section: the simulations' and the requirements'.
+def claim_ids(prefixes: tuple[str, ...] = ("sim.", "req.")) -> list[str]:
+    """The claims of a section, by the start of their ids.
+
+    Parameters
+    ----------
+    prefixes : tuple of str, optional
+        The ids' starts (default: this section's, the simulations' and the requirements').
 
     Returns
     -------
     list of str
-        Claim ids starting ``sim.`` or ``req.``, in the registry's order.
+        The claim ids, in the registry's order.
     """
-    return [c.id for c in claims.CLAIMS if c.id.startswith(("sim.", "req."))]
+    return [c.id for c in claims.CLAIMS if c.id.startswith(prefixes)]
 
 
-def claims_table(ledger: claims.Ledger) -> pd.DataFrame:
-    """The ledger's rows of this section's claims.
+def claims_table(ledger: claims.Ledger, ids: list[str]) -> pd.DataFrame:
+    """The ledger's rows of some claims, as the ledger page shows them.
 
     Parameters
     ----------
     ledger : claims.Ledger
-        The ledger of the ``sim`` values.
+        A ledger holding the claims.
+    ids : list of str
+        The claims (:func:`claim_ids`).
 
     Returns
     -------
     pandas.DataFrame
-        The display rows of :func:`claim_ids`, by claim.
+        Their display rows, by claim.
     """
-    ids = claim_ids()
     return pd.DataFrame([row for row in ledger.display_rows()
                          if row["claim"] in ids]).set_index("claim")
 
