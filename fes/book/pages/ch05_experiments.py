@@ -81,12 +81,13 @@ def logs_note(rig: DataFolder) -> str:
     if all(log.synthetic for log in logs.values()):
         return ("**These experiments are synthetic.** "
                 + ("The thesis's measurements were not published. " if rig.is_reference else "")
-                + "The logs read here come from the **virtual rig** (`fes.rig.coupled_experiment`): "
-                "the coupled bench with the identified truth, plus Coulomb friction on both motors, "
-                "current drivers of finite bandwidth with limits, one sample of delay between "
-                "controller and drivers, load-cell noise and the position encoder's counts. The "
-                "controller is ours, designed from the folder's identification logs. Each log's "
-                "header gives the command and the random stream.")
+                + "The logs read here come from the **virtual rig** "
+                "(`fes.rig.coupled_experiment`): the coupled bench with the identified truth, "
+                "plus Coulomb friction on both motors, current drivers of finite bandwidth with "
+                "limits, one sample of delay between controller and drivers, load-cell noise and "
+                "the position encoder's counts. The controller is ours, designed from the "
+                "folder's identification logs. Each log's header gives the command and the "
+                "random stream.")
     return ("**These are the measured logs of this folder's rig** (they are not marked "
             "synthetic). Everything below is read from them and from the rig's own design.")
 
@@ -215,7 +216,8 @@ def disturbance_table(rig: DataFolder) -> pd.DataFrame:
         One row per log with a move (empty without one): when and how far it moved, the
         logged deviation (N) and recovery (s), and the twin's.
     """
-    measured, twins, logs = pipeline.experiments(rig), pipeline.experiment_twins(rig), rig.experiments
+    measured, twins = pipeline.experiments(rig), pipeline.experiment_twins(rig)
+    logs = rig.experiments
     rows = {}
     for name in DISTURBANCE_SCENARIOS:
         if name not in measured.metrics:

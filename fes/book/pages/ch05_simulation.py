@@ -8,7 +8,7 @@ The exercises' answers stay in the notebook; nothing here computes one.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Mapping
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -257,7 +257,8 @@ def check_step(check: Checks, step: StepReading, is_reference: bool) -> None:
 
 
 def noise_band_N(result: scenarios.Simulations) -> float:
-    """Peak to peak of the simulated load-cell noise over the hold (:func:`fes.scenarios.noise_band_N`).
+    """Peak to peak of the simulated load-cell noise over the hold
+    (:func:`fes.scenarios.noise_band_N`).
 
     Parameters
     ----------
@@ -408,7 +409,7 @@ def plot_disturbance(result: scenarios.Simulations):
     return figure
 
 
-def disturbance_table(metrics: dict[str, scenarios.StepMetrics]) -> pd.DataFrame:
+def disturbance_table(metrics: Mapping[str, scenarios.StepMetrics]) -> pd.DataFrame:
     """Largest deviation and recovery of every run (the table of section 5.1).
 
     Parameters
