@@ -261,3 +261,17 @@ def test_feedforward_and_claims(rig, designs):
     assert ids and all(i.startswith(("design.", "ff.")) for i in ids)
     table = page.claims_table(pipeline.ledger(rig, ("model", "design")))
     assert isinstance(table, pd.DataFrame) and set(table.index) <= set(ids)
+
+
+def test_glue_all_glues_each_value_in_order(monkeypatch):
+    glued = []
+    monkeypatch.setattr(page, "glue", lambda name, value: glued.append((name, value)))
+    page.glue_all({"b": 1.0, "a": "text"})
+    assert glued == [("b", 1.0), ("a", "text")]
+
+
+def test_friction_and_tracking(rig, designs, chosen, omega):
+    assert 0 < page.friction_current_A(rig) < 1
+    responses = page.tracking_responses(designs, chosen, omega)
+    assert set(responses) == {"printed", "ours"}
+    assert abs(responses["ours"][0]) == pytest.approx(1.0, abs=0.01)
