@@ -12,14 +12,11 @@ import pytest
 
 matplotlib.use("Agg")
 
-from fes import data, pipeline  # noqa: E402
+from test_pages_ch03_model import figure_texts, ledger, rig  # noqa: E402, F401 (fixtures)
+
+from fes import pipeline  # noqa: E402
 from fes.book.notebook import Checks  # noqa: E402
 from fes.book.pages import ch03_identification as page  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return data.load()
 
 
 @pytest.fixture(scope="module")
@@ -33,24 +30,8 @@ def first_record(rig):
 
 
 @pytest.fixture(scope="module")
-def ledger(rig):
-    return pipeline.ledger(rig, ("model",))
-
-
-@pytest.fixture(scope="module")
 def cost(rig, result, first_record):
     return page.output_error_cost_grid(first_record, result.linear, rig.constants.sample_time_s)
-
-
-def figure_texts(figure) -> set[str]:
-    """Every title, axis label and legend entry of a figure."""
-    texts = set()
-    for axis in figure.axes:
-        texts |= {axis.get_title(), axis.get_xlabel(), axis.get_ylabel()}
-        legend = axis.get_legend()
-        if legend is not None:
-            texts |= {text.get_text() for text in legend.get_texts()}
-    return texts - {""}
 
 
 def test_logs_origin_and_table(rig):

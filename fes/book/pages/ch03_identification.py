@@ -123,12 +123,13 @@ def logs_origin(rig: DataFolder):
     from IPython.display import Markdown
 
     if rig.synthetic and all(log.synthetic for log in rig.identification):
+        reference = rig.is_reference
         origin = (
             "**Where these logs come from.** "
-            + ("The thesis's measurements were never published. " if rig.is_reference else "")
+            + ("The thesis's measurements were never published. " if reference else "")
             + "The logs read here are **synthetic**: the virtual rig `fes.rig` made them. It "
             "simulates the decoupled stage with "
-            + ("the thesis's identified constants" if rig.is_reference else "the truth it was given")
+            + ("the thesis's identified constants" if reference else "the truth it was given")
             + " as its truth, plus Coulomb friction, a current driver of finite bandwidth, an "
             "encoder that counts whole steps, measurement noise and end stops. Each file's header "
             "gives the command and the seed.")
