@@ -42,6 +42,14 @@ def test_logs_origin_and_table(rig):
     assert table["made by"].str.len().min() > 0  # the virtual rig names its command
 
 
+def test_logs_origin_says_measured_or_none():
+    measured = SimpleNamespace(synthetic=False, is_reference=False,
+                               identification=(SimpleNamespace(synthetic=False),))
+    assert "measured logs of this folder" in page.logs_origin(measured).data
+    empty = SimpleNamespace(synthetic=False, is_reference=False, identification=())
+    assert page.logs_origin(empty).data.startswith("**No identification logs")
+
+
 def test_input_candidates(rig):
     time_s, candidates = page.input_candidates(rig.constants.sample_rate_Hz)
     assert list(candidates) == ["impulse", "step", "sine, 10 Hz", "white noise", "RBS, 0-50 Hz"]
@@ -203,6 +211,7 @@ def test_check_wandering_fails_on_a_wrong_study():
     page.check_wandering(check, right)
     assert check.failures == []
     assert page.wandering_glues(right)["wander_rms"] == 0.02
+    assert list(page.wandering_table(right)["VAF % record 2, linear"]) == [99.99, 80.0]
     spoiled_nothing = (right[0], fake_study(0.02, 97.0, 97.0, truth, 1.1 * truth))
     page.check_wandering(check, spoiled_nothing)
     assert len(check.failures) == 3
