@@ -247,3 +247,18 @@ def test_glue_values_glues_each(monkeypatch):
     monkeypatch.setattr(notebook, "glue", lambda name, value: glued.__setitem__(name, value))
     page.glue_values({"a": 1.0, "b": "text"})
     assert glued == {"a": 1.0, "b": "text"}
+
+
+def test_the_vaf_reading_follows_the_ledger(ledger):
+    """The 'cleaner than a real bench' paragraph only where our VAF is above the thesis's, the
+    'differs' only where the ledger records one."""
+    text = page.vaf_reading(ledger, synthetic=True)
+    found = next(r for r in ledger.results if r.claim.id == "ident.vaf")
+    assert ("cleaner than a real bench" in text) == (found.ours > page.thesis_vaf_pct())
+    assert ("`differs`" in text) == (found.outcome == "differs" and found.ours > page.thesis_vaf_pct())
+    lower = dataclasses.replace(found, ours=page.thesis_vaf_pct() - 1.0)
+    other = dataclasses.replace(ledger, results=(lower,))
+    assert "no more than" in page.vaf_reading(other, synthetic=True)
+    assert page.vaf_reading(ledger, synthetic=False).startswith("These are measured logs")
+    missing = dataclasses.replace(ledger, results=())
+    assert page.vaf_reading(missing, synthetic=True) == ""

@@ -17,6 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from fes import data, pipeline, synthesis  # noqa: E402
 from fes.book.notebook import Checks  # noqa: E402
+from fes.book import lessons  # noqa: E402
 from fes.book.pages import ch04_design as page  # noqa: E402
 
 
@@ -134,7 +135,7 @@ def test_cancellation(cancelled, designs):
 
 def test_disturbance_and_remedy(rig, disturbance, cancelled, designs):
     found = page.disturbance_values(rig, disturbance, cancelled)
-    assert page.REFERENCE_DISTURBANCE_PEAK_N_PER_A[0] < found["sp_peak"] < page.REFERENCE_DISTURBANCE_PEAK_N_PER_A[1]
+    assert lessons.problem("design.disturbance.peak_N_per_A", found["sp_peak"]) is None
     assert found["wrong_answer_words"] == "barely changes" and found["remedy_weight_mA"] == 10.0
     assert "±" in found["wrong_cl_pole"]
     text = page.remedy_text(rig, disturbance, designs.optimal.gamma)
@@ -172,9 +173,11 @@ def test_prefilter_and_bandwidths(designs, chosen, omega, bandwidth_rows):
     assert found["closed_rate_with_f"] < found["closed_rate_without_f"]
     assert list(page.bandwidth_table(bandwidth_rows).index) == list(page.DESIGN_NAMES)
     low, high = page.tracking_plateau_dB(designs, chosen, omega)
-    assert page.PLATEAU_BAND_dB[0] < low <= high < page.PLATEAU_BAND_dB[1]
+    assert lessons.problem("design.tracking.plateau_low_dB", low) is None
+    assert lessons.problem("design.tracking.plateau_high_dB", high) is None
+    assert low < page.HALF_POWER_DB < high
     values = page.bandwidth_values(designs, chosen, omega, bandwidth_rows)
-    assert values["prefilter_bw"] == pytest.approx(page.REFERENCE_PREFILTER_BANDWIDTH_Hz, abs=0.05)
+    assert lessons.problem("design.prefilter.bandwidth_Hz", values["prefilter_bw"]) is None
 
 
 def test_nine_maps_and_optimal(rig, designs, chosen, omega, bandwidth_rows):

@@ -13,6 +13,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from fes import data, pipeline  # noqa: E402
+from fes.book import lessons  # noqa: E402
 from fes.book.notebook import Checks  # noqa: E402
 from fes.book.pages import ch04_robustness as page  # noqa: E402
 
@@ -208,7 +209,7 @@ def test_friction_damping_values(rig, ours):
 
 def test_sampled_delays(delays, ours):
     assert list(delays.rows) == list(range(page.SWEPT_SAMPLES))
-    assert delays.survived == page.REFERENCE_SAMPLES_SURVIVED
+    assert lessons.problem("robust.delay.samples_survived", delays.survived) is None
     assert delays.failed == delays.survived + 1 and delays.shown == delays.survived
     assert type(page.sampled_delay_table(delays)).__name__ == "Styler"
     values = page.sampled_delay_values(delays, ours[2])

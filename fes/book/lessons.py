@@ -53,6 +53,25 @@ LESSONS = (
     Lesson("reconstruction.zero_imag_rad_s", "imaginary part of that zero pair, rad/s", "direct"),
     Lesson("reconstruction.stiffness_product_N_m", "k l^2 read off that zero pair, "
            "omega_n^2 = k l^2 / (4 pi^2 J) with the thesis's J, N m", "direct"),
+    Lesson("design.disturbance.peak_N_per_A", "peak of |S P| of our loop, the force per unit "
+           "of current disturbance at the plant input, N/A", "fitted"),
+    Lesson("design.disturbance.peak_rad_s", "frequency of that peak, rad/s", "fitted"),
+    Lesson("design.disturbance.step_peak_N", "largest force answer of our loop to a 1 A current "
+           "step at the plant input, N", "fitted"),
+    Lesson("design.tracking.plateau_low_dB", "lowest |F T| of our loop from 10 to 30 Hz, dB",
+           "fitted"),
+    Lesson("design.tracking.plateau_high_dB", "highest |F T| of our loop from 10 to 30 Hz, dB",
+           "fitted"),
+    Lesson("design.prefilter.bandwidth_Hz", "-3 dB frequency of the prefilter F alone, Hz",
+           "direct"),
+    Lesson("robust.delay.samples_survived", "samples of computation delay the sampled loop of "
+           "our controller survives", "direct"),
+    Lesson("robust.delay.parametric_margin_pct", "robust-stability margin to the parameters "
+           "alone on the delay study's grid, %", "mu"),
+    Lesson("robust.delay.exact_delay_margin_pct", "1 / ||l_I T||, the margin to the exact "
+           "delay cover alone, %", "mu"),
+    Lesson("robust.delay.exact_joint_margin_pct", "margin to the parameters and the exact delay "
+           "cover together, %", "mu"),
 )
 """Every pinned lesson value."""
 
@@ -87,6 +106,31 @@ def values(rig: DataFolder) -> dict[str, float]:
         "reconstruction.zero_imag_rad_s": float(zero.imag),
         "reconstruction.stiffness_product_N_m": reconstruction.stiffness_product_N_m(
             zero, pipeline.plants(rig).thesis.inertia_kg_m2),
+    } | _page_values(rig)
+
+
+def _page_values(rig: DataFolder) -> dict[str, float]:
+    """The lesson values that chapter 4's and section 4.7's pages compute (fes.book.pages)."""
+    from fes.book.pages import ch04_design, ch04_robustness
+    from fes.design import synthesis
+
+    designs, chosen = pipeline.designs(rig), rig.design.weights()
+    omega = synthesis.analysis_grid()
+    nominal = ch04_design.disturbance_study(rig, designs, chosen).nominal
+    low_dB, high_dB = ch04_design.tracking_plateau_dB(designs, chosen, omega)
+    delay = pipeline.delay_study(rig)
+    delays = ch04_robustness.sampled_delays(designs, rig.constants.sample_time_s)
+    return {
+        "design.disturbance.peak_N_per_A": nominal.peak_N_per_A,
+        "design.disturbance.peak_rad_s": nominal.peak_frequency_rad_s,
+        "design.disturbance.step_peak_N": nominal.step_peak_N,
+        "design.tracking.plateau_low_dB": low_dB,
+        "design.tracking.plateau_high_dB": high_dB,
+        "design.prefilter.bandwidth_Hz": ch04_design.bandwidths(designs, omega)["ours"].prefilter_Hz,
+        "robust.delay.samples_survived": float(delays.survived),
+        "robust.delay.parametric_margin_pct": delay.first_order.margin_pct("parametric"),
+        "robust.delay.exact_delay_margin_pct": delay.exact.margin_pct("delay"),
+        "robust.delay.exact_joint_margin_pct": delay.exact.margin_pct("both"),
     }
 
 

@@ -1069,3 +1069,42 @@ def glue_values(values: Mapping[str, object]) -> None:
 
     for name, value in values.items():
         glue(name, value)
+
+
+def vaf_reading(ledger, synthetic: bool) -> str:
+    """The paragraph after the VAF figure, chosen from the ledger's ``ident.vaf`` comparison.
+
+    A synthetic rig's linear model explaining more of the variance than the thesis's did of its
+    bench is what makes "the virtual rig is cleaner than a real bench" true; the ``differs`` is
+    named only when the ledger records one.
+
+    Parameters
+    ----------
+    ledger : fes.ledger.claims.Ledger
+        The data folder's ledger (``pipeline.ledger(rig)``).
+    synthetic : bool
+        Whether the logs are the virtual rig's (``rig.synthetic``).
+
+    Returns
+    -------
+    str
+        One paragraph of Markdown; empty when the ledger has no value of ``ident.vaf``.
+    """
+    if not synthetic:
+        return ("These are measured logs: what the model leaves unexplained is what your rig has "
+                "beyond a linear stage with constant friction (friction that varies with "
+                "position, compliance in the couplings, the driver's own dynamics).")
+    found = [result for result in ledger.results if result.claim.id == "ident.vaf"]
+    if not found or found[0].ours is None or not np.isfinite(found[0].ours):
+        return ""
+    ours, thesis = float(found[0].ours), thesis_vaf_pct()
+    if ours <= thesis:
+        return (f"On this synthetic rig the linear model accounts for {ours:.1f} % of the "
+                f"variance, no more than the {thesis:.1f} % of the thesis's bench: the virtual "
+                "rig's imperfections are as hard for the model as the bench's were.")
+    return ("The virtual rig is cleaner than a real bench: its only departures from the model are "
+            "a constant friction, a fast driver, the encoder's counts and a little noise. The "
+            "thesis's rig evidently had more that the model does not capture, such as friction "
+            "that varies with position and temperature or compliance in the couplings"
+            + (". That gap is recorded in the ledger as a `differs`."
+               if found[0].outcome == "differs" else "."))

@@ -11,6 +11,7 @@ figures. The exercise solutions stay in the notebook.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Mapping
 
@@ -78,15 +79,6 @@ REMEDY_STEP_SHARE = 0.5
 REMEDY_MOVES_POLE_GAP = 0.5
 """The remedy's closed-loop pair sits more than this relative gap from the plant pole."""
 
-REFERENCE_DISTURBANCE_PEAK_N_PER_A = (400.0, 520.0)
-"""Range of the peak of |S P| of our design on the reference data, N/A (wanted lesson pin)."""
-
-REFERENCE_DISTURBANCE_PEAK_RAD_S = (45.0, 60.0)
-"""Range of the frequency of that peak on the reference data, rad/s (wanted lesson pin)."""
-
-REFERENCE_DISTURBANCE_STEP_PEAK_N = (120.0, 160.0)
-"""Range of the peak answer to a 1 A current step on the reference data, N (wanted lesson pin)."""
-
 RUNAWAY_POLE_RAD_S = -1e7
 """Within a millionth of the optimum the central controller has a pole beyond this: no sampled
 implementation could realise it."""
@@ -122,21 +114,15 @@ STACKED_PEAK_TOLERANCE = 1e-3
 HEADROOM_dB = 0.3
 """No single weighted map comes closer than this to the stacked peak, dB."""
 
-REFERENCE_STACK_PEAK_RAD_S = (80.0, 150.0)
-"""Range of the frequency of the stacked cost's peak on the reference data, rad/s (wanted pin)."""
+NEAR_CROSSOVER_FACTOR = 3.0
+"""'Near the crossover': within this factor of the gain crossover, either way (the stacked cost
+is flat below its peak, so its peak's grid frequency is not pinned)."""
 
-PLATEAU_BAND_dB = (-3.6, -2.6)
-"""Range in which |F T| of our design stays from 10 to 30 Hz on the reference data: a plateau at
-the -3 dB line (wanted lesson pins for its two ends)."""
+HALF_POWER_DB = -10.0 * math.log10(2.0)
+"""The -3 dB line, dB."""
 
 PLATEAU_BAND_Hz = (10.0, 30.0)
 """The band of that plateau, Hz."""
-
-REFERENCE_PREFILTER_BANDWIDTH_Hz = 7.7
-"""-3 dB point of the prefilter of eq. 4.30 alone, Hz (wanted lesson pin)."""
-
-PREFILTER_BANDWIDTH_TOLERANCE_Hz = 0.05
-"""Tolerance on that value, Hz."""
 
 # --- the specifications of "Weights from specifications" --------------------------------------
 
@@ -1114,10 +1100,6 @@ def remedy_text(rig: DataFolder, study: DisturbanceStudy, optimal_gamma: float) 
            "imaginary axis."))
 
 
-def _within(value: float, bounds: tuple[float, float]) -> bool:
-    return bounds[0] < value < bounds[1]
-
-
 def check_cancellation(check: Checks, rig: DataFolder, designs, cancelled: CancellationStudy,
                        study: DisturbanceStudy) -> None:
     """The lesson of *The resonance is cancelled, not damped*, on the reference data: the
@@ -1150,11 +1132,9 @@ def check_cancellation(check: Checks, rig: DataFolder, designs, cancelled: Cance
                "controller's nearly")
     check.that(np.nanmax(gaps) < CANCELLED_GAP and np.isfinite(gaps).sum() >= GAMMAS_THAT_MUST_SOLVE,
                "the central controller cancels the resonance at every bound tried")
-    check.that(_within(nominal.peak_N_per_A, REFERENCE_DISTURBANCE_PEAK_N_PER_A)
-               and _within(nominal.peak_frequency_rad_s, REFERENCE_DISTURBANCE_PEAK_RAD_S),
-               "the current disturbance's gain peaks at the resonance with the size the prose says")
-    check.that(_within(nominal.step_peak_N, REFERENCE_DISTURBANCE_STEP_PEAK_N),
-               "a 1 A current step rings with the peak the prose says")
+    check.pinned("design.disturbance.peak_N_per_A", nominal.peak_N_per_A)
+    check.pinned("design.disturbance.peak_rad_s", nominal.peak_frequency_rad_s)
+    check.pinned("design.disturbance.step_peak_N", nominal.step_peak_N)
     check.that(wrong_pair.zero_gap > INEXACT_CANCELLATION_GAP,
                "with B halved the controller zero is more than 5 % from the true plant pole")
     check.that(wrong_pair.pinned_gap < PINNED_SHARE * wrong_pair.closed_loop_gap,
@@ -2312,14 +2292,16 @@ def check_stacked_and_bandwidths(check: Checks, rig: DataFolder, designs,
     low_dB, high_dB = tracking_plateau_dB(designs, chosen, omega)
     check.that(min(stacked.headroom_dB().values()) > HEADROOM_dB,
                "no single weighted map touches the stacked peak")
-    check.that(_within(float(omega[stacked.peak_index]), REFERENCE_STACK_PEAK_RAD_S),
+    crossover = ours.analysis.margins.gain_crossover_rad_s
+    check.that(crossover / NEAR_CROSSOVER_FACTOR < float(omega[stacked.peak_index])
+               < crossover * NEAR_CROSSOVER_FACTOR,
                "the stacked cost peaks near the crossover, where the prose says")
-    check.that(PLATEAU_BAND_dB[0] < low_dB and high_dB < PLATEAU_BAND_dB[1],
-               "from 10 to 30 Hz |F T| of our design stays on a plateau at the -3 dB line")
+    check.pinned("design.tracking.plateau_low_dB", low_dB)
+    check.pinned("design.tracking.plateau_high_dB", high_dB)
+    check.that(low_dB < HALF_POWER_DB < high_dB,
+               "from 10 to 30 Hz |F T| of our design stays on a plateau across the -3 dB line")
     check.that(rows["optimal"].sensitivity_Hz > rows["ours"].sensitivity_Hz,
                "the optimal controller reduces the error over a wider band than ours")
     check.that(rows["optimal"].tracking_Hz < rows["ours"].tracking_Hz,
                "the optimal controller's -3 dB point of |F T| is nevertheless lower than ours")
-    check.that(abs(rows["ours"].prefilter_Hz - REFERENCE_PREFILTER_BANDWIDTH_Hz)
-               < PREFILTER_BANDWIDTH_TOLERANCE_Hz,
-               "the prefilter alone is 3 dB down at 7.7 Hz")
+    check.pinned("design.prefilter.bandwidth_Hz", rows["ours"].prefilter_Hz)

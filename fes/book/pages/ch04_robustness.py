@@ -80,16 +80,6 @@ AXIS_POLE_TOLERANCE = 1e-6
 """A destabilized pole lies on the imaginary axis when its real part is below this fraction of
 its modulus."""
 
-SEVERAL_HUNDRED_PCT = 500.0
-"""The lesson's "several hundred per cent" of parametric margin, on the reference data."""
-
-JOINT_MARGIN_CEILING_PCT = 250.0
-"""On the reference data the joint margin with the exact cover stays below 250 %: the delay takes
-most of the parametric margin away."""
-
-REFERENCE_SAMPLES_SURVIVED = 2
-"""Samples of computation delay the reference loop survives (a wanted lesson pin)."""
-
 DELAY_MARGIN_SLACK_SAMPLES = 0.5
 """The hold's half sample: the continuous delay margin lies more than half a sample above the
 survived computation delay and less than one and a half above it."""
@@ -1152,7 +1142,7 @@ def check_delay(check: Checks, delay: robust.DelayStudy, delays: SampledDelays,
                 is_reference: bool) -> None:
     """The covers and margins of the delay section: the first-order cover lies above the exact
     error and touches it, the exact cover gives larger margins, the parameters lower the delay's;
-    on the reference data, the sampled loop survives :data:`REFERENCE_SAMPLES_SURVIVED` samples,
+    on the reference data, the sampled loop survives the pinned number of samples,
     in line with the continuous delay margin, and the margins are as the prose reads them.
 
     Parameters
@@ -1184,13 +1174,12 @@ def check_delay(check: Checks, delay: robust.DelayStudy, delays: SampledDelays,
         return
     margin_samples = delays.delay_margin_s / delays.sample_time_s
     check.that(delays.rows[0]["stable"], "the sampled loop without computation delay is stable")
-    check.that(first.margin_pct("parametric") > SEVERAL_HUNDRED_PCT,
-               "the parametric margin on the delay grid is several hundred per cent")
-    check.that(100 < exact.margin_pct("both") < exact.margin_pct("delay")
-               < JOINT_MARGIN_CEILING_PCT,
+    check.pinned("robust.delay.parametric_margin_pct", first.margin_pct("parametric"))
+    check.pinned("robust.delay.exact_delay_margin_pct", exact.margin_pct("delay"))
+    check.pinned("robust.delay.exact_joint_margin_pct", exact.margin_pct("both"))
+    check.that(100 < exact.margin_pct("both") < exact.margin_pct("delay"),
                "the joint margin with the exact cover lies between 100 % and the delay's own")
-    check.that(delays.survived == REFERENCE_SAMPLES_SURVIVED,
-               "the sampled loop survives two samples of computation delay, not three")
+    check.pinned("robust.delay.samples_survived", delays.survived)
     check.that(delays.survived + DELAY_MARGIN_SLACK_SAMPLES < margin_samples
                < delays.survived + 1 + DELAY_MARGIN_SLACK_SAMPLES,
                "the continuous delay margin lies between the delays the sampled loop survives "
