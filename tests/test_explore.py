@@ -89,6 +89,6 @@ def test_live_figure_gives_a_png_of_its_full_size_with_every_point(arguments):
     live = plots.exploration(result, live=True)
     image = plots.exploration_png(live)
     assert image[:8] == b"\x89PNG\r\n\x1a\n"
-    width, height = live.canvas.get_width_height()
-    assert (width, height) == (int(12.0 * live.dpi), int(3.9 * live.dpi))
-    assert live.fes_lines["S"].get_xdata().size == result.omega_rad_s.size
+    width, height = live.figure.canvas.get_width_height()
+    assert (width, height) == (int(12.0 * live.figure.dpi), int(3.9 * live.figure.dpi))
+    assert live.lines["S"].get_xdata().size == result.omega_rad_s.size

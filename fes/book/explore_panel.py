@@ -89,7 +89,7 @@ def panel(plant: ForcePlantParameters, plant_tf: control.TransferFunction,
     }
     image = widgets.Image(format="png")
     status = widgets.HTML()
-    state = {"figure": None}
+    state = {"view": None}
     timings: list = []
     omega, mu_omega = default_grids()
 
@@ -97,8 +97,8 @@ def panel(plant: ForcePlantParameters, plant_tf: control.TransferFunction,
         tuning = Tuning(**{name: float(slider.value) for name, slider in sliders.items()})
         result = explore(plant, plant_tf, uncertainty, base, tuning, omega, mu_omega)
         begin = time.perf_counter()
-        state["figure"] = plots.exploration(result, state["figure"], live=True)
-        image.value = plots.exploration_png(state["figure"])
+        state["view"] = plots.exploration(result, state["view"], live=True)
+        image.value = plots.exploration_png(state["view"])
         draw_ms = 1e3 * (time.perf_counter() - begin)
         timings.append((result.compute_ms, draw_ms))
         status.value = (f"design and analysis {result.compute_ms:.0f} ms, "

@@ -8,6 +8,7 @@ grid.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Mapping, Sequence
 
 import matplotlib as mpl
@@ -343,95 +344,112 @@ EXPLORATION_LIMITS = {"omega_rad_s": (1e-1, 1e5), "magnitude": (1e-4, 1e2),
 """Fixed axes of the exploration figure: a slider moves the curves, never the axes."""
 
 
-def exploration(result, figure=None, *, live: bool = False):
-    """The three views of :func:`fes.explore.explore`: the closed-loop maps against their weight
-    bounds, the loop gain (magnitude and phase) with its margins, and the robust-stability mu
-    bracket.
+@dataclass
+class ExplorationView:
+    """The exploration figure and the artists an update redraws (:func:`exploration`).
 
-    Pass the ``figure`` this function returned before to redraw it in place. With ``live`` the
-    axes, ticks and labels are drawn once and kept as a bitmap; an update then redraws only the
-    curves and titles on top of it (blitting), which is what lets a slider follow. A live figure
-    is read with :func:`exploration_png`, not ``savefig``.
+    Not frozen: a live view keeps the bitmap of its axes, taken once they are drawn.
+    """
+
+    figure: "mpl.figure.Figure"
+    lines: dict
+    """Curve name (``S``, ``T``, ``KS``, ``W1``-``W3``, ``L``, ``phase``, ``mu_upper``,
+    ``mu_lower``) to its line."""
+    texts: dict
+    """``maps``, ``gain``, ``mu`` (the panels' titles) and ``figure`` (the suptitle)."""
+    axes: tuple
+    """The maps, gain, phase and mu axes."""
+    background: object = None
+    """A live view's bitmap of everything but the curves and titles; None when not live."""
+
+
+def exploration_view(*, live: bool = False) -> ExplorationView:
+    """The empty three-panel figure of :func:`exploration`: axes, limits, legends and labels.
 
     Parameters
     ----------
-    result : fes.design.explore.Exploration
-        The result of :func:`fes.design.explore.explore` to draw.
-    figure : matplotlib.figure.Figure or None, optional
-        A figure this function returned before, redrawn in place; None for a new one.
     live : bool, optional
-        For a new figure: draw it on its own Agg canvas and redraw only the curves and titles
-        (blitting).
+        Draw it on its own Agg canvas, outside pyplot, and keep its axes as a bitmap, so that an
+        update redraws only the curves and titles (blitting).
 
     Returns
     -------
-    matplotlib.figure.Figure
-        The figure, with three panels.
+    ExplorationView
+        The figure and its (still empty) curves and titles.
     """
     limits = EXPLORATION_LIMITS
-    if figure is None:
-        # A fixed layout: the book's constrained layout would be recomputed on every redraw.
-        if live:
-            # Outside pyplot, on its own Agg canvas: the panel shows it as an image, and the
-            # notebook's inline backend neither displays nor owns it.
-            from matplotlib.backends.backend_agg import FigureCanvasAgg
-            from matplotlib.figure import Figure
+    # A fixed layout: the book's constrained layout would be recomputed on every redraw.
+    if live:
+        # Outside pyplot, on its own Agg canvas: the panel shows it as an image, and the
+        # notebook's inline backend neither displays nor owns it.
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
 
-            figure = Figure(figsize=(12.0, 3.9), layout="none")
-            FigureCanvasAgg(figure)
-            axes = figure.subplots(1, 3)
-        else:
-            figure, axes = plt.subplots(1, 3, figsize=(12.0, 3.9), layout="none")
-        figure.subplots_adjust(left=0.055, right=0.945, bottom=0.14, top=0.8, wspace=0.62)
-        lines = {}
-        maps, gain, mu = axes
-        for key, label, colour, style in (
-                ("S", "|S|", "#1f4e79", "-"), ("T", "|T|", "#c0504d", "-"),
-                ("KS", "|KS| (A/N)", "#4f8a3c", "-"), ("W1", "gamma/|W1|", "#1f4e79", ":"),
-                ("W3", "gamma/|W3|", "#c0504d", ":"), ("W2", "gamma/|W2|", "#4f8a3c", ":")):
-            lines[key], = maps.plot([], [], style, color=colour, label=label, lw=1.3)
-        maps.set(xscale="log", yscale="log", xlim=limits["omega_rad_s"],
-                 ylim=limits["magnitude"], xlabel="Frequency (rad/s)", ylabel="Magnitude")
-        maps.legend(loc="lower left", fontsize=7, ncol=2)
-        lines["L"], = gain.plot([], [], color="#1f4e79", label="|L| (dB)")
-        gain.axhline(0.0, color="k", lw=0.6)
-        gain.set(xscale="log", xlim=limits["omega_rad_s"], ylim=limits["gain_dB"],
-                 xlabel="Frequency (rad/s)", ylabel="|L| (dB)")
-        phase = gain.twinx()
-        lines["phase"], = phase.plot([], [], color="#c0504d", lw=1.0, label="phase of L (deg)")
-        # The phase axis is shifted so that -180 deg sits on the 0 dB line: one horizontal line
-        # marks both crossings, and no dashed line floats at an unrelated gain.
-        low_dB, high_dB = limits["gain_dB"]
-        span_deg = limits["phase_deg"][1] - limits["phase_deg"][0]
-        bottom_deg = -180.0 - span_deg * (0.0 - low_dB) / (high_dB - low_dB)
-        phase.set(ylim=(bottom_deg, bottom_deg + span_deg),
-                  ylabel="Phase of L (deg; -180 on the 0 dB line)")
-        phase.tick_params(axis="y", colors="#c0504d")
-        phase.yaxis.label.set_color("#c0504d")
-        phase.grid(False)
-        gain.legend(handles=[lines["L"], lines["phase"]], loc="lower left", fontsize=7)
-        lines["mu_upper"], = mu.plot([], [], color="#8064a2", label="complex upper bound")
-        lines["mu_lower"], = mu.plot([], [], color="#f79646", label="real lower bound")
-        mu.axhline(1.0, color="k", lw=0.6, ls="--")
-        mu.set(xscale="log", yscale="log", xlim=limits["mu_omega_rad_s"], ylim=limits["mu"],
-               xlabel="Frequency (rad/s)", ylabel="mu (robust stability)")
-        mu.legend(loc="upper left", fontsize=7)
-        texts = {"maps": maps.set_title("Closed-loop maps and weight bounds"),
-                 "gain": gain.set_title(" "), "mu": mu.set_title(" "),
-                 "figure": figure.suptitle(" ", fontsize=10)}
-        for axis in (maps, gain, phase, mu):
-            # Major ticks only: the minor ones of log axes cost most of a redraw.
-            axis.minorticks_off()
-        figure.fes_lines, figure.fes_texts = lines, texts
-        figure.fes_axes = (maps, gain, phase, mu)
-        figure.fes_background = None
-        if live:
-            for artist in (*lines.values(), texts["gain"], texts["mu"], texts["figure"]):
-                artist.set_animated(True)
-            figure.canvas.draw()
-            figure.fes_background = figure.canvas.copy_from_bbox(figure.bbox)
-    lines, texts = figure.fes_lines, figure.fes_texts
-    t = result.tuning
+        figure = Figure(figsize=(12.0, 3.9), layout="none")
+        FigureCanvasAgg(figure)
+        axes = figure.subplots(1, 3)
+    else:
+        figure, axes = plt.subplots(1, 3, figsize=(12.0, 3.9), layout="none")
+    figure.subplots_adjust(left=0.055, right=0.945, bottom=0.14, top=0.8, wspace=0.62)
+    lines = {}
+    maps, gain, mu = axes
+    for key, label, colour, style in (
+            ("S", "|S|", "#1f4e79", "-"), ("T", "|T|", "#c0504d", "-"),
+            ("KS", "|KS| (A/N)", "#4f8a3c", "-"), ("W1", "gamma/|W1|", "#1f4e79", ":"),
+            ("W3", "gamma/|W3|", "#c0504d", ":"), ("W2", "gamma/|W2|", "#4f8a3c", ":")):
+        lines[key], = maps.plot([], [], style, color=colour, label=label, lw=1.3)
+    maps.set(xscale="log", yscale="log", xlim=limits["omega_rad_s"],
+             ylim=limits["magnitude"], xlabel="Frequency (rad/s)", ylabel="Magnitude")
+    maps.legend(loc="lower left", fontsize=7, ncol=2)
+    lines["L"], = gain.plot([], [], color="#1f4e79", label="|L| (dB)")
+    gain.axhline(0.0, color="k", lw=0.6)
+    gain.set(xscale="log", xlim=limits["omega_rad_s"], ylim=limits["gain_dB"],
+             xlabel="Frequency (rad/s)", ylabel="|L| (dB)")
+    phase = gain.twinx()
+    lines["phase"], = phase.plot([], [], color="#c0504d", lw=1.0, label="phase of L (deg)")
+    # The phase axis is shifted so that -180 deg sits on the 0 dB line: one horizontal line
+    # marks both crossings, and no dashed line floats at an unrelated gain.
+    low_dB, high_dB = limits["gain_dB"]
+    span_deg = limits["phase_deg"][1] - limits["phase_deg"][0]
+    bottom_deg = -180.0 - span_deg * (0.0 - low_dB) / (high_dB - low_dB)
+    phase.set(ylim=(bottom_deg, bottom_deg + span_deg),
+              ylabel="Phase of L (deg; -180 on the 0 dB line)")
+    phase.tick_params(axis="y", colors="#c0504d")
+    phase.yaxis.label.set_color("#c0504d")
+    phase.grid(False)
+    gain.legend(handles=[lines["L"], lines["phase"]], loc="lower left", fontsize=7)
+    lines["mu_upper"], = mu.plot([], [], color="#8064a2", label="complex upper bound")
+    lines["mu_lower"], = mu.plot([], [], color="#f79646", label="real lower bound")
+    mu.axhline(1.0, color="k", lw=0.6, ls="--")
+    mu.set(xscale="log", yscale="log", xlim=limits["mu_omega_rad_s"], ylim=limits["mu"],
+           xlabel="Frequency (rad/s)", ylabel="mu (robust stability)")
+    mu.legend(loc="upper left", fontsize=7)
+    texts = {"maps": maps.set_title("Closed-loop maps and weight bounds"),
+             "gain": gain.set_title(" "), "mu": mu.set_title(" "),
+             "figure": figure.suptitle(" ", fontsize=10)}
+    for axis in (maps, gain, phase, mu):
+        # Major ticks only: the minor ones of log axes cost most of a redraw.
+        axis.minorticks_off()
+    view = ExplorationView(figure, lines, texts, (maps, gain, phase, mu))
+    if live:
+        for artist in (*lines.values(), texts["gain"], texts["mu"], texts["figure"]):
+            artist.set_animated(True)
+        figure.canvas.draw()
+        view.background = figure.canvas.copy_from_bbox(figure.bbox)
+    return view
+
+
+def show_exploration(view: ExplorationView, result) -> None:
+    """Put one result's curves and titles into the view; a live view is blitted at once.
+
+    Parameters
+    ----------
+    view : ExplorationView
+        The view (:func:`exploration_view`).
+    result : fes.design.explore.Exploration
+        The result of :func:`fes.design.explore.explore` to show.
+    """
+    lines, texts, t = view.lines, view.texts, result.tuning
     if not result.feasible:
         for line in lines.values():
             line.set_data([], [])
@@ -461,26 +479,56 @@ def exploration(result, figure=None, *, live: bool = False):
             f"gamma = {t.gamma:.3g}: omega_B {result.sensitivity_bandwidth_Hz:.1f} Hz, "
             f"{'stable' if result.stable else 'UNSTABLE'} closed loop")
         texts["figure"].set_color("k")
-    if figure.fes_background is not None:
-        canvas = figure.canvas
-        canvas.restore_region(figure.fes_background)
-        maps, gain, phase, mu = figure.fes_axes
+    if view.background is not None:
+        canvas = view.figure.canvas
+        canvas.restore_region(view.background)
+        maps, gain, phase, mu = view.axes
         for axis, keys in ((maps, ("S", "T", "KS", "W1", "W2", "W3")), (gain, ("L",)),
                            (phase, ("phase",)), (mu, ("mu_upper", "mu_lower"))):
             for key in keys:
                 axis.draw_artist(lines[key])
         for key in ("gain", "mu", "figure"):
-            figure.draw_artist(texts[key])
-    return figure
+            view.figure.draw_artist(texts[key])
 
 
-def exploration_png(figure) -> bytes:
-    """PNG bytes of a live exploration figure as last blitted (no full redraw).
+def exploration(result, view: ExplorationView | None = None, *,
+                live: bool = False) -> ExplorationView:
+    """The three views of :func:`fes.design.explore.explore`: the closed-loop maps against their
+    weight bounds, the loop gain (magnitude and phase) with its margins, and the robust-stability
+    mu bracket.
+
+    Pass the ``view`` this function returned before to redraw it in place. With ``live`` the
+    axes, ticks and labels are drawn once and kept as a bitmap; an update then redraws only the
+    curves and titles on top of it (blitting), which is what lets a slider follow. A live view is
+    read with :func:`exploration_png`, not ``savefig``.
 
     Parameters
     ----------
-    figure : matplotlib.figure.Figure
-        A live figure from :func:`exploration`.
+    result : fes.design.explore.Exploration
+        The result of :func:`fes.design.explore.explore` to draw.
+    view : ExplorationView or None, optional
+        A view this function returned before, redrawn in place; None for a new one.
+    live : bool, optional
+        For a new view: draw it on its own Agg canvas and redraw only the curves and titles
+        (blitting).
+
+    Returns
+    -------
+    ExplorationView
+        The view; its ``figure`` has three panels.
+    """
+    view = exploration_view(live=live) if view is None else view
+    show_exploration(view, result)
+    return view
+
+
+def exploration_png(view: ExplorationView) -> bytes:
+    """PNG bytes of a live exploration view as last blitted (no full redraw).
+
+    Parameters
+    ----------
+    view : ExplorationView
+        A live view from :func:`exploration`.
 
     Returns
     -------
@@ -491,8 +539,9 @@ def exploration_png(figure) -> bytes:
 
     from PIL import Image
 
+    canvas = view.figure.canvas
     buffer = io.BytesIO()
-    Image.frombuffer("RGBA", figure.canvas.get_width_height(),
-                     bytes(figure.canvas.buffer_rgba()), "raw", "RGBA", 0, 1).save(
+    Image.frombuffer("RGBA", canvas.get_width_height(),
+                     bytes(canvas.buffer_rgba()), "raw", "RGBA", 0, 1).save(
         buffer, format="png", compress_level=1)
     return buffer.getvalue()
