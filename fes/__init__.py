@@ -14,7 +14,8 @@ imports only the layers below it (``tests/test_architecture.py`` checks this)::
     fes.ledger     the thesis's numbers beside ours, the pins                     -> Ledger
     fes.pipeline   the stages wired and cached (fes.cache)
     fes.bench      the virtual rig, the lab, the course, templates, the C export
-    fes.book       the book's front end: notebook helpers, plots, prose, Sphinx extension
+    fes.book       the book's front end: one page module per notebook, lesson pins, plots,
+                   prose, notebook helpers, Sphinx extension (in no stage's cache key)
     fes.cli        ``python -m fes``, the same functions from the command line
 
 The old flat names stay importable: ``from fes import claims``, ``import fes.claims`` and
