@@ -42,6 +42,7 @@ PM_CLAIM = "design.printed.phase_margin_deg"
 
 LEADS_M = np.linspace(3.0e-3, 7.0e-3, 41)
 """The leads scanned in A.2: 3 to 7 mm in steps of 0.1 mm."""
+LEADS_M.flags.writeable = False
 
 LEAD_SCAN_GRID = (1e-2, 1e7, 60000)
 """The frequency grid of the lead scan (rad/s from, to, points): dense enough for the margins of
@@ -56,6 +57,7 @@ TABLE_STEP = 5
 
 SPRING_FACTORS = np.array([0.94, 0.97, 1.0, 1.03, 1.06])
 """The springs tried at the rig file's lead, as factors of the one k l^2 implies."""
+SPRING_FACTORS.flags.writeable = False
 
 RESPONSE_BAND_RAD_S = (1.0, 1e4)
 """Where the central and printed controllers' frequency responses are compared (rad/s)."""

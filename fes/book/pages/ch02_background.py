@@ -74,7 +74,7 @@ PRIME_MODULUS = 7
 COMPOSITE_MODULUS = 6
 """The integers modulo 6 do not: 2 * 3 = 0 mod 6."""
 
-COMPOSITE_WITHOUT_INVERSE = [2, 3, 4]
+COMPOSITE_WITHOUT_INVERSE = (2, 3, 4)
 """The residues modulo 6 without an inverse: those that share a factor with 6."""
 
 
@@ -643,7 +643,7 @@ def check_demonstrations(check: Checks, svd: SvdDemo, hinf: HinfDemo, lft_result
                and abs(svd.gain_of_v1 - svd.singular_values[0]) < SVD_TOLERANCE,
                "no random direction beats sigma_1, and v_1 reaches it exactly")
     check.that(elements_without_inverse(PRIME_MODULUS) == []
-               and elements_without_inverse(COMPOSITE_MODULUS) == COMPOSITE_WITHOUT_INVERSE,
+               and tuple(elements_without_inverse(COMPOSITE_MODULUS)) == COMPOSITE_WITHOUT_INVERSE,
                "every non-zero residue modulo 7 has an inverse, and modulo 6 exactly 2, 3 and 4 "
                "have none")
     # At the boundary itself the loop may be marginal, as an integrating plant's T of peak 1 at

@@ -8,9 +8,10 @@ check is :func:`check_ledger`.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import pandas as pd
 from IPython.display import Markdown
-from pandas.io.formats.style import Styler
 
 from fes import pipeline
 from fes.book import prose
@@ -18,6 +19,9 @@ from fes.book.notebook import Checks
 from fes.book.pages.ch01_introduction import glue_all  # noqa: F401 (the notebook glues with it)
 from fes.folder.data import DataFolder
 from fes.ledger import claims, pins
+
+if TYPE_CHECKING:
+    from pandas.io.formats.style import Styler
 
 STATUS_COLOURS = {
     "reproduced": "#dff0d8",
