@@ -505,7 +505,7 @@ class MarginsDemo:
         str
             A sentence for the prose.
         """
-        if self.peak_sensitivity > 1 and self.ours.gain_margin > 1:
+        if self.bounds_apply:
             return (f"That alone guarantees at least {self.gm_floor_dB:.1f} dB and "
                     f"{self.pm_floor_deg:.1f} deg of margin; the actual margins are larger, as "
                     "they must be.")
