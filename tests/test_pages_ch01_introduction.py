@@ -72,6 +72,8 @@ def test_the_requirements_check_holds_and_fails_on_a_wrong_list():
 
 def test_glue_all_glues_each_value(monkeypatch):
     glued = []
-    monkeypatch.setattr(page, "glue", lambda name, value: glued.append((name, value)))
+    from fes.book import notebook
+
+    monkeypatch.setattr(notebook, "glue", lambda name, value: glued.append((name, value)))
     page.glue_all({"a": 1, "b": "two"})
     assert glued == [("a", 1), ("b", "two")]

@@ -240,12 +240,12 @@ def test_band_exercise_glues():
     assert glued["band_exercise_top"]
 
 
-def test_glue_values_glues_each(monkeypatch):
+def test_glue_all_glues_each(monkeypatch):
     from fes.book import notebook
 
     glued = {}
     monkeypatch.setattr(notebook, "glue", lambda name, value: glued.__setitem__(name, value))
-    page.glue_values({"a": 1.0, "b": "text"})
+    page.glue_all({"a": 1.0, "b": "text"})
     assert glued == {"a": 1.0, "b": "text"}
 
 

@@ -154,7 +154,7 @@ def test_check_poles_by_hand_holds_and_fails(p):
     assert len(check.failures) == 2
 
 
-def test_glue_values_is_the_identification_pages():
-    from fes.book.pages import ch03_identification
+def test_glue_all_is_the_notebook_helpers():
+    from fes.book import notebook
 
-    assert page.glue_values is ch03_identification.glue_values
+    assert page.glue_all is notebook.glue_all

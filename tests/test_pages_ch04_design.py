@@ -266,11 +266,10 @@ def test_feedforward_and_claims(rig, designs):
     assert isinstance(table, pd.DataFrame) and set(table.index) <= set(ids)
 
 
-def test_glue_all_glues_each_value_in_order(monkeypatch):
-    glued = []
-    monkeypatch.setattr(page, "glue", lambda name, value: glued.append((name, value)))
-    page.glue_all({"b": 1.0, "a": "text"})
-    assert glued == [("b", 1.0), ("a", "text")]
+def test_glue_all_is_the_notebook_helpers():
+    from fes.book import notebook
+
+    assert page.glue_all is notebook.glue_all
 
 
 def test_friction_and_tracking(rig, designs, chosen, omega):

@@ -61,11 +61,10 @@ def test_printed_label_names_the_plant():
     assert "this rig's plant" in page.printed_label(False)
 
 
-def test_glue_all_glues_in_order(monkeypatch):
-    glued = []
-    monkeypatch.setattr(page, "glue", lambda name, value: glued.append((name, value)))
-    page.glue_all({"a": 1.0, "b": "text"})
-    assert glued == [("a", 1.0), ("b", "text")]
+def test_glue_all_is_the_notebook_helpers():
+    from fes.book import notebook
+
+    assert page.glue_all is notebook.glue_all
 
 
 def test_uncertainty_table(ours):

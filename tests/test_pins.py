@@ -105,10 +105,11 @@ def test_every_lesson_value_is_pinned_and_the_reference_sits_on_its_pin():
     """The numbers the pages' lessons rest on (fes.book.lessons) are pinned like the claims:
     every one has a pin, the reference data give it, and a move of REGRESSION fails it."""
     from fes.book import lessons
+    from fes.book.pages import pinned as page_lessons
 
     pinned = lessons.pinned()
     assert set(pinned) == {lesson.key for lesson in lessons.LESSONS}
-    values = lessons.values(data.load(data.DEFAULT_DATA_DIR))
+    values = page_lessons.lesson_values(data.load(data.DEFAULT_DATA_DIR))
     assert set(values) == set(pinned)
     for key, value in values.items():
         assert lessons.problem(key, value, pinned) is None, lessons.problem(key, value, pinned)

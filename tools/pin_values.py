@@ -25,6 +25,7 @@ def main(argv: list[str] | None = None) -> int:
     sys.path.insert(0, str(ROOT))
     from fes import claims, data, pins, pipeline
     from fes.book import lessons
+    from fes.book.pages import pinned as page_lessons
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--check", action="store_true", help="compare instead of writing")
@@ -38,7 +39,7 @@ def main(argv: list[str] | None = None) -> int:
         stale = [key for key, value in values.items()
                  if pins.drift_problem(key, value, pinned) is not None]
         stale += sorted(set(pinned) - set(values))
-        lesson_values = lessons.values(rig)
+        lesson_values = page_lessons.lesson_values(rig)
         stale += [key for key, value in lesson_values.items()
                   if lessons.problem(key, value) is not None]
         if stale:
@@ -58,7 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     }
     pins.PINNED_FILE.write_text(json.dumps(document, indent=1) + "\n", encoding="utf-8")
     print(f"pin values: wrote {len(values)} pins to {pins.PINNED_FILE}")
-    lesson_values = lessons.values(rig)
+    lesson_values = page_lessons.lesson_values(rig)
     lessons.LESSON_FILE.write_text(
         json.dumps(lessons.document(lesson_values, rig.fingerprint), indent=1) + "\n",
         encoding="utf-8")

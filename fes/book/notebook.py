@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numbers
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -63,6 +64,19 @@ def glue(name: str, value, display: bool = False):
     from myst_nb import glue as myst_glue
 
     return myst_glue(name, plain(value), display=display)
+
+
+def glue_all(values: Mapping[str, object]) -> None:
+    """Glue every value under its name, in order (:func:`glue`): how a page module hands a
+    section's numbers to its prose.
+
+    Parameters
+    ----------
+    values : Mapping of str to object
+        Glue name to value.
+    """
+    for name, value in values.items():
+        glue(name, value)
 
 
 def _polynomial_latex(coefficients, variable: str, digits: int) -> str:

@@ -25,7 +25,7 @@ import pandas as pd
 from fes import pipeline
 from fes.book import plots
 from fes.book.notebook import Checks
-from fes.book.pages.ch01_introduction import glue_all  # noqa: F401 (the notebook glues with it)
+from fes.book.notebook import glue_all  # noqa: F401 (the notebook calls page.glue_all)
 from fes.design import reconstruction, synthesis
 from fes.folder import choices
 from fes.folder.data import DataFolder

@@ -21,7 +21,8 @@ from typing import Callable, Mapping
 import pandas as pd
 
 from fes.book.notebook import Checks, export_format, export_header
-from fes.book.pages.ch01_introduction import constants_table, glue_all  # noqa: F401 (the notebook's)
+from fes.book.notebook import glue_all  # noqa: F401 (the notebook calls page.glue_all)
+from fes.book.pages.ch01_introduction import constants_table  # noqa: F401 (the notebook calls page.constants_table)
 from fes.folder.choices import DesignChoices
 from fes.folder.data import DataFolder
 

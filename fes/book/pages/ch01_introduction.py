@@ -7,8 +7,8 @@ survey of thesis section 1.2 by how each design rejects the surplus force. Its h
 
 The exercises' answers (the motor speed, the stretch, the holding current) stay in the notebook.
 
-:func:`glue_all` is the pages' one way of gluing a dict of values; the other page modules of this
-group import it from here.
+:func:`fes.book.notebook.glue_all` (imported here, as by every page module) glues a dict of
+values.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from typing import Mapping, Sequence
 
 import pandas as pd
 
-from fes.book.notebook import Checks, glue
+from fes.book.notebook import Checks, glue_all  # noqa: F401 (the notebook calls page.glue_all)
 from fes.folder.data import DataFolder
 from fes.folder.params import RigConstants, describe_constants
 from fes.ledger import claims
@@ -34,16 +34,6 @@ has no number)."""
 BOUND_RELATIONS = frozenset({"<=", ">="})
 """A requirement is a bound: at least or at most, never an equality."""
 
-def glue_all(values: Mapping[str, object]) -> None:
-    """Glue every value for the page's prose (:func:`fes.book.notebook.glue`), in order.
-
-    Parameters
-    ----------
-    values : Mapping[str, object]
-        Glue name to value.
-    """
-    for name, value in values.items():
-        glue(name, value)
 
 
 def requirement_claims() -> tuple[claims.Claim, ...]:

@@ -24,7 +24,7 @@ import pandas as pd
 from fes import pipeline
 from fes.book import plots
 from fes.book.notebook import Checks
-from fes.book.pages.ch01_introduction import glue_all  # noqa: F401 (the notebook glues with it)
+from fes.book.notebook import glue_all  # noqa: F401 (the notebook calls page.glue_all)
 from fes.folder.data import DataFolder
 from fes.lti import freq, lft, loop
 from fes.modelling import model

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from fes.book.notebook import Checks
+from fes.book.notebook import Checks, glue_all  # noqa: F401 (the notebook calls page.glue_all)
 from fes.folder.data import DataFolder
 from fes.folder.reading import Log
 from fes.lti import freq, signals
@@ -1057,18 +1057,6 @@ def band_exercise_glues() -> dict[str, object]:
                                                  for fraction in narrower) + " Hz"}
 
 
-def glue_values(values: Mapping[str, object]) -> None:
-    """Glue every value for ``{glue:text}`` in the prose (:func:`fes.book.notebook.glue`).
-
-    Parameters
-    ----------
-    values : Mapping
-        Glue name to value.
-    """
-    from fes.book.notebook import glue
-
-    for name, value in values.items():
-        glue(name, value)
 
 
 def vaf_reading(ledger, synthetic: bool) -> str:

@@ -17,7 +17,7 @@ import pandas as pd
 
 from fes.book import plots, prose
 from fes.book.notebook import Checks
-from fes.book.pages.ch03_identification import glue_values  # noqa: F401 (the page's glue)
+from fes.book.notebook import glue_all  # noqa: F401 (the notebook calls page.glue_all)
 from fes.folder.params import ForcePlantParameters, RigConstants
 from fes.lti import freq
 from fes.modelling import model

@@ -24,7 +24,7 @@ from matplotlib.patches import FancyBboxPatch
 from fes import pipeline
 from fes.bench import export as bench
 from fes.book import plots, prose
-from fes.book.notebook import Checks, glue
+from fes.book.notebook import Checks, glue_all  # noqa: F401 (the notebook calls page.glue_all)
 from fes.design import cancellation, feedforward, sampled, synthesis
 from fes.folder import choices, data
 from fes.folder.data import DataFolder
@@ -155,16 +155,6 @@ DESIGN_NAMES = ("printed", "ours", "optimal")
 """The three controllers of the chapter, as :class:`fes.pipeline.Designs` names them."""
 
 
-def glue_all(values: Mapping[str, object]) -> None:
-    """Glue every value under its name, in order, for the page's prose (:func:`glue`).
-
-    Parameters
-    ----------
-    values : Mapping[str, object]
-        Name to value.
-    """
-    for name, value in values.items():
-        glue(name, value)
 
 
 def _named(designs) -> dict[str, synthesis.Design]:

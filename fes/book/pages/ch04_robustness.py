@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike
 
 from fes import pipeline
 from fes.book import plots, prose
-from fes.book.notebook import Checks, glue
+from fes.book.notebook import Checks, glue_all  # noqa: F401 (the notebook calls page.glue_all)
 from fes.design import robust, sampled, synthesis
 from fes.folder.data import DataFolder
 from fes.folder.params import ForcePlantParameters
@@ -125,16 +125,6 @@ def printed_label(is_reference: bool) -> str:
             else "printed controller (thesis eq. 4.29), this rig's plant")
 
 
-def glue_all(values: Mapping[str, object]) -> None:
-    """Glue every value for the page's prose (:func:`fes.book.notebook.glue`), in order.
-
-    Parameters
-    ----------
-    values : Mapping[str, object]
-        Glue name to value.
-    """
-    for name, value in values.items():
-        glue(name, value)
 
 
 def uncertainty_table(plant: ForcePlantParameters, uncertainty: robust.Uncertainty

@@ -16,7 +16,7 @@ from IPython.display import Markdown
 from fes import pipeline
 from fes.book import prose
 from fes.book.notebook import Checks
-from fes.book.pages.ch01_introduction import glue_all  # noqa: F401 (the notebook glues with it)
+from fes.book.notebook import glue_all  # noqa: F401 (the notebook calls page.glue_all)
 from fes.folder.data import DataFolder
 from fes.ledger import claims, pins
 
