@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import matplotlib
-import numpy as np
-import pandas as pd
 import pytest
 
 matplotlib.use("Agg")
@@ -63,13 +61,3 @@ def test_time_panel_and_check_panel(rig, results, arguments):
     reordered = dict(reversed(list(results.items())))
     assert len(failed(page.check_panel, rig, reordered, live, arguments)) >= 2
     live.widget.close_all()
-
-
-def test_check_gamma_sweep():
-    good = pd.DataFrame({"gamma": [0.6, 1.0, 2.0], "GM (dB)": [np.nan, 10.0, 9.0],
-                         "PM (deg)": [np.nan, 40.0, 35.0],
-                         "zero's gap from the plant pole": [np.nan, 1e-8, 1e-8]})
-    assert failed(page.check_gamma_sweep, True, good) == []
-    bad = good.assign(**{"PM (deg)": [np.nan, 40.0, 45.0], "GM (dB)": [np.nan, 9.0, 10.0]})
-    assert len(failed(page.check_gamma_sweep, True, bad)) == 2
-    assert failed(page.check_gamma_sweep, False, bad) == []

@@ -248,11 +248,3 @@ def test_check_against_brute_force(rig, reports):
     assert failed(page.check_against_brute_force, 0.0, reports, brute) == []
     wrong = dataclasses.replace(brute, stability=10 * brute.stability, performance=0.0)
     assert len(failed(page.check_against_brute_force, 1.0, reports, wrong)) == 3
-
-
-def test_check_single_parameter_sweep():
-    found = {("kt", 1.0): 45.0, ("kt", -1.0): None}
-    assert failed(page.check_single_parameter_sweep, True, found, 45.1) == []
-    assert failed(page.check_single_parameter_sweep, False, {}, 1.0) == []
-    wrong = {("kt", 1.0): 50.0, ("kt", -1.0): 3.0}
-    assert len(failed(page.check_single_parameter_sweep, True, wrong, 45.0)) == 2

@@ -91,12 +91,3 @@ def test_claims_table_and_check(rig, measured):
     assert check.failures == []
     page.check_claims(check, without_logs(rig), ledger, None)
     assert check.failures == ["without experiment logs every claim of section 5.2 reads no data"]
-
-
-def test_check_sine_prediction(rig, measured):
-    ratio = measured.sine.ratio
-    check = Checks()
-    page.check_sine_prediction(check, rig, ratio - 0.01, ratio + 0.01)
-    assert check.failures == []
-    page.check_sine_prediction(check, rig, ratio + 0.01, ratio + 0.02)
-    assert len(check.failures) == 1

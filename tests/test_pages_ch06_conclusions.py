@@ -125,25 +125,3 @@ def test_check_observer(observer_values):
     worse["observer.with.monte_carlo_unstable_runs"] = 1.0
     page.check_observer(check, worse)
     assert len(check.failures) == 2
-
-
-def test_check_trade(rig):
-    trade = pd.DataFrame({"process noise (mA)": [1.0, 10.0, 200.0],
-                          "worst deviation, 50 plants (N)": [90.0, 40.0, 38.0]})
-    check = Checks()
-    page.check_trade(check, rig, trade, 10.0)
-    assert check.failures == []
-    page.check_trade(check, rig, trade.assign(**{"worst deviation, 50 plants (N)": 40.0}), 100.0)
-    assert len(check.failures) == 2
-
-
-def test_check_observability():
-    c_f, c_p = 2.0, 1.0
-    stretch = np.eye(3)
-    full = np.diag([1.0, 1.0, 1.0, 0.0])
-    check = Checks()
-    page.check_observability(check, stretch, full, np.array([1.0, 0.5, 2.0, 1.0]), c_f, c_p)
-    assert check.failures == []
-    page.check_observability(check, np.eye(3), np.eye(4), np.array([1.0, 0.0, 0.0, 0.0]),
-                             c_f, c_p)
-    assert len(check.failures) == 2

@@ -553,62 +553,6 @@ def plants_origin(is_reference: bool, nominal_given: bool) -> str:
     return "this rig's nominal (rig.toml's)" if nominal_given else "this rig's identified"
 
 
-def sine_ratio_sentence(logged: float, continuous: float, sampled: float,
-                        synthetic: bool) -> str:
-    """Exercise 5.5's comparison of the logged 12 Hz amplitude ratio with the two predictions,
-    the words chosen from the three numbers and the logs' origin.
-
-    Parameters
-    ----------
-    logged
-        The ratio fitted to the sine experiment's log.
-    continuous, sampled
-        The ratios predicted by the continuous loop and by the sampled loop with one sample of
-        delay.
-    synthetic
-        Whether the logs are synthetic (the virtual bench, whose imperfections are known).
-
-    Returns
-    -------
-    str
-        The sentences, with their full stops.
-    """
-    higher = "sampled" if sampled > continuous else "continuous"
-    bench = bench_name(synthetic)
-    where = between(logged, continuous, sampled)
-    text = (f"The {higher} prediction is the higher one. {bench.capitalize()} logged "
-            f"{logged:.3f}, so its ratio {where}")
-    if synthetic:
-        return text + (" (the virtual bench has the delay, and also the drivers' lag and Coulomb "
-                       "friction, which take amplitude back).")
-    return text + ("; what is left over belongs to effects the model does not list (the drivers' "
-                   "lag, friction, the load cell's noise in the fit).")
-
-
-def twin_difference_sentence(synthetic: bool) -> str:
-    """Exercise 5.6's answer: what the bench has that the simulated twin lacks, for the logs'
-    origin.
-
-    Parameters
-    ----------
-    synthetic
-        Whether the logs are synthetic (the virtual bench, whose imperfections the top of the
-        page lists).
-
-    Returns
-    -------
-    str
-        The sentence, with its full stop.
-    """
-    if synthetic:
-        return ("The virtual bench adds Coulomb friction on both motors, the drivers' lag, one "
-                "sample of delay and load-cell noise (see the note at the top of this page); the "
-                "simulation has none of them.")
-    return ("The bench has what no model lists in full: friction on both motors, the drivers' "
-            "lag and limits, the computation delay and the load cell's noise; the simulation "
-            "has none of them.")
-
-
 def identified_models(values: Mapping[str, float]) -> str:
     """The two identified models of section 3.3, each named: the one the design uses (with
     Coulomb friction) and the thesis's structure (eq. 3.23, no friction term), which the

@@ -33,13 +33,6 @@ BRACKET_SLACK = 1.01
 INFEASIBLE_GAMMA = 0.3
 """A bound far below the optimal gamma of the thesis's weights: no controller exists."""
 
-ZERO_GAP_TOLERANCE = 1e-5
-"""The controller's zeros sit on the plant's resonant poles to this gap: a structural
-cancellation."""
-
-GAIN_MARGIN_RESOLUTION_DB = 0.01
-"""The panel's 1000-point grid reads the gain margin to about 0.01 dB, so near the H2 limit,
-where it changes by less than that, only a rise beyond the grid's resolution counts."""
 
 PANEL_MOVES = (("w1_gain", 0.5), ("w1_gain", 0.8), ("w1_gain", 1.25), ("w1_gain", 2.0),
                ("w1_gain", 1.0), ("w2_gain", 0.6), ("w2_gain", 1.5), ("w2_gain", 3.0),
@@ -191,27 +184,3 @@ def check_panel(check: Checks, rig: DataFolder, results: Mapping[str, Exploratio
                "the panel redrew once when built and once per slider move")
 
 
-def check_gamma_sweep(check: Checks, is_reference: bool, gamma_table: pd.DataFrame) -> None:
-    """On the reference data, across a sweep of gamma the controller's zeros stay on the plant's
-    resonant poles, the phase margin falls and the gain margin does not rise beyond the grid's
-    resolution.
-
-    Parameters
-    ----------
-    check : Checks
-        The cell's checks, to add to.
-    is_reference : bool
-        Whether the data folder is the thesis's reference data.
-    gamma_table : pandas.DataFrame
-        One row per gamma, with the columns ``zero's gap from the plant pole``, ``PM (deg)``
-        and ``GM (dB)`` (empty for an infeasible gamma).
-    """
-    if not is_reference:
-        return
-    feasible = gamma_table.dropna()
-    check.that((feasible["zero's gap from the plant pole"] < ZERO_GAP_TOLERANCE).all(),
-               "the controller's zeros stay on the plant's resonant poles at every gamma")
-    check.that((feasible["PM (deg)"].diff().dropna() < 0).all(),
-               "the phase margin falls as gamma grows")
-    check.that((feasible["GM (dB)"].diff().dropna() < GAIN_MARGIN_RESOLUTION_DB).all(),
-               "the gain margin does not rise as gamma grows")

@@ -63,8 +63,6 @@ SCALING_EPSILONS = (1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6)
 COVER_TOLERANCE = 1e-12
 """The first-order cover may dip below the exact delay error by rounding only."""
 
-PREDICTION_TOLERANCE = 0.01
-"""The kt sweep's 4000 steps and the gain margin's grid agree to 1 %."""
 
 GRID_RESOLUTION = 1e-5
 """The mu bounds are read on a refined grid, so the guaranteed level can exceed the true one by
@@ -123,8 +121,6 @@ def printed_label(is_reference: bool) -> str:
     """
     return ("printed controller, thesis's plant" if is_reference
             else "printed controller (thesis eq. 4.29), this rig's plant")
-
-
 
 
 def uncertainty_table(plant: ForcePlantParameters, uncertainty: robust.Uncertainty
@@ -1284,28 +1280,3 @@ def check_against_brute_force(check: Checks, lft_gap: float,
                "the destabilizing perturbation puts a closed-loop pole on the imaginary axis")
 
 
-def check_single_parameter_sweep(check: Checks, is_reference: bool,
-                                 first_unstable: Mapping[tuple[str, float], float | None],
-                                 predicted: float) -> None:
-    """On the reference data, a sweep of kt upwards fails where the gain margin predicts (to
-    :data:`PREDICTION_TOLERANCE`) and a sweep downwards never fails.
-
-    Parameters
-    ----------
-    check : Checks
-        The cell's checks, to add to.
-    is_reference : bool
-        Whether the data folder is the thesis's reference data.
-    first_unstable : Mapping[tuple[str, float], float or None]
-        (parameter, sign) to the first multiple of its uncertainty at which the loop is
-        unstable, None if never.
-    predicted : float
-        The predicted multiple for kt upwards.
-    """
-    if not is_reference:
-        return
-    upwards, downwards = first_unstable[("kt", 1.0)], first_unstable[("kt", -1.0)]
-    check.that(upwards is not None, "raising kt destabilizes the loop within the sweep")
-    check.that(upwards is not None and abs(upwards / predicted - 1) < PREDICTION_TOLERANCE,
-               "raising kt destabilizes the loop where the gain margin predicts")
-    check.that(downwards is None, "lowering kt never destabilizes the loop")

@@ -409,24 +409,3 @@ def check_claims(check: Checks, rig: DataFolder, ledger: claims.Ledger,
                    "the ledger's 12 Hz amplitude ratio is the stage's")
 
 
-def check_sine_prediction(check: Checks, rig: DataFolder, continuous: float,
-                          sampled: float) -> None:
-    """On the reference data the logged 12 Hz ratio lies between the two linear predictions:
-    above the continuous loop's, below the sampled loop's with one sample of delay.
-
-    Parameters
-    ----------
-    check : Checks
-        The cell's checks, added to.
-    rig : DataFolder
-        The data folder.
-    continuous : float
-        The continuous loop's |F T| at 12 Hz.
-    sampled : float
-        The sampled loop's, with one sample of delay.
-    """
-    sine = pipeline.experiments(rig).sine
-    if rig.is_reference and sine is not None:
-        check.that(continuous < sine.ratio < sampled,
-                   "the logged 12 Hz ratio lies above the continuous loop's prediction and "
-                   "below the sampled loop's with one sample of delay")

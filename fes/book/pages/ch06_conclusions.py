@@ -72,18 +72,6 @@ OBSERVER_REDUCTION_AT_LEAST = 0.5
 """The observer at least halves the noise in the fed-back force and in the current: the gain
 that the section says makes a sharper controller usable."""
 
-KNEE_RANGE_MA = (2.0, 50.0)
-"""The band (mA) around the friction current of chapter 3 where the trade-off's knee should lie
-on the reference data."""
-
-TRUSTED_MODEL_PENALTY = 1.5
-"""The least process noise leaves a worst deviation above this multiple of the sensor-trusting
-limit: trusting the model costs robustness on the uncertain plants."""
-
-NULL_DIRECTION_TOLERANCE = 1e-6
-"""Relative to the null vector's largest entry: how closely the unobservable direction must be
-the common motion c_f theta_f = c_p theta_p (a numerical SVD of a badly scaled matrix)."""
-
 
 def count_values(rig: DataFolder, ledger: claims.Ledger) -> dict[str, Any]:
     """The counts and words of section 6.1's opening: claims by outcome, the headline counts
@@ -454,57 +442,3 @@ def check_observer(check: Checks, values: Mapping[str, float]) -> None:
                "with the observer every Monte Carlo plant's sampled loop is stable")
 
 
-def check_trade(check: Checks, rig: DataFolder, trade: pd.DataFrame, knee_mA: float) -> None:
-    """On the reference data the trade-off's knee lies in :data:`KNEE_RANGE_MA`, and the least
-    process noise costs more than :data:`TRUSTED_MODEL_PENALTY` times the sensor-trusting
-    limit's worst deviation.
-
-    Parameters
-    ----------
-    check : Checks
-        The cell's checks, added to.
-    rig : DataFolder
-        The data folder.
-    trade : pandas.DataFrame
-        The sweep, ordered by process noise, with a column ``worst deviation, 50 plants (N)``.
-    knee_mA : float
-        The knee's process noise (mA).
-    """
-    if not rig.is_reference:
-        return
-    worst = trade["worst deviation, 50 plants (N)"]
-    low, high = KNEE_RANGE_MA
-    check.that(low <= knee_mA <= high,
-               f"the knee of the trade-off lies between {low:g} and {high:g} mA of process "
-               "noise")
-    check.that(worst.iloc[0] > TRUSTED_MODEL_PENALTY * float(worst.iloc[-1]),
-               f"trusting the model most costs more than {TRUSTED_MODEL_PENALTY:g} times the "
-               "worst deviation of trusting the sensor")
-
-
-def check_observability(check: Checks, stretch: np.ndarray, full: np.ndarray,
-                        null: np.ndarray, lead_f: float, lead_p: float) -> None:
-    """The stretch model is observable and the angle model loses one rank, along the common
-    motion c_f theta_f = c_p theta_p (and the same in the speeds).
-
-    Parameters
-    ----------
-    check : Checks
-        The cell's checks, added to.
-    stretch : numpy.ndarray
-        The stretch model's observability matrix (3 by 3).
-    full : numpy.ndarray
-        The angle model's (4 by 4).
-    null : numpy.ndarray
-        Its null direction (theta_f, omega_f, theta_p, omega_p).
-    lead_f, lead_p : float
-        c_f = l / 2 pi and c_p = l_p / 2 pi (m/rad).
-    """
-    check.that(np.linalg.matrix_rank(stretch) == 3 and np.linalg.matrix_rank(full) == 3,
-               "the stretch model's observability matrix has rank 3, and so has the angle "
-               "model's, one short of its 4 states")
-    scale = NULL_DIRECTION_TOLERANCE * np.max(np.abs(null))
-    check.that(abs(lead_f * null[0] - lead_p * null[2]) < scale
-               and abs(lead_f * null[1] - lead_p * null[3]) < scale,
-               "the unobservable direction is the common motion of the two nuts, in angle and "
-               "in speed")
