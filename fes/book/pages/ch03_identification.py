@@ -24,7 +24,10 @@ from fes.lti import freq, signals
 from fes.modelling import ident, model
 
 CANDIDATE_SAMPLES = 1000
-"""Length of the candidate inputs of thesis section 3.3.2: one second at 1 kHz."""
+"""Length of the candidate inputs of thesis section 3.3.2 (one second at the thesis's 1 kHz)."""
+
+RBS_BAND_OF_NYQUIST = 0.1
+"""The candidate RBS's band, as a fraction of the Nyquist frequency (50 Hz at 1 kHz)."""
 
 CANDIDATE_SEED = 11
 """Seed of the candidate inputs' white noise and random binary sequence."""
@@ -190,8 +193,9 @@ def input_candidates(sample_rate_Hz: float,
         "step": np.where(index >= 100, 1.0, 0.0),
         "sine, 10 Hz": np.sin(2 * np.pi * 10 * time_s),
         "white noise": signals.white_noise(samples, 0.5, rng=CANDIDATE_SEED),
-        "RBS, 0-50 Hz": signals.random_binary_sequence(samples, (0.0, 0.1), (-1.0, 1.0),
-                                                       rng=CANDIDATE_SEED),
+        f"RBS, 0-{RBS_BAND_OF_NYQUIST * sample_rate_Hz / 2:g} Hz": signals.random_binary_sequence(
+            samples, (0.0, RBS_BAND_OF_NYQUIST), (-1.0, 1.0),
+            rng=CANDIDATE_SEED),
     }
 
 

@@ -93,8 +93,9 @@ optimum are ill-conditioned."""
 SINGLE_PRECISION_TOLERANCE_N = 0.01
 """Single precision changes the answer to a 1000 N step by less than this, N."""
 
-STATIC_SENSITIVITY_SLACK_dB = 1.0
-"""|S(0)| of the specification design may exceed the template's 20 log10 A by this, dB."""
+SAME_SIZE_RATIO = 2.0
+"""Two currents are 'about the same size' when neither is more than this multiple of the
+other."""
 
 AUGW_RELATIVE_GAP = 1e-6
 """The generalized plant closed with our controller matches eq. 4.24's column to this."""
@@ -1064,7 +1065,8 @@ def remedy_text(rig: DataFolder, study: DisturbanceStudy, optimal_gamma: float) 
     return (
         f"With $W_d$ = {1e3 * weight_A:.0f} mA per unit of $d$"
         + (", about the size of the friction current chapter 3 identified,"
-           if 0.5 < weight_A / friction_A < 2 else
+           if friction_A > 0 and 1 / SAME_SIZE_RATIO < weight_A / friction_A < SAME_SIZE_RATIO
+           else
            f" (chapter 3 identified a friction current of {1e3 * friction_A:.1f} mA),"
            if np.isfinite(friction_A) else ",")
         + f" the four-block optimum is $\\gamma$ = {remedy_study.optimal_gamma:.3f}, "
@@ -2105,7 +2107,7 @@ def check_spec_design(check: Checks, rig: DataFolder, spec: SpecDesign) -> None:
                "the design with W1 from the specifications is internally stable")
     check.that(row["Ms"] <= SPEC_PEAK_SENSITIVITY and row["omega_B (Hz)"] >= SPEC_BANDWIDTH_Hz,
                "the design with W1 from the specifications meets its Ms and its bandwidth")
-    check.that(row["|S(0)| (dB)"] <= 20 * np.log10(SPEC_STATIC_ERROR) + STATIC_SENSITIVITY_SLACK_dB,
+    check.that(row["|S(0)| (dB)"] <= 20 * np.log10(SPEC_STATIC_ERROR),
                "the design with W1 from the specifications meets its static error")
 
 

@@ -30,8 +30,8 @@ this against the design stage's analysis."""
 BRACKET_SLACK = 1.01
 """The panel's coarse mu grid may place the real lower bound's peak 1 % off the sweep's."""
 
-INFEASIBLE_GAMMA = 0.3
-"""A bound far below the optimal gamma of the thesis's weights: no controller exists."""
+INFEASIBLE_GAMMA_FRACTION = 0.5
+"""A bound at this fraction of the data folder's optimal gamma: no controller exists."""
 
 
 PANEL_MOVES = (("w1_gain", 0.5), ("w1_gain", 0.8), ("w1_gain", 1.25), ("w1_gain", 2.0),
@@ -178,7 +178,8 @@ def check_panel(check: Checks, rig: DataFolder, results: Mapping[str, Exploratio
     check.that(low <= stability.margin_lower_pct
                and stability.margin_upper_pct <= high * BRACKET_SLACK,
                "the first preset's robust-stability bracket contains section 4.7's")
-    check.that(not explore(*arguments, Tuning(gamma=INFEASIBLE_GAMMA)).feasible,
+    below = INFEASIBLE_GAMMA_FRACTION * pipeline.designs(rig).optimal.gamma
+    check.that(not explore(*arguments, Tuning(gamma=below)).feasible,
                "a gamma far below the optimum gives no controller")
     check.that(len(live.timings_ms) == 1 + len(PANEL_MOVES),
                "the panel redrew once when built and once per slider move")
