@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numbers
 import re
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -19,6 +19,8 @@ import numpy as np
 from fes import settings
 
 if TYPE_CHECKING:
+    import pandas as pd
+
     from fes.folder.import_settings import ImportSettings
 
 
@@ -77,6 +79,46 @@ def glue_all(values: Mapping[str, object]) -> None:
     """
     for name, value in values.items():
         glue(name, value)
+
+
+def claim_ids(prefixes: str | tuple[str, ...]) -> list[str]:
+    """The registry's claims whose ids start so, in the registry's order: a section's claims.
+
+    Parameters
+    ----------
+    prefixes : str or tuple of str
+        The ids' starts (``"robust."``, ``("design.", "ff.")``).
+
+    Returns
+    -------
+    list of str
+        The claim ids of :data:`fes.ledger.claims.CLAIMS` that start with one of them.
+    """
+    from fes.ledger import claims
+
+    return [c.id for c in claims.CLAIMS if c.id.startswith(prefixes)]
+
+
+def claims_table(ledger, ids: Collection[str]) -> "pd.DataFrame":
+    """The ledger's rows of some claims, as the ledger page shows them: a section's claims table.
+
+    Parameters
+    ----------
+    ledger : fes.ledger.claims.Ledger
+        A ledger holding the claims.
+    ids : collection of str
+        The claims to show (:func:`claim_ids`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Their display rows (:meth:`fes.ledger.claims.Ledger.display_rows`), in the ledger's
+        order, indexed by claim.
+    """
+    import pandas as pd
+
+    return pd.DataFrame([row for row in ledger.display_rows()
+                         if row["claim"] in ids]).set_index("claim")
 
 
 def _polynomial_latex(coefficients, variable: str, digits: int) -> str:

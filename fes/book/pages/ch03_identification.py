@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from fes.book.notebook import Checks, glue_all  # noqa: F401 (the notebook calls page.glue_all)
+from fes.book.notebook import Checks, claims_table, glue_all  # noqa: F401 (the notebook calls page.glue_all)
 from fes.folder.data import DataFolder
 from fes.folder.reading import Log
 from fes.lti import freq, signals
@@ -960,8 +960,7 @@ def identification_claims_table(ledger) -> pd.DataFrame:
     pandas.DataFrame
         One row per claim, indexed by claim.
     """
-    return pd.DataFrame([row for row in ledger.display_rows()
-                         if row["claim"] in IDENTIFICATION_CLAIMS]).set_index("claim")
+    return claims_table(ledger, IDENTIFICATION_CLAIMS)
 
 
 def inertia_damping_glues(result: ident.Identification) -> dict[str, float]:

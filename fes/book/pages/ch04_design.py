@@ -23,7 +23,7 @@ from matplotlib.patches import FancyBboxPatch
 
 from fes import pipeline
 from fes.bench import export as bench
-from fes.book import plots, prose
+from fes.book import notebook, plots, prose
 from fes.book.notebook import Checks, glue_all  # noqa: F401 (the notebook calls page.glue_all)
 from fes.design import cancellation, feedforward, sampled, synthesis
 from fes.folder import choices, data
@@ -2188,7 +2188,7 @@ def design_claim_ids() -> list[str]:
     list[str]
         Claim ids.
     """
-    return [c.id for c in claims.CLAIMS if c.id.startswith(("design.", "ff."))]
+    return notebook.claim_ids(("design.", "ff."))
 
 
 def claims_table(ledger: claims.Ledger) -> pd.DataFrame:
@@ -2204,8 +2204,7 @@ def claims_table(ledger: claims.Ledger) -> pd.DataFrame:
     pandas.DataFrame
         One row per claim.
     """
-    ids = design_claim_ids()
-    return pd.DataFrame([row for row in ledger.display_rows() if row["claim"] in ids]).set_index("claim")
+    return notebook.claims_table(ledger, design_claim_ids())
 
 
 def check_design(check: Checks, rig: DataFolder, designs, augw: AugwCheck,

@@ -23,7 +23,7 @@ import slycot
 from numpy.typing import ArrayLike
 
 from fes import pipeline
-from fes.book import plots, prose
+from fes.book import notebook, plots, prose
 from fes.book.notebook import Checks, glue_all  # noqa: F401 (the notebook calls page.glue_all)
 from fes.design import robust, sampled, synthesis
 from fes.folder.data import DataFolder
@@ -1232,7 +1232,7 @@ def robust_claim_ids() -> list[str]:
     list of str
         The ids starting with ``robust.``.
     """
-    return [c.id for c in claims.CLAIMS if c.id.startswith("robust.")]
+    return notebook.claim_ids("robust.")
 
 
 def claims_table(ledger: claims.Ledger) -> pd.DataFrame:
@@ -1248,9 +1248,7 @@ def claims_table(ledger: claims.Ledger) -> pd.DataFrame:
     pandas.DataFrame
         One row per claim.
     """
-    ids = robust_claim_ids()
-    return pd.DataFrame([row for row in ledger.display_rows()
-                         if row["claim"] in ids]).set_index("claim")
+    return notebook.claims_table(ledger, robust_claim_ids())
 
 
 def check_against_brute_force(check: Checks, lft_gap: float,

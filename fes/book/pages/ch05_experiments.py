@@ -16,8 +16,8 @@ import pandas as pd
 
 from fes import pipeline
 from fes.book import plots
-from fes.book.notebook import Checks
-from fes.book.pages.ch05_simulation import claim_ids, claims_table
+from fes.book.notebook import Checks, claims_table  # noqa: F401 (the notebook calls page.claims_table)
+from fes.book.pages.ch05_simulation import claim_ids
 from fes.folder.data import DataFolder
 from fes.ledger import claims
 from fes.sim import scenarios, simulate

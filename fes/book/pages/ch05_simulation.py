@@ -15,8 +15,8 @@ import numpy as np
 import pandas as pd
 
 from fes import pipeline
-from fes.book import plots, prose
-from fes.book.notebook import Checks
+from fes.book import notebook, plots, prose
+from fes.book.notebook import Checks, claims_table  # noqa: F401 (the notebook calls page.claims_table)
 from fes.design import feedforward
 from fes.folder import choices
 from fes.folder.data import DataFolder
@@ -839,26 +839,7 @@ def claim_ids(prefixes: tuple[str, ...] = ("sim.", "req.")) -> list[str]:
     list of str
         The claim ids, in the registry's order.
     """
-    return [c.id for c in claims.CLAIMS if c.id.startswith(prefixes)]
-
-
-def claims_table(ledger: claims.Ledger, ids: list[str]) -> pd.DataFrame:
-    """The ledger's rows of some claims, as the ledger page shows them.
-
-    Parameters
-    ----------
-    ledger : claims.Ledger
-        A ledger holding the claims.
-    ids : list of str
-        The claims (:func:`claim_ids`).
-
-    Returns
-    -------
-    pandas.DataFrame
-        Their display rows, by claim.
-    """
-    return pd.DataFrame([row for row in ledger.display_rows()
-                         if row["claim"] in ids]).set_index("claim")
+    return notebook.claim_ids(prefixes)
 
 
 def check_claims(check: Checks, ledger: claims.Ledger, result: scenarios.Simulations) -> None:
