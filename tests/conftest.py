@@ -225,3 +225,37 @@ def make_lab_folder(target: Path, scratch: Path) -> Path:
         f'{scenario} = "{name}"\n' for scenario, name in experiments.items()))
     (target / "rig.toml").write_text(text, encoding="utf-8")
     return target
+
+
+# --- the page modules' tests (tests/test_pages_*.py) ------------------------------------------
+
+@pytest.fixture(scope="module")
+def rig():
+    """The reference data folder, loaded once per test module."""
+    return data.load()
+
+
+@pytest.fixture(scope="module")
+def ledger(rig):
+    """The reference folder's full ledger (every stage's claims compared)."""
+    from fes import pipeline
+
+    return pipeline.ledger(rig)
+
+
+def axes_of(figure) -> int:
+    """How many axes a figure has; the figure is closed."""
+    import matplotlib.pyplot as plt
+
+    count = len(figure.axes)
+    plt.close(figure)
+    return count
+
+
+def failed(function, *arguments) -> list[str]:
+    """The failures a page's check reports: ``function(check, *arguments)`` on fresh checks."""
+    from fes.book.notebook import Checks
+
+    check = Checks("test")
+    function(check, *arguments)
+    return check.failures

@@ -6,9 +6,8 @@ import contextlib
 import dataclasses
 import io
 
-import pytest
 
-from fes import cli, data
+from fes import cli
 from fes.book.notebook import Checks
 from fes.book.pages import appB_own_rig as page
 
@@ -19,11 +18,6 @@ def fes_command(*arguments: str) -> str:
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         cli.main(list(arguments))
     return (out.getvalue() + err.getvalue()).strip()
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return data.load()
 
 
 def test_the_folder_is_named_and_kind_stated(rig):

@@ -6,14 +6,8 @@ import dataclasses
 
 import pytest
 
-from fes import data
 from fes.book.notebook import Checks
 from fes.book.pages import ch01_introduction as page
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return data.load()
 
 
 def test_the_requirements_are_the_registrys_four_bounds():

@@ -12,7 +12,7 @@ import pytest
 
 matplotlib.use("Agg")
 
-from test_pages_ch03_model import figure_texts, ledger, rig  # noqa: E402, F401 (fixtures)
+from test_pages_ch03_model import figure_texts, ledger  # noqa: E402, F401 (fixtures)
 
 from fes import pipeline  # noqa: E402
 from fes.book.notebook import Checks  # noqa: E402

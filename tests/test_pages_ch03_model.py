@@ -11,14 +11,9 @@ import pytest
 
 matplotlib.use("Agg")
 
-from fes import data, pipeline  # noqa: E402
+from fes import pipeline  # noqa: E402
 from fes.book.notebook import Checks  # noqa: E402
 from fes.book.pages import ch03_model as page  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return data.load()
 
 
 @pytest.fixture(scope="module")

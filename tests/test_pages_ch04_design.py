@@ -15,15 +15,10 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 
-from fes import data, pipeline, synthesis  # noqa: E402
+from fes import pipeline, synthesis  # noqa: E402
 from fes.book.notebook import Checks  # noqa: E402
 from fes.book import lessons  # noqa: E402
 from fes.book.pages import ch04_design as page  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return data.load()
 
 
 @pytest.fixture(scope="module")

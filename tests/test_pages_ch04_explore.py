@@ -9,16 +9,11 @@ import pytest
 
 matplotlib.use("Agg")
 
-from fes import data, pipeline  # noqa: E402
+from fes import pipeline  # noqa: E402
 from fes.book import explore_panel  # noqa: E402
-from fes.book.notebook import Checks  # noqa: E402
 from fes.book.pages import ch04_explore as page  # noqa: E402
 from fes.modelling import model  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return data.load()
+from conftest import failed  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -31,12 +26,6 @@ def arguments(rig):
 @pytest.fixture(scope="module")
 def results(rig, arguments):
     return page.preset_results(*arguments, pipeline.designs(rig).ours.gamma)
-
-
-def failed(function, *arguments) -> list[str]:
-    check = Checks("test")
-    function(check, *arguments)
-    return check.failures
 
 
 def test_preset_results_and_table(rig, results):

@@ -12,15 +12,10 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 
-from fes import data, pipeline  # noqa: E402
+from fes import pipeline  # noqa: E402
 from fes.book import lessons  # noqa: E402
-from fes.book.notebook import Checks  # noqa: E402
 from fes.book.pages import ch04_robustness as page  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return data.load()
+from conftest import failed  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -42,12 +37,6 @@ def hand():
 @pytest.fixture(scope="module")
 def delays(ours, rig):
     return page.sampled_delays(ours[2], rig.constants.sample_time_s)
-
-
-def failed(function, *arguments) -> list[str]:
-    check = Checks("test")
-    function(check, *arguments)
-    return check.failures
 
 
 def title_of(figure) -> str:

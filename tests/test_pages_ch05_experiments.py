@@ -11,27 +11,15 @@ import pytest
 
 matplotlib.use("Agg")
 
-from fes import data, pipeline  # noqa: E402
+from fes import pipeline  # noqa: E402
 from fes.book.notebook import Checks  # noqa: E402
 from fes.book.pages import ch05_experiments as page  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return data.load()
+from conftest import axes_of  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def measured(rig):
     return pipeline.experiments(rig)
-
-
-def axes_of(figure) -> int:
-    import matplotlib.pyplot as plt
-
-    count = len(figure.axes)
-    plt.close(figure)
-    return count
 
 
 def without_logs(rig):

@@ -12,28 +12,16 @@ import pytest
 
 matplotlib.use("Agg")
 
-from fes import data, pipeline  # noqa: E402
+from fes import pipeline  # noqa: E402
 from fes.book.notebook import Checks  # noqa: E402
 from fes.book.pages import ch05_simulation as page  # noqa: E402
 from fes.sim import scenarios  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return data.load()
+from conftest import axes_of  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def result(rig):
     return pipeline.simulations(rig)
-
-
-def axes_of(figure) -> int:
-    import matplotlib.pyplot as plt
-
-    count = len(figure.axes)
-    plt.close(figure)
-    return count
 
 
 def test_setup_values_give_the_sample_rate(rig, result):

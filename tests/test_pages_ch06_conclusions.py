@@ -12,32 +12,15 @@ import pytest
 
 matplotlib.use("Agg")
 
-from fes import claims, data, pipeline  # noqa: E402
+from fes import claims, pipeline  # noqa: E402
 from fes.book.notebook import Checks  # noqa: E402
 from fes.book.pages import ch06_conclusions as page  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return data.load()
-
-
-@pytest.fixture(scope="module")
-def ledger(rig):
-    return pipeline.ledger(rig)
+from conftest import axes_of  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def observer_values(rig):
     return pipeline.values(rig, "observer")
-
-
-def axes_of(figure) -> int:
-    import matplotlib.pyplot as plt
-
-    count = len(figure.axes)
-    plt.close(figure)
-    return count
 
 
 def test_count_values(rig, ledger):

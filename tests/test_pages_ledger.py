@@ -8,20 +8,9 @@ import pandas as pd
 import pytest
 from IPython.display import Markdown
 
-from fes import data, pipeline
 from fes.book.notebook import Checks
 from fes.book.pages import ledger as page
 from fes.ledger import claims, pins
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return data.load()
-
-
-@pytest.fixture(scope="module")
-def ledger(rig):
-    return pipeline.ledger(rig)
 
 
 def test_the_numerics_table_has_one_row_a_kind():
