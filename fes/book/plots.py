@@ -288,6 +288,26 @@ def time_plot(time_s: ArrayLike, series: Mapping[str, ArrayLike], *, title: str,
     return figure, axis
 
 
+def force_error_axis(axis, threshold_N: float, *, title: str) -> None:
+    """Finish an axis of force error after a position move: the recovery band of
+    +-``threshold_N`` shaded, its label, title and legend (chapter 5's disturbance figures).
+
+    Parameters
+    ----------
+    axis : matplotlib.axes.Axes
+        The axis, its force-error curves drawn.
+    threshold_N : float
+        The half-width of the recovery band, N (:data:`fes.sim.scenarios.RECOVERY_THRESHOLD_N`).
+    title : str
+        The axis's title.
+    """
+    axis.axhspan(-threshold_N, threshold_N, color="C2", alpha=0.15,
+                 label=f"{threshold_N:g} N band")
+    axis.set_ylabel("Force error (N)")
+    axis.set_title(title)
+    axis.legend(fontsize=8)
+
+
 def rig_schematic(*, title: str = "The test rig (after thesis Figure 3.2)"):
     """A schematic of the rig: the force part on the left, the position part on the right.
 

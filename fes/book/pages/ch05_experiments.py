@@ -193,11 +193,7 @@ def plot_disturbance(logs: Mapping, timing: Mapping, twins: Mapping[str, simulat
         since, window = _since_move(plain, timing[plain_name].move_time_s)
         axis.plot(since[window], (twins[plain_name].force_N[0] - plain["force_ref_N"])[window],
                   "--", label="twin (simulation)")
-        axis.axhspan(-scenarios.RECOVERY_THRESHOLD_N, scenarios.RECOVERY_THRESHOLD_N,
-                     color="C2", alpha=0.15, label="20 N band")
-        axis.set_ylabel("Force error (N)")
-        axis.set_title(f"{move} position move")
-        axis.legend(fontsize=8)
+        plots.force_error_axis(axis, scenarios.RECOVERY_THRESHOLD_N, title=f"{move} position move")
     axes[-1, 0].set_xlabel("Time since the move (s)")
     return figure
 

@@ -400,11 +400,7 @@ def plot_disturbance(result: scenarios.Simulations):
         if plain == "nominal":
             axis.plot(t[window], (runs["noise"].force_N[0] - reference.force_ref_N)[window],
                       color="0.5", linewidth=0.8, label="no feedforward, with load-cell noise")
-        axis.axhspan(-scenarios.RECOVERY_THRESHOLD_N, scenarios.RECOVERY_THRESHOLD_N,
-                     color="C2", alpha=0.15, label="20 N band")
-        axis.set_ylabel("Force error (N)")
-        axis.set_title(f"{label} position move")
-        axis.legend(fontsize=8)
+        plots.force_error_axis(axis, scenarios.RECOVERY_THRESHOLD_N, title=f"{label} position move")
     ten.set_xlabel("Time (s)")
     return figure
 
