@@ -44,7 +44,7 @@ def test_check_counts(rig, ledger):
     page.check_counts(check, rig, ledger)
     assert check.failures == []
     page.check_counts(check, rig, dataclasses.replace(ledger, results=ledger.results[:-1]))
-    assert any("add up to the number of claims" in failure for failure in check.failures)
+    assert any("add up to the number of registered claims" in failure for failure in check.failures)
 
 
 def test_verdicts_table(ledger):

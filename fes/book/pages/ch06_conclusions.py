@@ -16,6 +16,7 @@ import pandas as pd
 from fes import pipeline
 from fes.book import plots, prose
 from fes.book.notebook import Checks
+from fes.book.pages import ledger as ledger_page
 from fes.folder.data import DataFolder
 from fes.ledger import claims, verdicts
 from fes.lti import loop
@@ -182,11 +183,9 @@ def check_counts(check: Checks, rig: DataFolder, ledger: claims.Ledger) -> None:
     ledger : claims.Ledger
         Its full ledger.
     """
-    counts = ledger.counts()
-    check.claims(ledger)
-    check.that(sum(counts.values()) == len(claims.CLAIMS),
-               "the ledger's counts by outcome add up to the number of claims in the registry")
+    ledger_page.check_ledger(check, ledger)
     if rig.is_reference:
+        counts = ledger.counts()
         check.that(counts["pending"] == 0 and counts["n/a"] == 0,
                    "on the thesis reference no claim is pending and none reads n/a")
 
