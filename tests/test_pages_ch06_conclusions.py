@@ -12,32 +12,15 @@ import pytest
 
 matplotlib.use("Agg")
 
-from fes import claims, data, pipeline  # noqa: E402
+from fes import claims, pipeline  # noqa: E402
 from fes.book.notebook import Checks  # noqa: E402
 from fes.book.pages import ch06_conclusions as page  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return data.load()
-
-
-@pytest.fixture(scope="module")
-def ledger(rig):
-    return pipeline.ledger(rig)
+from conftest import axes_of  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def observer_values(rig):
     return pipeline.values(rig, "observer")
-
-
-def axes_of(figure) -> int:
-    import matplotlib.pyplot as plt
-
-    count = len(figure.axes)
-    plt.close(figure)
-    return count
 
 
 def test_count_values(rig, ledger):
@@ -61,7 +44,7 @@ def test_check_counts(rig, ledger):
     page.check_counts(check, rig, ledger)
     assert check.failures == []
     page.check_counts(check, rig, dataclasses.replace(ledger, results=ledger.results[:-1]))
-    assert any("add up to the number of claims" in failure for failure in check.failures)
+    assert any("add up to the number of registered claims" in failure for failure in check.failures)
 
 
 def test_verdicts_table(ledger):

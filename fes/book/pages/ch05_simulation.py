@@ -15,8 +15,8 @@ import numpy as np
 import pandas as pd
 
 from fes import pipeline
-from fes.book import plots, prose
-from fes.book.notebook import Checks
+from fes.book import notebook, plots, prose
+from fes.book.notebook import Checks, claims_table  # noqa: F401 (the notebook calls page.claims_table)
 from fes.design import feedforward
 from fes.folder import choices
 from fes.folder.data import DataFolder
@@ -400,11 +400,7 @@ def plot_disturbance(result: scenarios.Simulations):
         if plain == "nominal":
             axis.plot(t[window], (runs["noise"].force_N[0] - reference.force_ref_N)[window],
                       color="0.5", linewidth=0.8, label="no feedforward, with load-cell noise")
-        axis.axhspan(-scenarios.RECOVERY_THRESHOLD_N, scenarios.RECOVERY_THRESHOLD_N,
-                     color="C2", alpha=0.15, label="20 N band")
-        axis.set_ylabel("Force error (N)")
-        axis.set_title(f"{label} position move")
-        axis.legend(fontsize=8)
+        plots.force_error_axis(axis, scenarios.RECOVERY_THRESHOLD_N, title=f"{label} position move")
     ten.set_xlabel("Time (s)")
     return figure
 
@@ -839,26 +835,7 @@ def claim_ids(prefixes: tuple[str, ...] = ("sim.", "req.")) -> list[str]:
     list of str
         The claim ids, in the registry's order.
     """
-    return [c.id for c in claims.CLAIMS if c.id.startswith(prefixes)]
-
-
-def claims_table(ledger: claims.Ledger, ids: list[str]) -> pd.DataFrame:
-    """The ledger's rows of some claims, as the ledger page shows them.
-
-    Parameters
-    ----------
-    ledger : claims.Ledger
-        A ledger holding the claims.
-    ids : list of str
-        The claims (:func:`claim_ids`).
-
-    Returns
-    -------
-    pandas.DataFrame
-        Their display rows, by claim.
-    """
-    return pd.DataFrame([row for row in ledger.display_rows()
-                         if row["claim"] in ids]).set_index("claim")
+    return notebook.claim_ids(prefixes)
 
 
 def check_claims(check: Checks, ledger: claims.Ledger, result: scenarios.Simulations) -> None:
