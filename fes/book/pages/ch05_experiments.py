@@ -37,9 +37,9 @@ SAME_FIT = 1e-12
 """How far the stage's sine ratio may lie from the page's own fit of the same log: the same
 arithmetic on the same samples, so only rounding."""
 
-THESIS_RATIO_LINE = 0.707
-"""The thesis's "just above 0.707" at 12 Hz (section 5.2), the line the sine's ratio is read
-against."""
+SINE_RATIO_CLAIM = "exp.amplitude_ratio_12Hz"
+"""The claim of the thesis's "just above 0.707" at 12 Hz (section 5.2), the line the sine's ratio
+is read against."""
 
 
 def moves(logs: Mapping) -> list[str]:
@@ -362,9 +362,11 @@ def sine_note(rig: DataFolder) -> str:
             f"requirement (100 N at the bandwidth), and {sine.ratio_to_reference:.3f} to the "
             f"reference the loop was actually given.")
     if rig.is_reference:
-        text += (" The thesis found the ratio \"just above 0.707\" at 12 Hz on its rig. The "
-                 "virtual rig's delay and driver lag take a little more amplitude, and here it "
-                 "falls " + ("just below." if sine.ratio < THESIS_RATIO_LINE else "above it."))
+        line = float(next(c for c in claims.CLAIMS if c.id == SINE_RATIO_CLAIM).printed)
+        text += (f" The thesis found the ratio \"just above {line:g}\" at 12 Hz on its rig. "
+                 + ("The virtual rig's delay and driver lag take a little more amplitude, and "
+                    "here it falls just below." if sine.ratio < line else
+                    "Here it lies above that line too."))
     return text
 
 

@@ -17,6 +17,7 @@ import pandas as pd
 from fes import pipeline
 from fes.book import notebook, plots, prose
 from fes.book.notebook import Checks, claims_table  # noqa: F401 (the notebook calls page.claims_table)
+from fes.book.pages.ch04_design import HALF_POWER_DB, PLATEAU_BAND_Hz
 from fes.design import feedforward
 from fes.folder import choices
 from fes.folder.data import DataFolder
@@ -41,11 +42,6 @@ BANDWIDTH_ROOM = 0.05
 """An amplitude ratio within this fraction of 1/sqrt(2) meets or misses it "with little to
 spare"."""
 
-PLATEAU_BAND_HZ = (10.0, 30.0)
-"""The band (Hz) over which the designed |FT| stays near -3 dB (chapter 4's bandwidth section)."""
-
-HALF_POWER_DB = -3.0
-"""The -3 dB line of the bandwidth readings."""
 
 RECORD_DRAWS = 200
 """Records drawn per length for the mean band of the thesis's Gaussian."""
@@ -779,7 +775,8 @@ def plot_bandwidth(rig: DataFolder, result: scenarios.Simulations):
 def bandwidth_values(rig: DataFolder, result: scenarios.Simulations) -> dict[str, Any]:
     """The bandwidth paragraph's numbers and words: the ratio at the required frequency, the
     first crossing, the requirements' summary (:func:`fes.prose.requirements_summary`), our
-    omega_B of S, and the designed |FT| over :data:`PLATEAU_BAND_HZ`.
+    omega_B of S, and the designed |FT| over chapter 4's plateau band
+    (:data:`fes.book.pages.ch04_design.PLATEAU_BAND_Hz`).
 
     Parameters
     ----------
@@ -802,7 +799,7 @@ def bandwidth_values(rig: DataFolder, result: scenarios.Simulations) -> dict[str
     loop_w = freq.siso_response(ours.plant, omega) * freq.siso_response(ours.controller, omega)
     tracking_dB = freq.magnitude_dB(freq.siso_response(ours.weights.prefilter, omega)
                                     * loop_w / (1 + loop_w))
-    low_Hz, high_Hz = PLATEAU_BAND_HZ
+    low_Hz, high_Hz = PLATEAU_BAND_Hz
     plateau = (omega >= 2 * np.pi * low_Hz) & (omega <= 2 * np.pi * high_Hz)
     low_dB, high_dB = float(tracking_dB[plateau].min()), float(tracking_dB[plateau].max())
     return {
