@@ -1765,7 +1765,7 @@ def implementation(rig: DataFolder, designs, chosen: weights.Weights) -> Impleme
         The reduced and discrete controllers and their errors.
     """
     ours, sample_time = designs.ours, rig.constants.sample_time_s
-    reduced = synthesis.reduce_controller(ours.controller, ours.controller.nstates - 1)
+    reduced = synthesis.without_fast_state(ours.controller)
     discrete = synthesis.discretize(reduced, sample_time)
     hz = np.logspace(-1, np.log10(0.5 / sample_time), 400)
     k_full = freq.siso_response(ours.controller, 2 * np.pi * hz)
@@ -2018,8 +2018,7 @@ class SpecDesign:
 
 
 def _implemented(design: synthesis.Design, sample_time_s: float) -> control.StateSpace:
-    return synthesis.discretize(
-        synthesis.reduce_controller(design.controller, design.controller.nstates - 1), sample_time_s)
+    return synthesis.sampled_controller(design.controller, sample_time_s)
 
 
 def spec_design(rig: DataFolder, designs, chosen: weights.Weights, omega: np.ndarray) -> SpecDesign:

@@ -970,10 +970,7 @@ def sampled_delays(designs: pipeline.Designs, sample_time_s: float) -> SampledDe
     SampledDelays
         The rows and the delay survived.
     """
-    controller = designs.ours.controller
-    discrete = synthesis.discretize(synthesis.reduce_controller(controller,
-                                                                controller.nstates - 1),
-                                    sample_time_s)
+    discrete = synthesis.sampled_controller(designs.ours.controller, sample_time_s)
     rows = {}
     for samples in range(SWEPT_SAMPLES):
         loop = sampled.sampled_margins(designs.ours.plant, discrete, samples)
