@@ -115,9 +115,11 @@ STACKED_PEAK_TOLERANCE = 1e-3
 HEADROOM_dB = 0.3
 """No single weighted map comes closer than this to the stacked peak, dB."""
 
-NEAR_CROSSOVER_FACTOR = 3.0
-"""'Near the crossover': within this factor of the gain crossover, either way (the stacked cost
-is flat below its peak, so its peak's grid frequency is not pinned)."""
+STACKED_PEAK_BAND_OF_CROSSOVER = (0.4, 0.6)
+"""On the reference data the stacked cost peaks at about half the gain crossover: between these
+fractions of it. The cost is flat near its peak, so the peak's grid frequency is not pinned, but
+at the band's edges it lies 2e-3 below the peak, far more than another processor's last bits
+move it."""
 
 HALF_POWER_DB = -10.0 * math.log10(2.0)
 """The -3 dB line, dB."""
@@ -2283,9 +2285,9 @@ def check_stacked_and_bandwidths(check: Checks, rig: DataFolder, designs,
     check.that(min(stacked.headroom_dB().values()) > HEADROOM_dB,
                "no single weighted map touches the stacked peak")
     crossover = ours.analysis.margins.gain_crossover_rad_s
-    check.that(crossover / NEAR_CROSSOVER_FACTOR < float(omega[stacked.peak_index])
-               < crossover * NEAR_CROSSOVER_FACTOR,
-               "the stacked cost peaks near the crossover, where the prose says")
+    low_share, high_share = STACKED_PEAK_BAND_OF_CROSSOVER
+    check.that(low_share * crossover < float(omega[stacked.peak_index]) < high_share * crossover,
+               "the stacked cost peaks below the crossover, at about half of it")
     check.pinned("design.tracking.plateau_low_dB", low_dB)
     check.pinned("design.tracking.plateau_high_dB", high_dB)
     check.that(low_dB < HALF_POWER_DB < high_dB,
