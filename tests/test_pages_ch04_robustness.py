@@ -13,8 +13,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from fes import pipeline  # noqa: E402
-from fes.book import lessons  # noqa: E402
 from fes.book.pages import ch04_robustness as page  # noqa: E402
+from fes.design import sampled  # noqa: E402
 from conftest import failed  # noqa: E402
 
 
@@ -64,15 +64,8 @@ def test_uncertainty_table(ours):
     assert table.loc["spring constant k", "nominal (ours)"] == plant.spring_constant_N_per_m
 
 
-def test_perturbed_plant_responses_close_the_lft(ours):
+def test_lft_closure_gap(ours):
     plant, uncertainty, _ = ours
-    omega = np.array([1.0, 100.0])
-    responses = page.perturbed_plant_responses(plant, uncertainty, np.zeros((2, 3)), omega)
-    assert responses.shape == (2, 2)
-    from fes.lti import freq
-    from fes.modelling import model
-    nominal = freq.siso_response(model.force_plant_tf(plant), omega)
-    np.testing.assert_allclose(responses[1], nominal, rtol=1e-9)
     assert page.lft_closure_gap(plant, uncertainty) < page.EXACT_TOLERANCE
 
 
@@ -196,8 +189,11 @@ def test_friction_damping_values(rig, ours):
 
 
 def test_sampled_delays(delays, ours):
-    assert list(delays.rows) == list(range(page.SWEPT_SAMPLES))
-    assert lessons.problem("robust.delay.samples_survived", delays.survived) is None
+    """The page's wrapper gives fes.design.sampled.sampled_delays our design (tested there)."""
+    ours_design = ours[2].ours
+    assert delays == sampled.sampled_delays(ours_design.plant, ours_design.controller,
+                                            delays.sample_time_s,
+                                            ours_design.analysis.margins.delay_margin_s)
     assert delays.failed == delays.survived + 1 and delays.shown == delays.survived
     assert type(page.sampled_delay_table(delays)).__name__ == "Styler"
     values = page.sampled_delay_values(delays, ours[2])

@@ -202,3 +202,22 @@ def test_exact_delay_cover_is_the_smallest_and_gives_the_larger_margin():
         freq.siso_response(robust.delay_weight(theta, omega), omega)) * first_order.mu_delay)
     assert exact_cover.margin_pct("delay") > first_order.margin_pct("delay")
     assert exact_cover.margin_pct("both") > first_order.margin_pct("both")
+
+def test_perturbed_plant_responses_are_the_perturbed_plants(setting):
+    """One row per perturbation: the LFT closed with diag(delta) is the plant rebuilt with the
+    perturbed kt, B and k (the zero perturbation, the nominal plant)."""
+    p, uncertainty, _, _ = setting
+    omega = np.array([1.0, 100.0, 300.0, 5000.0])
+    deltas = np.array([[0.0, 0.0, 0.0], [1.0, -1.0, 0.5], [-0.3, 0.8, -1.0]])
+    responses = robust.perturbed_plant_responses(p, uncertainty, deltas, omega)
+    assert responses.shape == (3, 4)
+    for delta, response in zip(deltas, responses):
+        perturbed = robust.perturbed_plant(p, uncertainty, delta)
+        np.testing.assert_allclose(response,
+                                   freq.siso_response(model.force_plant_tf(perturbed), omega),
+                                   rtol=1e-9)
+    nominal = freq.siso_response(model.force_plant_tf(p), omega)
+    np.testing.assert_allclose(responses[0], nominal, rtol=1e-9)
+    assert np.min(np.abs(responses[1] / nominal - 1)) > 1e-3
+    single = robust.perturbed_plant_responses(p, uncertainty, deltas[1], 100.0)
+    assert single.shape == (1, 1) and single[0, 0] == responses[1, 1]

@@ -1346,3 +1346,34 @@ def delay_study(p: ForcePlantParameters, uncertainty: Uncertainty, controller: c
                              mu_parametric=first_order.mu_parametric)
     ratio = np.abs(freq.siso_response(cover, omega)) / exact_error
     return DelayStudy(float(delay_s), omega, ratio, first_order, exact)
+
+
+def perturbed_plant_responses(p: ForcePlantParameters, uncertainty: Uncertainty,
+                              deltas: ArrayLike, omega_rad_s: ArrayLike) -> np.ndarray:
+    """P_p(j omega) for a batch of normalized perturbations, by closing the LFT of the uncertain
+    plant (thesis Figures 4.27-4.29) with each diag(delta).
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The nominal plant.
+    uncertainty : Uncertainty
+        The relative uncertainties.
+    deltas : array_like
+        Normalized perturbations (kt, B, k), shape (samples, 3).
+    omega_rad_s : array_like
+        The frequencies, rad/s, shape (n,).
+
+    Returns
+    -------
+    numpy.ndarray
+        The perturbed plants' responses, shape (samples, n).
+    """
+    from fes.lti import lft
+
+    deltas = np.atleast_2d(np.asarray(deltas, dtype=float))
+    omega = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))
+    response = freq.frequency_response(uncertain_plant(p, uncertainty), omega)
+    blocks = np.zeros((deltas.shape[0], 1, 3, 3))
+    blocks[:, 0, [0, 1, 2], [0, 1, 2]] = deltas
+    return lft.upper_lft_response(response[None], blocks)[..., 0, 0]

@@ -212,3 +212,64 @@ def sampled_loops(plant: control.LTI, controller: control.LTI, weights,
     continuous = continuous_margins(synthesis.analyse(plant, reduced, weights))
     return SampledLoops(continuous, sampled_margins(plant, discrete, 0),
                         sampled_margins(plant, discrete, 1))
+
+
+SWEPT_SAMPLES = 6
+"""Samples of computation delay the sampled loop is checked with: 0 to 5."""
+
+
+@dataclass(frozen=True)
+class SampledDelays:
+    """The sampled loop with 0 to 5 samples of computation delay: one row per delay, and the most
+    samples up to which every smaller delay is stable too (-1: none)."""
+
+    rows: dict[int, dict[str, float | bool]]
+    survived: int
+    sample_time_s: float
+    delay_margin_s: float
+
+    @property
+    def failed(self) -> int:
+        """The first delay, in samples, at which the loop fails (the last swept if none)."""
+        return min(self.survived + 1, max(self.rows))
+
+    @property
+    def shown(self) -> int:
+        """The delay whose margins the prose quotes: the survived one, or 0."""
+        return self.survived if self.survived >= 0 else 0
+
+
+def sampled_delays(plant: control.LTI, controller: control.LTI, sample_time_s: float,
+                   delay_margin_s: float) -> SampledDelays:
+    """The discrete controller (reduced by one state, discretized) through the hold with
+    d = 0 ... 5 samples of computation delay (:data:`SWEPT_SAMPLES`): margins and the largest
+    closed-loop |z| (:func:`sampled_margins`, :func:`closed_loop_poles`), section 4.8.
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The continuous plant P.
+    controller : control.LTI
+        The continuous controller K; :func:`fes.design.synthesis.sampled_controller` reduces and
+        discretizes it.
+    sample_time_s : float
+        The sample time, s.
+    delay_margin_s : float
+        The continuous loop's delay margin, s, kept beside the rows for comparison.
+
+    Returns
+    -------
+    SampledDelays
+        The rows and the delay survived.
+    """
+    discrete = synthesis.sampled_controller(controller, sample_time_s)
+    rows = {}
+    for samples in range(SWEPT_SAMPLES):
+        margins = sampled_margins(plant, discrete, samples)
+        largest = float(np.max(np.abs(closed_loop_poles(plant, discrete, samples))))
+        rows[samples] = {"gain margin (dB)": margins.gain_margin_dB,
+                         "phase margin (deg)": margins.phase_margin_deg,
+                         "largest closed-loop |z|": largest, "stable": largest < 1.0}
+    survived = max((d for d in rows if all(rows[e]["stable"] for e in range(d + 1))),
+                   default=-1)
+    return SampledDelays(rows, survived, sample_time_s, delay_margin_s)

@@ -20,16 +20,16 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import slycot
-from numpy.typing import ArrayLike
 
 from fes import pipeline
 from fes.book import notebook, plots, prose
 from fes.book.notebook import Checks, glue_all  # noqa: F401 (the notebook calls page.glue_all)
-from fes.design import robust, sampled, synthesis
+from fes.design import robust, sampled
+from fes.design.sampled import SWEPT_SAMPLES, SampledDelays  # noqa: F401 (page.SWEPT_SAMPLES)
 from fes.folder.data import DataFolder
 from fes.folder.params import ForcePlantParameters
 from fes.ledger import claims
-from fes.lti import freq, lft
+from fes.lti import freq
 from fes.lti.weights import Weights
 from fes.modelling import ident, model
 
@@ -84,9 +84,6 @@ survived computation delay and less than one and a half above it."""
 
 FAR_ABOVE_CROSSOVER_OMEGA_THETA = 1.5
 """omega theta above which the first-order cover's tight point counts as far above the crossover."""
-
-SWEPT_SAMPLES = 6
-"""Samples of computation delay the sampled loop is checked with: 0 to 5."""
 
 # --- the data of the page ------------------------------------------------------------------------
 
@@ -155,35 +152,6 @@ def uncertainty_table(plant: ForcePlantParameters, uncertainty: robust.Uncertain
     ).set_index("parameter")
 
 
-def perturbed_plant_responses(plant: ForcePlantParameters, uncertainty: robust.Uncertainty,
-                              deltas: ArrayLike, omega_rad_s: ArrayLike) -> np.ndarray:
-    """P_p(j omega) for a batch of normalized perturbations, by closing the LFT of the uncertain
-    plant (thesis Figures 4.27-4.29) with each diag(delta).
-
-    Parameters
-    ----------
-    plant : ForcePlantParameters
-        The nominal plant.
-    uncertainty : robust.Uncertainty
-        The relative uncertainties.
-    deltas : array_like
-        Normalized perturbations (kt, B, k), shape (samples, 3).
-    omega_rad_s : array_like
-        The frequencies, rad/s, shape (n,).
-
-    Returns
-    -------
-    numpy.ndarray
-        The perturbed plants' responses, shape (samples, n).
-    """
-    deltas = np.atleast_2d(np.asarray(deltas, dtype=float))
-    omega = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))
-    response = freq.frequency_response(robust.uncertain_plant(plant, uncertainty), omega)
-    blocks = np.zeros((deltas.shape[0], 1, 3, 3))
-    blocks[:, 0, [0, 1, 2], [0, 1, 2]] = deltas
-    return lft.upper_lft_response(response[None], blocks)[..., 0, 0]
-
-
 def lft_closure_gap(plant: ForcePlantParameters, uncertainty: robust.Uncertainty) -> float:
     """Largest relative gap between the LFT closed with :data:`LFT_CHECK_DELTA` and the plant
     rebuilt with the perturbed parameters (thesis eq. 4.41's partition).
@@ -200,7 +168,7 @@ def lft_closure_gap(plant: ForcePlantParameters, uncertainty: robust.Uncertainty
     float
         max |F_u(P, Delta) / P_p - 1| over :data:`LFT_CHECK_OMEGA_RAD_S`.
     """
-    closed = perturbed_plant_responses(plant, uncertainty, LFT_CHECK_DELTA,
+    closed = robust.perturbed_plant_responses(plant, uncertainty, LFT_CHECK_DELTA,
                                        LFT_CHECK_OMEGA_RAD_S)[0]
     perturbed = robust.perturbed_plant(plant, uncertainty, LFT_CHECK_DELTA)
     direct = freq.siso_response(model.force_plant_tf(perturbed), LFT_CHECK_OMEGA_RAD_S)
@@ -232,7 +200,7 @@ def perturbed_loops_figure(plant: ForcePlantParameters, uncertainty: robust.Unce
     figure, axis = plt.subplots(figsize=(6.0, 5.6))
     for scale, colour, label in ((10.0, "C1", "corners, 10 x the uncertainty"),
                                  (1.0, "C2", "corners, the modelled uncertainty")):
-        loops = perturbed_plant_responses(plant, uncertainty, scale * corners, omega) * k_w
+        loops = robust.perturbed_plant_responses(plant, uncertainty, scale * corners, omega) * k_w
         for i, response in enumerate(loops):
             axis.plot(response.real, response.imag, color=colour, linewidth=0.8,
                       label=label if i == 0 else None)
@@ -646,7 +614,7 @@ def performance_discs_figure(plant: ForcePlantParameters, uncertainty: robust.Un
     figure, axis = plt.subplots(figsize=(8.6, 5.2), layout="constrained")
     marks = np.array([performance.worst_gain_frequency_rad_s, *DISC_FREQUENCIES_RAD_S])
     radii = np.abs(freq.siso_response(weights.W1, marks))
-    points = (perturbed_plant_responses(plant, uncertainty, robust.box_samples(2), marks)
+    points = (robust.perturbed_plant_responses(plant, uncertainty, robust.box_samples(2), marks)
               * freq.siso_response(controller, marks))
     angle = np.linspace(0, 2 * np.pi, 200)
     extent = [points.ravel()]  # every disc and every perturbed point, so that the axes hold them
@@ -932,31 +900,9 @@ def friction_damping_values(rig: DataFolder, plant: ForcePlantParameters) -> dic
 
 # --- the delay -----------------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class SampledDelays:
-    """The sampled loop with 0 to 5 samples of computation delay: one row per delay, and the most
-    samples up to which every smaller delay is stable too (-1: none)."""
-
-    rows: dict
-    survived: int
-    sample_time_s: float
-    delay_margin_s: float
-
-    @property
-    def failed(self) -> int:
-        """The first delay, in samples, at which the loop fails (the last swept if none)."""
-        return min(self.survived + 1, max(self.rows))
-
-    @property
-    def shown(self) -> int:
-        """The delay whose margins the prose quotes: the survived one, or 0."""
-        return self.survived if self.survived >= 0 else 0
-
-
 def sampled_delays(designs: pipeline.Designs, sample_time_s: float) -> SampledDelays:
-    """The discrete controller (reduced by one state, discretized) through the hold with
-    d = 0 ... 5 samples of computation delay: margins and the largest closed-loop |z|
-    (:func:`fes.design.sampled.sampled_margins`, :func:`fes.design.sampled.closed_loop_poles`).
+    """Our design's sampled loop with 0 to 5 samples of computation delay
+    (:func:`fes.design.sampled.sampled_delays`).
 
     Parameters
     ----------
@@ -970,19 +916,9 @@ def sampled_delays(designs: pipeline.Designs, sample_time_s: float) -> SampledDe
     SampledDelays
         The rows and the delay survived.
     """
-    discrete = synthesis.sampled_controller(designs.ours.controller, sample_time_s)
-    rows = {}
-    for samples in range(SWEPT_SAMPLES):
-        loop = sampled.sampled_margins(designs.ours.plant, discrete, samples)
-        largest = float(np.max(np.abs(sampled.closed_loop_poles(designs.ours.plant, discrete,
-                                                                samples))))
-        rows[samples] = {"gain margin (dB)": loop.gain_margin_dB,
-                         "phase margin (deg)": loop.phase_margin_deg,
-                         "largest closed-loop |z|": largest, "stable": largest < 1.0}
-    survived = max((d for d in rows if all(rows[e]["stable"] for e in range(d + 1))),
-                   default=-1)
-    return SampledDelays(rows, survived, sample_time_s,
-                         designs.ours.analysis.margins.delay_margin_s)
+    ours = designs.ours
+    return sampled.sampled_delays(ours.plant, ours.controller, sample_time_s,
+                                  ours.analysis.margins.delay_margin_s)
 
 
 def sampled_delay_table(delays: SampledDelays):
