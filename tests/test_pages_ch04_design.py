@@ -202,6 +202,11 @@ def test_figures_are_returned(rig, designs, chosen, omega, disturbance, implemen
 def test_gamma_sweep_and_its_check(rig, designs, chosen):
     sweep = page.gamma_sweep(designs, chosen)
     assert len(sweep.table) == len(page.GAMMA_SWEEP_FACTORS)
+    layer = synthesis.gamma_sweep(designs.ours.plant, chosen, designs.optimal.gamma)
+    np.testing.assert_array_equal(sweep.table.index, layer.factors)
+    np.testing.assert_array_equal(sweep.table["PM (deg)"], layer.phase_margin_deg)
+    np.testing.assert_array_equal(sweep.table["fastest pole, W3's aside (rad/s)"],
+                                  layer.fastest_pole_rad_s)
     found = page.sweep_values(sweep)
     assert found["far_gm"] == pytest.approx(found["h2_gm"], abs=page.H2_LIMIT_TOLERANCE)
     assert _failures(lambda c: page.check_gamma_sweep(c, rig, sweep)) == []

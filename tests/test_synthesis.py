@@ -179,3 +179,59 @@ def test_pipeline_design_values():
     assert values["design.ours.internally_stable"] == 1.0
     assert values["design.optimal.gamma"] < values["design.ours.gamma"]
     assert values["design.ours.closed_loop_hinf_norm"] < values["design.ours.gamma"]
+
+
+def test_gamma_sweep_runs_a_pole_away_at_the_optimum_and_reaches_the_h2_margins():
+    generalized = synthesis.generalized_plant(THESIS_PLANT, W)
+    _, optimum = synthesis.optimal_controller(generalized)
+    factors = (0.9, 1 + 1e-6, 1.1, 2.0, 100.0)
+    sweep = synthesis.gamma_sweep(THESIS_PLANT, W, optimum, factors)
+    np.testing.assert_array_equal(sweep.factors, factors)
+    np.testing.assert_array_equal(sweep.gamma, np.array(factors) * optimum)
+    # below the optimum there is no central controller: a row of NaN
+    for column in (sweep.fastest_pole_rad_s, sweep.achieved_norm, sweep.gain_margin_dB,
+                   sweep.phase_margin_deg):
+        assert np.isnan(column[0]) and not np.any(np.isnan(column[1:]))
+    assert sweep.fastest_pole_rad_s[1] < -1e7 < sweep.fastest_pole_rad_s[2]
+    assert sweep.achieved_norm[1] == pytest.approx(optimum, rel=1e-5)  # the optimum is met
+    assert np.all(sweep.achieved_norm[2:] < sweep.gamma[2:])
+    assert np.all(np.diff(sweep.achieved_norm[1:]) > 0)
+    assert np.all(np.diff(sweep.phase_margin_deg[1:]) < 0)
+    h2 = sweep.h2_analysis.margins
+    assert sweep.gain_margin_dB[-1] == pytest.approx(h2.gain_margin_dB, abs=0.05)
+    assert sweep.phase_margin_deg[-1] == pytest.approx(h2.phase_margin_deg, abs=0.05)
+    assert abs(sweep.phase_margin_deg[1] - h2.phase_margin_deg) > 1.0
+    assert sweep.h2_analysis.internally_stable
+
+
+def test_gamma_sweep_on_the_reference_design_matches_its_controller():
+    designs = pipeline.designs(data.load())
+    sweep = synthesis.gamma_sweep(designs.ours.plant, designs.ours.weights, designs.optimal.gamma,
+                                  (designs.ours.gamma / designs.optimal.gamma,))
+    assert sweep.achieved_norm[0] == pytest.approx(designs.ours.analysis.closed_loop_hinf_norm,
+                                                   rel=1e-9)
+    assert sweep.phase_margin_deg[0] == pytest.approx(
+        designs.ours.analysis.margins.phase_margin_deg, rel=1e-9)
+
+
+def test_implementation_errors_of_reduction_and_discretization(central):
+    result = synthesis.implementation(THESIS_PLANT, central, W, 1e-3, points=200)
+    hz = result.frequency_Hz
+    assert hz.shape == (200,) and hz[0] == pytest.approx(0.1) and hz[-1] == pytest.approx(500.0)
+    assert result.reduced.nstates == central.nstates - 1
+    assert result.discrete.dt == 1e-3
+    np.testing.assert_array_equal(result.discrete.A,
+                                  synthesis.sampled_controller(central, 1e-3).A)
+    k = freq.siso_response(central, 2 * np.pi * hz)
+    np.testing.assert_allclose(result.discrete_error,
+                               np.abs(synthesis.discrete_response(result.discrete, 2 * np.pi * hz)
+                                      / k - 1), rtol=1e-12)
+    # residualising the fast pole costs next to nothing; Tustin costs a little below 20 Hz
+    assert np.max(result.reduction_error[hz <= 100]) < 1e-3
+    assert np.max(result.discrete_error[hz <= 20]) < 0.02
+    assert np.max(result.discrete_error) > 10 * np.max(result.reduction_error)
+    analysis = synthesis.analyse(THESIS_PLANT, result.reduced, W)
+    assert result.reduced_analysis.margins.phase_margin_deg == analysis.margins.phase_margin_deg
+    slower = synthesis.implementation(THESIS_PLANT, central, W, 2e-3, points=200)
+    assert np.max(slower.discrete_error[slower.frequency_Hz <= 20]) \
+        > np.max(result.discrete_error[hz <= 20])

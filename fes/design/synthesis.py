@@ -675,3 +675,116 @@ def weighted_maps(plant: control.LTI, controller: control.LTI, chosen_weights: W
                         np.abs(freq.siso_response(chosen_weights.W1, omega) * s),
                         np.abs(freq.siso_response(chosen_weights.W2, omega) * k * s),
                         np.abs(freq.siso_response(chosen_weights.W3, omega) * p * k * s))
+
+
+GAMMA_SWEEP_FACTORS = (1 + 1e-6, 1 + 1e-5, 1 + 1e-4, 1 + 1e-3, 1.01, 1.05, 1.1, 1.3, 1.5, 2.0,
+                       3.0, 10.0, 100.0)
+"""gamma / gamma_opt of the sweep of the central controller's bound (:func:`gamma_sweep`)."""
+
+
+@dataclass(frozen=True)
+class GammaSweep:
+    """The central controller at each multiple of the optimum: one entry per factor of
+    ``factors`` (NaN where the Riccati solutions fail so close to the optimum), and the H2
+    controller's analysis, the limit of a large bound."""
+
+    factors: np.ndarray
+    gamma: np.ndarray
+    fastest_pole_rad_s: np.ndarray
+    achieved_norm: np.ndarray
+    gain_margin_dB: np.ndarray
+    phase_margin_deg: np.ndarray
+    h2_analysis: LoopAnalysis
+
+
+def gamma_sweep(plant: control.LTI, weights: Weights, optimal_gamma: float,
+                factors: ArrayLike = GAMMA_SWEEP_FACTORS) -> GammaSweep:
+    """Sweep the central controller's bound from just above the optimum to far above it.
+
+    The fastest pole is the controller's fastest once W3's pole (which every central controller
+    keeps) is set aside: it runs off towards minus infinity as the bound approaches the optimum.
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The force plant P.
+    weights : Weights
+        The weights of eq. (4.24).
+    optimal_gamma : float
+        gamma_opt, the optimal bound (:func:`design_optimal`).
+    factors : array_like, optional
+        The bounds as multiples of ``optimal_gamma``.
+
+    Returns
+    -------
+    GammaSweep
+        Per factor the bound, the fastest pole (rad/s), the achieved closed-loop H-infinity
+        norm and the margins; and the H2 limit.
+    """
+    generalized = generalized_plant(plant, weights)
+    w3 = control.ss(weights.W3)
+    w3_pole = float(np.min(w3.poles().real)) if w3.nstates else -np.inf
+    factors = np.asarray(factors, dtype=float)
+    gamma = factors * optimal_gamma
+    fastest, norm, gm, pm = (np.full(factors.shape, np.nan) for _ in range(4))
+    for index, bound in enumerate(gamma):
+        try:
+            controller = central_controller(generalized, bound)
+        except ValueError:  # so close to the optimum that the Riccati solutions fail here
+            continue
+        poles = np.asarray(controller.poles())
+        others = poles[np.abs(poles.real - w3_pole) > 1e-3 * abs(w3_pole)]
+        analysis = analyse(plant, controller, weights)
+        fastest[index] = float(np.min(others.real))
+        norm[index] = analysis.closed_loop_hinf_norm
+        gm[index] = analysis.margins.gain_margin_dB
+        pm[index] = analysis.margins.phase_margin_deg
+    h2_analysis = analyse(plant, control.h2syn(generalized, 1, 1), weights)
+    return GammaSweep(factors, gamma, fastest, norm, gm, pm, h2_analysis)
+
+
+@dataclass(frozen=True)
+class Implementation:
+    """A controller reduced by its fast state and discretized (Tustin), with the relative
+    errors of each step against the continuous controller on ``frequency_Hz`` (section 4.6)."""
+
+    reduced: control.StateSpace
+    discrete: control.StateSpace
+    frequency_Hz: np.ndarray
+    reduction_error: np.ndarray
+    discrete_error: np.ndarray
+    reduced_analysis: LoopAnalysis
+
+
+def implementation(plant: control.LTI, controller: control.LTI, weights: Weights,
+                   sample_time_s: float, points: int = 400) -> Implementation:
+    """Reduce (balanced residualisation, :func:`without_fast_state`) and discretize
+    (:func:`discretize`) a controller at the rig's rate, and read what each step costs:
+    ``|K_impl / K - 1|`` from 0.1 Hz to the Nyquist frequency, and the reduced loop's analysis.
+
+    Parameters
+    ----------
+    plant : control.LTI
+        The force plant P.
+    controller : control.LTI
+        The continuous controller K.
+    weights : Weights
+        The weights the reduced loop is analysed with.
+    sample_time_s : float
+        The sample time.
+    points : int, optional
+        Frequencies of the log-spaced grid.
+
+    Returns
+    -------
+    Implementation
+        The reduced and discrete controllers and their relative errors.
+    """
+    reduced = without_fast_state(controller)
+    discrete = discretize(reduced, sample_time_s)
+    hz = np.logspace(-1, np.log10(0.5 / sample_time_s), points)
+    k_full = freq.siso_response(controller, 2 * np.pi * hz)
+    return Implementation(
+        reduced, discrete, hz, np.abs(freq.siso_response(reduced, 2 * np.pi * hz) / k_full - 1),
+        np.abs(discrete_response(discrete, 2 * np.pi * hz) / k_full - 1),
+        analyse(plant, reduced, weights))

@@ -26,6 +26,7 @@ from fes.bench import export as bench
 from fes.book import notebook, plots, prose
 from fes.book.notebook import Checks, glue_all  # noqa: F401 (the notebook calls page.glue_all)
 from fes.design import cancellation, feedforward, sampled, synthesis
+from fes.design.synthesis import GAMMA_SWEEP_FACTORS, Implementation
 from fes.folder import choices, data
 from fes.folder.data import DataFolder
 from fes.ledger import claims
@@ -146,10 +147,6 @@ DISTURBANCE_WEIGHT_A = 0.01
 
 CANCELLATION_GAMMAS = (0.6, None, 1.5, 3.0, 10.0)
 """The bounds at which the cancellation is checked; ``None`` is our design's bound."""
-
-GAMMA_SWEEP_FACTORS = (1 + 1e-6, 1 + 1e-5, 1 + 1e-4, 1 + 1e-3, 1.01, 1.05, 1.1, 1.3, 1.5, 2.0,
-                       3.0, 10.0, 100.0)
-"""gamma / gamma_opt of the sweep of *Central and optimal controllers*."""
 
 ROUNDING_DIGITS = (4, 6, 8)
 """Significant digits to which the exported controller is rounded."""
@@ -1640,17 +1637,38 @@ def optimal_values(rig: DataFolder, designs, rows: Mapping[str, loop.Bandwidths]
 
 
 @dataclass(frozen=True)
-class GammaSweep:
-    """The central controller at each multiple of the optimum (:data:`GAMMA_SWEEP_FACTORS`):
-    ``table`` indexed by gamma / gamma_opt (NaN rows where the Riccati solutions fail), and the
-    H2 controller's analysis, the limit of a large bound."""
+class GammaSweepTable:
+    """The sweep of *Central and optimal controllers* (:func:`fes.design.synthesis.gamma_sweep`)
+    as the page shows it: ``table`` indexed by gamma / gamma_opt (NaN rows where the Riccati
+    solutions fail), and the H2 controller's analysis, the limit of a large bound."""
 
     table: pd.DataFrame
     h2_analysis: synthesis.LoopAnalysis
 
 
-def gamma_sweep(designs, chosen: weights.Weights) -> GammaSweep:
-    """Sweep the central controller's bound from just above the optimum to far above it.
+def gamma_sweep_table(sweep: synthesis.GammaSweep) -> pd.DataFrame:
+    """The sweep as a table, one row per gamma / gamma_opt.
+
+    Parameters
+    ----------
+    sweep : synthesis.GammaSweep
+        The gamma sweep.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by gamma / gamma_opt: the bound, the fastest pole with W3's aside, the achieved
+        norm and the margins.
+    """
+    return pd.DataFrame({"gamma / gamma_opt": sweep.factors, "gamma": sweep.gamma,
+                         "fastest pole, W3's aside (rad/s)": sweep.fastest_pole_rad_s,
+                         "achieved norm": sweep.achieved_norm, "GM (dB)": sweep.gain_margin_dB,
+                         "PM (deg)": sweep.phase_margin_deg}).set_index("gamma / gamma_opt")
+
+
+def gamma_sweep(designs, chosen: weights.Weights) -> GammaSweepTable:
+    """Sweep the central controller's bound from just above the optimum to far above it
+    (:func:`fes.design.synthesis.gamma_sweep` at :data:`GAMMA_SWEEP_FACTORS`).
 
     Parameters
     ----------
@@ -1661,38 +1679,20 @@ def gamma_sweep(designs, chosen: weights.Weights) -> GammaSweep:
 
     Returns
     -------
-    GammaSweep
+    GammaSweepTable
         The table and the H2 limit.
     """
-    plant, optimal = designs.ours.plant, designs.optimal
-    generalized = synthesis.generalized_plant(plant, chosen)
-    w3 = control.ss(chosen.W3)
-    w3_pole = float(np.min(w3.poles().real)) if w3.nstates else -np.inf
-    rows = []
-    for factor in GAMMA_SWEEP_FACTORS:
-        try:
-            controller = synthesis.central_controller(generalized, factor * optimal.gamma)
-        except ValueError:  # so close to the optimum that the Riccati solutions fail here
-            rows.append({"gamma / gamma_opt": factor, "gamma": factor * optimal.gamma})
-            continue
-        poles = np.asarray(controller.poles())
-        others = poles[np.abs(poles.real - w3_pole) > 1e-3 * abs(w3_pole)]
-        analysis = synthesis.analyse(plant, controller, chosen)
-        rows.append({"gamma / gamma_opt": factor, "gamma": factor * optimal.gamma,
-                     "fastest pole, W3's aside (rad/s)": float(np.min(others.real)),
-                     "achieved norm": analysis.closed_loop_hinf_norm,
-                     "GM (dB)": analysis.margins.gain_margin_dB,
-                     "PM (deg)": analysis.margins.phase_margin_deg})
-    h2_analysis = synthesis.analyse(plant, control.h2syn(generalized, 1, 1), chosen)
-    return GammaSweep(pd.DataFrame(rows).set_index("gamma / gamma_opt"), h2_analysis)
+    sweep = synthesis.gamma_sweep(designs.ours.plant, chosen, designs.optimal.gamma,
+                                  GAMMA_SWEEP_FACTORS)
+    return GammaSweepTable(gamma_sweep_table(sweep), sweep.h2_analysis)
 
 
-def sweep_values(sweep: GammaSweep) -> dict[str, float]:
+def sweep_values(sweep: GammaSweepTable) -> dict[str, float]:
     """The H2 margins and the sweep's two ends, for the prose.
 
     Parameters
     ----------
-    sweep : GammaSweep
+    sweep : GammaSweepTable
         The gamma sweep.
 
     Returns
@@ -1707,7 +1707,7 @@ def sweep_values(sweep: GammaSweep) -> dict[str, float]:
             "far_gm": float(table.iloc[-1]["GM (dB)"]), "far_pm": float(table.iloc[-1]["PM (deg)"])}
 
 
-def check_gamma_sweep(check: Checks, rig: DataFolder, sweep: GammaSweep) -> None:
+def check_gamma_sweep(check: Checks, rig: DataFolder, sweep: GammaSweepTable) -> None:
     """The sweep's lesson on the reference data: a pole runs away at the optimum, the H2
     controller is the limit far above it, and in between the norm rises as the margin falls.
 
@@ -1717,7 +1717,7 @@ def check_gamma_sweep(check: Checks, rig: DataFolder, sweep: GammaSweep) -> None
         The cell's checks.
     rig : DataFolder
         The data folder (checked on the reference data only).
-    sweep : GammaSweep
+    sweep : GammaSweepTable
         The gamma sweep.
     """
     if not rig.is_reference:
@@ -1736,21 +1736,9 @@ def check_gamma_sweep(check: Checks, rig: DataFolder, sweep: GammaSweep) -> None
 
 # --- implementation at the rig's sample rate --------------------------------------------------
 
-@dataclass(frozen=True)
-class Implementation:
-    """Our controller reduced by its fast state and discretized (Tustin), with the relative
-    errors of each step against the continuous controller on ``frequency_Hz``."""
-
-    reduced: control.StateSpace
-    discrete: control.StateSpace
-    frequency_Hz: np.ndarray
-    reduction_error: np.ndarray
-    discrete_error: np.ndarray
-    reduced_analysis: synthesis.LoopAnalysis
-
-
 def implementation(rig: DataFolder, designs, chosen: weights.Weights) -> Implementation:
-    """Reduce (balanced residualisation) and discretize our controller at the rig's rate.
+    """Reduce (balanced residualisation) and discretize our controller at the rig's rate
+    (:func:`fes.design.synthesis.implementation`).
 
     Parameters
     ----------
@@ -1766,15 +1754,8 @@ def implementation(rig: DataFolder, designs, chosen: weights.Weights) -> Impleme
     Implementation
         The reduced and discrete controllers and their errors.
     """
-    ours, sample_time = designs.ours, rig.constants.sample_time_s
-    reduced = synthesis.without_fast_state(ours.controller)
-    discrete = synthesis.discretize(reduced, sample_time)
-    hz = np.logspace(-1, np.log10(0.5 / sample_time), 400)
-    k_full = freq.siso_response(ours.controller, 2 * np.pi * hz)
-    return Implementation(
-        reduced, discrete, hz, np.abs(freq.siso_response(reduced, 2 * np.pi * hz) / k_full - 1),
-        np.abs(synthesis.discrete_response(discrete, 2 * np.pi * hz) / k_full - 1),
-        synthesis.analyse(ours.plant, reduced, chosen))
+    return synthesis.implementation(designs.ours.plant, designs.ours.controller, chosen,
+                                    rig.constants.sample_time_s)
 
 
 def implementation_values(designs, result: Implementation) -> dict[str, float]:
