@@ -335,3 +335,41 @@ def test_the_cli_refuses_a_reversed_encoder_before_any_design(rig_folder, capsys
     reference = pipeline.identification(data.load())
     assert found.process_gain_rad_per_A_s == reference.process_gain_rad_per_A_s
     assert found.warnings == ()
+
+
+def test_vaf_as_fit_inverts_vaf_of_a_fit():
+    assert ident.vaf_as_fit_pct(75.0) == pytest.approx(50.0)
+    assert isinstance(ident.vaf_as_fit_pct(75.0), float)
+    np.testing.assert_allclose(ident.vaf_as_fit_pct(np.array([0.0, 99.0, 100.0])),
+                               [0.0, 90.0, 100.0])
+    # The thesis's 97.3 % VAF is an NRMSE fit near 84 %.
+    assert ident.vaf_as_fit_pct(97.3) == pytest.approx(83.6, abs=0.1)
+    fit = np.array([10.0, 50.0, 84.0])
+    np.testing.assert_allclose(ident.vaf_as_fit_pct(100 * (1 - (1 - fit / 100) ** 2)), fit)
+
+
+def test_output_error_cost_grid_is_least_at_the_fit_of_its_record():
+    reference = data.load()
+    linear = pipeline.identification(reference).linear
+    record = reference.records("estimation")[0]
+    grid = ident.output_error_cost_grid(record, linear, reference.constants.sample_time_s)
+    points = ident.COST_GRID_POINTS
+    assert grid.cost_rad2.shape == (points, points)
+    assert grid.fit_gain_rad_per_A_s == linear.process_gain_rad_per_A_s
+    assert grid.fit_time_constant_s == linear.process_time_constant_s
+    np.testing.assert_allclose(grid.gains_rad_per_A_s[[0, -1]],
+                               np.array(ident.COST_GAIN_SPAN) * linear.process_gain_rad_per_A_s)
+    np.testing.assert_allclose(grid.time_constants_s[[0, -1]],
+                               np.array(ident.COST_TIME_CONSTANT_SPAN)
+                               * linear.process_time_constant_s)
+    centre = points // 2
+    assert grid.gains_rad_per_A_s[centre] == linear.process_gain_rad_per_A_s
+    # At the fit the cost is the fitted record's squared residual, and the grid's least.
+    residual = linear.records[0].residual_rad
+    assert grid.cost_rad2[centre, centre] == pytest.approx(np.sum(residual ** 2), rel=1e-9)
+    assert np.argmin(grid.cost_rad2) == centre * points + centre
+    assert grid.best_gain_rad_per_A_s == linear.process_gain_rad_per_A_s
+    assert np.all(grid.cost_rad2 > 0)
+    other = reference.records("estimation")[1]
+    shifted = ident.output_error_cost_grid(other, linear, reference.constants.sample_time_s)
+    assert shifted.cost_rad2[centre, centre] > grid.cost_rad2[centre, centre]

@@ -17,6 +17,7 @@ from test_pages_ch03_model import figure_texts, ledger  # noqa: E402, F401 (fixt
 from fes import pipeline  # noqa: E402
 from fes.book.notebook import Checks  # noqa: E402
 from fes.book.pages import ch03_identification as page  # noqa: E402
+from fes.modelling import ident  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -130,10 +131,9 @@ def test_glues_are_the_results_numbers(result):
     assert 0 < residual["band"] < abs(residual["auto_lag1"]) <= 1
 
 
-def test_vaf_as_fit():
-    assert page.vaf_as_fit_pct(75.0) == pytest.approx(50.0)
-    assert isinstance(page.vaf_as_fit_pct(75.0), float)
-    np.testing.assert_allclose(page.vaf_as_fit_pct(np.array([0.0, 99.0])), [0.0, 90.0])
+def test_thesis_vaf():
+    """vaf_as_fit_pct itself is tested in tests/test_ident.py."""
+    assert page.vaf_as_fit_pct is ident.vaf_as_fit_pct
     assert 0 < page.thesis_vaf_pct() < 100
 
 

@@ -215,6 +215,24 @@ def nrmse_fit_pct(measured: np.ndarray, simulated: np.ndarray) -> float:
                           / np.linalg.norm(measured - measured.mean())))
 
 
+def vaf_as_fit_pct(vaf_pct: np.ndarray | float) -> np.ndarray | float:
+    """The NRMSE fit that a VAF means for a zero-mean residual: VAF = 1 - (1 - fit)^2 (thesis
+    eq. 3.25 beside MATLAB's ``compare``).
+
+    Parameters
+    ----------
+    vaf_pct : numpy.ndarray or float
+        VAF, %.
+
+    Returns
+    -------
+    numpy.ndarray or float
+        The fit, %.
+    """
+    fit_pct = 100 * (1 - np.sqrt(1 - np.asarray(vaf_pct) / 100))
+    return float(fit_pct) if np.ndim(fit_pct) == 0 else fit_pct
+
+
 @dataclass(frozen=True)
 class RecordFit:
     """The fitted model on one record: its own initial conditions and how well it fits."""
@@ -944,3 +962,69 @@ def discrete_model_response(gain: float, time_constant_s: float, sample_time_s: 
     _, response = scipy.signal.freqz(numerator, denominator, worN=frequency_Hz,
                                      fs=1.0 / sample_time_s)
     return response
+
+
+COST_GAIN_SPAN = (0.9, 1.1)
+"""The output-error cost's grid in Kp, as factors of the fitted gain (+-10 %)."""
+
+COST_TIME_CONSTANT_SPAN = (0.7, 1.3)
+"""The output-error cost's grid in Tp1, as factors of the fitted time constant (+-30 %)."""
+
+COST_GRID_POINTS = 41
+"""Points of the output-error cost's grid along each axis."""
+
+
+@dataclass(frozen=True)
+class CostGrid:
+    """The output-error cost (rad^2) of one record on a grid of Kp (columns) and Tp1 (rows),
+    with the joint fit it is centred on."""
+
+    gains_rad_per_A_s: np.ndarray
+    time_constants_s: np.ndarray
+    cost_rad2: np.ndarray
+    fit_gain_rad_per_A_s: float
+    fit_time_constant_s: float
+
+    @property
+    def best_gain_rad_per_A_s(self) -> float:
+        """The grid's gain of least cost."""
+        _, column = np.unravel_index(np.argmin(self.cost_rad2), self.cost_rad2.shape)
+        return float(self.gains_rad_per_A_s[column])
+
+
+def output_error_cost_grid(record: Log, linear: ProcessModelFit,
+                           sample_time_s: float) -> CostGrid:
+    """The output-error cost of the linear process model (thesis eq. 3.23) on a record: the sum
+    of squared differences between the measured angle and the model simulated from the logged
+    current alone, over Kp and Tp1 around the fit, with the record's input offset and initial
+    angle at their fitted values. The angle is linear in Kp, so one simulation per Tp1 serves
+    every gain.
+
+    Parameters
+    ----------
+    record : Log
+        The first estimation record.
+    linear : ProcessModelFit
+        The joint fit of the linear model (:func:`fit_process_model`); its first record is
+        ``record``, whose fitted input offset and initial angle are used.
+    sample_time_s : float
+        The sample time.
+
+    Returns
+    -------
+    CostGrid
+        The grid and its cost.
+    """
+    fitted = linear.records[0]
+    gains = linear.process_gain_rad_per_A_s * np.linspace(*COST_GAIN_SPAN, COST_GRID_POINTS)
+    time_constants = (linear.process_time_constant_s
+                      * np.linspace(*COST_TIME_CONSTANT_SPAN, COST_GRID_POINTS))
+    current_A = record["current_cmd_A"] + fitted.input_offset_A
+    unexplained = record["motor_angle_rad"] - fitted.initial_angle_rad
+    cost = np.array([
+        np.sum((unexplained[None, :]
+                - gains[:, None] * unit_response(t, current_A, sample_time_s)[None, :])**2,
+               axis=1)
+        for t in time_constants])
+    return CostGrid(gains, time_constants, cost, linear.process_gain_rad_per_A_s,
+                    linear.process_time_constant_s)

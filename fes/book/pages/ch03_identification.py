@@ -22,6 +22,8 @@ from fes.folder.data import DataFolder
 from fes.folder.reading import Log
 from fes.lti import freq, signals
 from fes.modelling import ident, model
+from fes.modelling.ident import (  # noqa: F401 (the notebook calls page.output_error_cost_grid)
+    COST_GRID_POINTS, CostGrid, output_error_cost_grid, vaf_as_fit_pct)
 
 CANDIDATE_SAMPLES = 1000
 """Length of the candidate inputs of thesis section 3.3.2 (one second at the thesis's 1 kHz)."""
@@ -34,15 +36,6 @@ CANDIDATE_SEED = 11
 
 SPECTRUM_FLOOR = 1e-6
 """Added to the candidates' amplitude spectra so that a zero (the step's, the sine's) has a log."""
-
-COST_GAIN_SPAN = (0.9, 1.1)
-"""The output-error cost's grid in Kp, as factors of the fitted gain (+-10 %)."""
-
-COST_TIME_CONSTANT_SPAN = (0.7, 1.3)
-"""The output-error cost's grid in Tp1, as factors of the fitted time constant (+-30 %)."""
-
-COST_GRID_POINTS = 41
-"""Points of the output-error cost's grid along each axis."""
 
 COST_MINIMUM_NEAR_FIT = 0.03
 """The single record's cost minimum lies within 3 % of the joint fit's gain: the joint fit also
@@ -306,61 +299,6 @@ def command_spectrum_figure(spectrum: CommandSpectrum):
     return figure
 
 
-@dataclass(frozen=True)
-class CostGrid:
-    """The output-error cost (rad^2) of one record on a grid of Kp (columns) and Tp1 (rows),
-    with the joint fit it is centred on."""
-
-    gains_rad_per_A_s: np.ndarray
-    time_constants_s: np.ndarray
-    cost_rad2: np.ndarray
-    fit_gain_rad_per_A_s: float
-    fit_time_constant_s: float
-
-    @property
-    def best_gain_rad_per_A_s(self) -> float:
-        """The grid's gain of least cost."""
-        _, column = np.unravel_index(np.argmin(self.cost_rad2), self.cost_rad2.shape)
-        return float(self.gains_rad_per_A_s[column])
-
-
-def output_error_cost_grid(record: Log, linear: ident.ProcessModelFit,
-                           sample_time_s: float) -> CostGrid:
-    """The output-error cost of the linear process model (thesis eq. 3.23) on a record: the sum
-    of squared differences between the measured angle and the model simulated from the logged
-    current alone, over Kp and Tp1 around the fit, with the record's input offset and initial
-    angle at their fitted values. The angle is linear in Kp, so one simulation per Tp1 serves
-    every gain.
-
-    Parameters
-    ----------
-    record : Log
-        The first estimation record.
-    linear : ProcessModelFit
-        The joint fit of the linear model (its first record is ``record``).
-    sample_time_s : float
-        The sample time.
-
-    Returns
-    -------
-    CostGrid
-        The grid and its cost.
-    """
-    fitted = linear.records[0]
-    gains = linear.process_gain_rad_per_A_s * np.linspace(*COST_GAIN_SPAN, COST_GRID_POINTS)
-    time_constants = (linear.process_time_constant_s
-                      * np.linspace(*COST_TIME_CONSTANT_SPAN, COST_GRID_POINTS))
-    current_A = record["current_cmd_A"] + fitted.input_offset_A
-    unexplained = record["motor_angle_rad"] - fitted.initial_angle_rad
-    cost = np.array([
-        np.sum((unexplained[None, :]
-                - gains[:, None] * ident.unit_response(t, current_A, sample_time_s)[None, :])**2,
-               axis=1)
-        for t in time_constants])
-    return CostGrid(gains, time_constants, cost, linear.process_gain_rad_per_A_s,
-                    linear.process_time_constant_s)
-
-
 def cost_figure(grid: CostGrid):
     """Contours of log10 of the output-error cost, with the joint fit marked.
 
@@ -575,24 +513,6 @@ def measured_simulated_figure(result: ident.Identification):
     residual_axis.set_ylabel("Residual (rad)")
     residual_axis.legend()
     return figure
-
-
-def vaf_as_fit_pct(vaf_pct: np.ndarray | float) -> np.ndarray | float:
-    """The NRMSE fit that a VAF means for a zero-mean residual: VAF = 1 - (1 - fit)^2 (thesis
-    eq. 3.25 beside MATLAB's ``compare``).
-
-    Parameters
-    ----------
-    vaf_pct : numpy.ndarray or float
-        VAF, %.
-
-    Returns
-    -------
-    numpy.ndarray or float
-        The fit, %.
-    """
-    fit_pct = 100 * (1 - np.sqrt(1 - np.asarray(vaf_pct) / 100))
-    return float(fit_pct) if np.ndim(fit_pct) == 0 else fit_pct
 
 
 def thesis_vaf_pct() -> float:
