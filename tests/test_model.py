@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import control
@@ -80,3 +81,20 @@ def test_p2_and_process_model_form():
     np.testing.assert_allclose(np.ravel(den[0][0]), [0.76, 1.0, 0.0])
     with pytest.raises(ValueError):
         model.process_model(375.0, -0.1)
+
+
+def test_stiffness_tradeoff_matches_the_modes_at_each_spring():
+    springs = np.array([P.spring_constant_N_per_m, 4 * P.spring_constant_N_per_m, 1e4])
+    tradeoff = model.stiffness_tradeoff(P, springs)
+    np.testing.assert_array_equal(tradeoff.spring_constants_N_per_m, springs)
+    for k, natural_Hz, damping in zip(springs, tradeoff.natural_frequency_Hz,
+                                      tradeoff.damping_ratio):
+        modes = model.force_plant_modes(dataclasses.replace(P, spring_constant_N_per_m=float(k)))
+        assert natural_Hz == pytest.approx(modes.natural_frequency_Hz, rel=1e-12)
+        assert damping == pytest.approx(modes.damping_ratio, rel=1e-12)
+    # omega_n grows with sqrt(k), and the damping ratio falls as 1 / sqrt(k)
+    assert tradeoff.natural_frequency_Hz[1] == pytest.approx(2 * tradeoff.natural_frequency_Hz[0])
+    assert tradeoff.damping_ratio[1] == pytest.approx(tradeoff.damping_ratio[0] / 2)
+    # the rig's spring (320 N/mm, 5 mm lead, 7.92e-5 kg m^2) rings near 160 Hz
+    assert tradeoff.natural_frequency_Hz[0] == pytest.approx(
+        math.sqrt(3.2e5 * (5e-3 / (2 * math.pi)) ** 2 / 7.92e-5) / (2 * math.pi), rel=1e-12)

@@ -14,6 +14,7 @@ matplotlib.use("Agg")
 from fes import pipeline  # noqa: E402
 from fes.book.notebook import Checks  # noqa: E402
 from fes.book.pages import ch03_model as page  # noqa: E402
+from fes.modelling import model  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -96,11 +97,14 @@ def test_open_loop_step_settles_on_the_static_gain(forms, resonance):
 
 
 def test_stiffness_tradeoff_matches_the_rigs_spring(p, resonance):
-    natural_Hz, damping = page.stiffness_tradeoff(p, np.array([p.spring_constant_N_per_m,
-                                                               4 * p.spring_constant_N_per_m]))
-    assert natural_Hz[0] == pytest.approx(resonance.modes.natural_frequency_Hz)
-    assert damping[0] == pytest.approx(resonance.modes.damping_ratio)
-    assert natural_Hz[1] == pytest.approx(2 * natural_Hz[0])  # omega_n grows with sqrt(k)
+    """The page's trade-off at the rig's spring (the function: tests/test_model.py)."""
+    tradeoff = model.stiffness_tradeoff(p, page.SPRING_CONSTANTS_N_PER_M)
+    rig_spring = np.argmin(np.abs(page.SPRING_CONSTANTS_N_PER_M - p.spring_constant_N_per_m))
+    ratio = page.SPRING_CONSTANTS_N_PER_M[rig_spring] / p.spring_constant_N_per_m
+    assert tradeoff.natural_frequency_Hz[rig_spring] == pytest.approx(
+        resonance.modes.natural_frequency_Hz * np.sqrt(ratio), rel=1e-9)
+    assert tradeoff.damping_ratio[rig_spring] == pytest.approx(
+        resonance.modes.damping_ratio / np.sqrt(ratio), rel=1e-9)
 
 
 def test_figures_have_titles_labels_and_legends(rig, p, forms, resonance):

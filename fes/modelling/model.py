@@ -255,3 +255,36 @@ def force_plant_modes(p: ForcePlantParameters) -> ForcePlantModes:
         damped_frequency_rad_s=omega_n * float(np.sqrt(max(0.0, 1.0 - zeta**2))),
         dc_gain_N_per_A=p.dc_gain_N_per_A,
     )
+
+
+@dataclass(frozen=True)
+class StiffnessTradeoff:
+    """Natural frequency and damping ratio of the force plant against the spring constant
+    (:func:`stiffness_tradeoff`), one value per spring constant."""
+
+    spring_constants_N_per_m: np.ndarray
+    natural_frequency_Hz: np.ndarray
+    damping_ratio: np.ndarray
+
+
+def stiffness_tradeoff(p: ForcePlantParameters,
+                       spring_constants_N_per_m: ArrayLike) -> StiffnessTradeoff:
+    """Natural frequency and damping ratio of thesis eq. 3.15 against the spring constant, at
+    the rig's J, B and l: omega_n = sqrt(k (l / 2 pi)^2 / J), zeta = B / (2 J omega_n).
+
+    Parameters
+    ----------
+    p : ForcePlantParameters
+        The force part's parameters (its k is replaced).
+    spring_constants_N_per_m : array_like
+        The spring constants.
+
+    Returns
+    -------
+    StiffnessTradeoff
+        The spring constants, with the natural frequency (Hz) and the damping ratio at each.
+    """
+    k = np.asarray(spring_constants_N_per_m, dtype=float)
+    omega_n = np.sqrt(k * p.transmission_m_per_rad**2 / p.inertia_kg_m2)
+    return StiffnessTradeoff(k, omega_n / (2 * np.pi),
+                             p.damping_N_m_s / (2.0 * p.inertia_kg_m2 * omega_n))

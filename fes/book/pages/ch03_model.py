@@ -371,31 +371,9 @@ def step_figure(step: OpenLoopStep):
     return figure
 
 
-def stiffness_tradeoff(p: ForcePlantParameters,
-                       spring_constants_N_per_m: np.ndarray = SPRING_CONSTANTS_N_PER_M
-                       ) -> tuple[np.ndarray, np.ndarray]:
-    """Natural frequency and damping ratio of thesis eq. 3.15 against the spring constant, at
-    the rig's J, B and l: omega_n = sqrt(k (l / 2 pi)^2 / J), zeta = B / (2 J omega_n).
-
-    Parameters
-    ----------
-    p : ForcePlantParameters
-        The force part's parameters (its k is replaced).
-    spring_constants_N_per_m : numpy.ndarray, optional
-        The spring constants.
-
-    Returns
-    -------
-    natural_frequency_Hz, damping_ratio : numpy.ndarray
-        One value per spring constant.
-    """
-    k = np.asarray(spring_constants_N_per_m, dtype=float)
-    omega_n = np.sqrt(k * p.transmission_m_per_rad**2 / p.inertia_kg_m2)
-    return omega_n / (2 * np.pi), p.damping_N_m_s / (2.0 * p.inertia_kg_m2 * omega_n)
-
-
 def stiffness_figure(p: ForcePlantParameters, modes: model.ForcePlantModes):
-    """The stiffness trade-off (:func:`stiffness_tradeoff`), with the rig's spring marked.
+    """The stiffness trade-off (:func:`fes.modelling.model.stiffness_tradeoff`), with the rig's
+    spring marked.
 
     Parameters
     ----------
@@ -411,10 +389,12 @@ def stiffness_figure(p: ForcePlantParameters, modes: model.ForcePlantModes):
     """
     import matplotlib.pyplot as plt
 
-    natural_Hz, damping = stiffness_tradeoff(p)
+    tradeoff = model.stiffness_tradeoff(p, SPRING_CONSTANTS_N_PER_M)
     figure, axis = plt.subplots()
-    axis.loglog(SPRING_CONSTANTS_N_PER_M / 1e3, natural_Hz, label="natural frequency (Hz)")
-    axis.loglog(SPRING_CONSTANTS_N_PER_M / 1e3, damping, label="damping ratio (-)")
+    axis.loglog(tradeoff.spring_constants_N_per_m / 1e3, tradeoff.natural_frequency_Hz,
+                label="natural frequency (Hz)")
+    axis.loglog(tradeoff.spring_constants_N_per_m / 1e3, tradeoff.damping_ratio,
+                label="damping ratio (-)")
     axis.plot(p.spring_constant_N_per_m / 1e3, modes.natural_frequency_Hz, "o", color="C0")
     axis.plot(p.spring_constant_N_per_m / 1e3, modes.damping_ratio, "o", color="C1")
     axis.set_xlabel("Spring constant k (N/mm)")
