@@ -76,3 +76,30 @@ def test_observer_lowers_the_noise_reaching_the_controller(rig_data_reference):
     assert values["observer.with.current_std_A"] < 0.5 * values["observer.without.current_std_A"]
     assert values["observer.with.force_std_N"] < values["observer.without.force_std_N"]
     assert values["observer.with.monte_carlo_unstable_runs"] == 0.0
+
+
+def test_plant_input_margins_without_and_with_the_observer(rig_data_reference):
+    """The loop at the plant input: with the load cell it is chapter 4's sampled loop (same
+    margins and crossover on another grid), and the observer slows it and widens the margins."""
+    setup = pipeline.simulations(rig_data_reference).setup
+    kalman = pipeline.observer(rig_data_reference).observer
+    omega = np.logspace(-1, np.log10(0.9999 * np.pi / setup.sample_time_s), 4000)
+    loops = scenarios.plant_input_loops(setup, kalman, omega)
+    assert loops.load_cell == scenarios.plant_input_margins(setup, omega)
+    assert loops.observer == scenarios.plant_input_margins(setup, omega, kalman)
+    held = pipeline.sampled_loops(rig_data_reference).held
+    cell = loops.load_cell
+    assert cell.phase_margin_deg == pytest.approx(held.phase_margin_deg, abs=0.01)
+    assert cell.gain_margin_dB == pytest.approx(held.gain_margin_dB, abs=0.01)
+    assert cell.crossover_Hz == pytest.approx(held.gain_crossover_rad_s / (2 * np.pi), rel=5e-3)
+    assert cell.peak_sensitivity == pytest.approx(held.peak_sensitivity, rel=1e-3)
+    seen = loops.observer
+    assert seen.crossover_Hz < 0.7 * cell.crossover_Hz
+    assert seen.phase_margin_deg > cell.phase_margin_deg + 10
+    assert seen.gain_margin_dB > cell.gain_margin_dB
+    assert seen.peak_sensitivity < cell.peak_sensitivity
+    for margins in (cell, seen):
+        # Ms bounds both margins from below: PM >= 2 asin(1 / (2 Ms)), GM >= Ms / (Ms - 1)
+        ms = margins.peak_sensitivity
+        assert margins.phase_margin_deg >= np.degrees(2 * np.arcsin(1 / (2 * ms)))
+        assert 10 ** (margins.gain_margin_dB / 20) >= ms / (ms - 1)

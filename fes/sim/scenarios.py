@@ -21,6 +21,7 @@ import numpy as np
 from fes.design import robust, synthesis
 from fes.modelling import plant
 from fes.sim import simulate
+from fes.lti import loop
 from fes.design.feedforward import FeedforwardFilter
 from fes.folder.choices import DesignChoices
 from fes.folder.params import TWO_PI, ForcePlantParameters, RigConstants
@@ -1136,6 +1137,76 @@ def observer_study(result: Simulations, observer: simulate.ForceEstimator) -> Ob
             observer=observer, record=("force",)),
         result.monte_carlo_spectral_radius,
         loop_spectral_radius(setup, result.monte_carlo_delta, observer))
+
+
+@dataclass(frozen=True)
+class PlantInputMargins:
+    """The sampled coupled loop broken at the force motor's current input
+    (:func:`fes.sim.simulate.plant_input_loop`): its gain crossover (Hz), gain margin (dB),
+    phase margin (deg) and peak sensitivity Ms = max |1 / (1 + L)| on the grid."""
+
+    crossover_Hz: float
+    gain_margin_dB: float
+    phase_margin_deg: float
+    peak_sensitivity: float
+
+
+@dataclass(frozen=True)
+class PlantInputLoops:
+    """The loop at the plant input with the load cell fed back and with the force observer's
+    estimate fed back instead (chapter 6.2: the observer changes these margins)."""
+
+    load_cell: PlantInputMargins
+    observer: PlantInputMargins
+
+
+def plant_input_margins(setup: Setup, omega_rad_s: np.ndarray,
+                        observer: simulate.ForceEstimator | None = None) -> PlantInputMargins:
+    """Margins of the nominal sampled loop broken at the force motor's current input.
+
+    Parameters
+    ----------
+    setup : Setup
+        The controllers, the rig and the sample time.
+    omega_rad_s : numpy.ndarray
+        The frequency grid (rad/s), below the Nyquist frequency.
+    observer : simulate.ForceEstimator or None, optional
+        A force observer feeding the force controller; None for the load cell.
+
+    Returns
+    -------
+    PlantInputMargins
+        The crossover, the margins and Ms.
+    """
+    response = simulate.plant_input_loop(setup.rig(), setup.force_controller,
+                                         setup.position_controller, setup.sample_time_s,
+                                         omega_rad_s, force_observer=observer)
+    margins = loop.stability_margins(omega_rad_s, response)
+    return PlantInputMargins(margins.gain_crossover_rad_s / (2 * np.pi), margins.gain_margin_dB,
+                             margins.phase_margin_deg, float(np.max(1 / np.abs(1 + response))))
+
+
+def plant_input_loops(setup: Setup, observer: simulate.ForceEstimator,
+                      omega_rad_s: np.ndarray) -> PlantInputLoops:
+    """The loop at the plant input without and with the force observer
+    (:func:`plant_input_margins`).
+
+    Parameters
+    ----------
+    setup : Setup
+        The controllers, the rig and the sample time.
+    observer : simulate.ForceEstimator
+        The force observer.
+    omega_rad_s : numpy.ndarray
+        The frequency grid (rad/s), below the Nyquist frequency.
+
+    Returns
+    -------
+    PlantInputLoops
+        The margins with the load cell and with the observer's estimate fed back.
+    """
+    return PlantInputLoops(plant_input_margins(setup, omega_rad_s),
+                           plant_input_margins(setup, omega_rad_s, observer))
 
 
 def deviation_by_move(setup: Setup, moves_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

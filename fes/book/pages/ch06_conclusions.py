@@ -19,8 +19,7 @@ from fes.book.notebook import Checks
 from fes.book.pages import ledger as ledger_page
 from fes.folder.data import DataFolder
 from fes.ledger import claims, verdicts
-from fes.lti import loop
-from fes.sim import scenarios, simulate
+from fes.sim import scenarios
 
 CAUSES = """
 Most of the disagreements have one of six causes, and none of them is a tolerance we chose to
@@ -216,9 +215,9 @@ def plant_input_grid(sample_time_s: float) -> np.ndarray:
 
 
 def plant_input_table(rig: DataFolder, omega_rad_s: np.ndarray) -> pd.DataFrame:
-    """The sampled coupled loop broken at the force motor's current input
-    (:func:`fes.simulate.plant_input_loop`), with the load cell and with the observer's
-    estimate fed back: crossover, margins and peak sensitivity.
+    """The sampled coupled loop broken at the force motor's current input, with the load cell
+    and with the observer's estimate fed back (:func:`fes.sim.scenarios.plant_input_loops`):
+    crossover, margins and peak sensitivity.
 
     Parameters
     ----------
@@ -233,20 +232,14 @@ def plant_input_table(rig: DataFolder, omega_rad_s: np.ndarray) -> pd.DataFrame:
         Columns ``load cell fed back`` and ``observer's estimate fed back``; rows crossover (Hz),
         GM (dB), PM (deg) and Ms.
     """
-    setup = pipeline.simulations(rig).setup
-    kalman_filter = pipeline.observer(rig).observer
-    input_loops = {}
-    for label, chosen in (("load cell fed back", None),
-                          ("observer's estimate fed back", kalman_filter)):
-        response = simulate.plant_input_loop(setup.rig(), setup.force_controller,
-                                             setup.position_controller, setup.sample_time_s,
-                                             omega_rad_s, force_observer=chosen)
-        margins = loop.stability_margins(omega_rad_s, response)
-        input_loops[label] = {"crossover (Hz)": margins.gain_crossover_rad_s / (2 * np.pi),
-                              "GM (dB)": margins.gain_margin_dB,
-                              "PM (deg)": margins.phase_margin_deg,
-                              "Ms": float(np.max(1 / np.abs(1 + response)))}
-    return pd.DataFrame(input_loops)
+    loops = scenarios.plant_input_loops(pipeline.simulations(rig).setup,
+                                        pipeline.observer(rig).observer, omega_rad_s)
+    return pd.DataFrame({label: {"crossover (Hz)": margins.crossover_Hz,
+                                 "GM (dB)": margins.gain_margin_dB,
+                                 "PM (deg)": margins.phase_margin_deg,
+                                 "Ms": margins.peak_sensitivity}
+                         for label, margins in (("load cell fed back", loops.load_cell),
+                                                ("observer's estimate fed back", loops.observer))})
 
 
 def plant_input_values(table: pd.DataFrame) -> dict[str, Any]:
