@@ -39,10 +39,10 @@ class PrefilterStep:
 def prefilter_step(prefilter: control.TransferFunction, step_N: float) -> PrefilterStep:
     """Jump and largest rate of the prefiltered reference for a step of ``step_N`` (section 4.6).
 
-    For a first-order lead-lag ``F = (a s + 1) / (b s + 1)`` the filtered step jumps by
-    ``step a / b`` and then rises with rate ``step (1 - a / b) / b`` at most; the general case is
-    evaluated from the state-space form: after the jump, the rate is ``C x'`` with ``x' = A x + B``,
-    largest at ``t = 0+`` for a stable first-order filter and found on a fine grid otherwise.
+    Evaluated from the state-space form: the jump is the feedthrough ``D`` times the step, and
+    after it the rate is ``C x'`` with ``x' = A x + B`` times the step, taken at its largest on a
+    fine time grid from ``t = 0+``. (Chapter 4's prefilter exercise derives both in closed form for
+    a first-order lead-lag, so they are not given here.)
 
     Parameters
     ----------
