@@ -54,7 +54,7 @@ def test_screw_kinematics_holds_the_force_with_the_torque_constant(p):
                                                                 / p.torque_constant_Nm_per_A)
     assert list(kinematics.table["unit"]) == ["mm", "um/rad", "N m", "A", "kg m^2", "kg m^2"]
     assert kinematics.table.loc["total inertia J (model in use)", "value"] == p.inertia_kg_m2
-    reflected = kinematics.table.loc["reflected inertia of 1 kg", "value"]
+    reflected = kinematics.table.loc[f"reflected inertia of {page.ONE_KG:g} kg", "value"]
     assert kinematics.reflected_share_pct == pytest.approx(100 * reflected / p.inertia_kg_m2)
     assert set(kinematics.glued) == {"current_1000N", "reflected_share_pct"}
 

@@ -91,9 +91,10 @@ def screw_kinematics(p: ForcePlantParameters) -> ScrewKinematics:
     current_A = torque_Nm / p.torque_constant_Nm_per_A
     table = pd.DataFrame(
         {
-            "quantity": ["lead l", "nut travel per radian, l / 2 pi", "torque to hold 1000 N",
-                         "current to hold 1000 N, T / kt", "reflected inertia of 1 kg",
-                         "total inertia J (model in use)"],
+            "quantity": ["lead l", "nut travel per radian, l / 2 pi",
+                         f"torque to hold {HOLD_FORCE_N:g} N",
+                         f"current to hold {HOLD_FORCE_N:g} N, T / kt",
+                         f"reflected inertia of {ONE_KG:g} kg", "total inertia J (model in use)"],
             "value": [p.lead_m * 1e3, p.transmission_m_per_rad * 1e6, torque_Nm, current_A,
                       reflected_kg_m2, p.inertia_kg_m2],
             "unit": ["mm", "um/rad", "N m", "A", "kg m^2", "kg m^2"],
