@@ -106,6 +106,7 @@ def test_lead_table_and_its_check(rig, result):
     assert ratio == pytest.approx(result.setup.position_lead_m / result.setup.plant.lead_m)
     table = page.lead_table(rig, result)
     assert list(table.columns) == ["gain", "largest deviation, 5 mm (N)"]
+    assert list(table.index) == list(page.LEAD_ROWS.values())
     assert table.iloc[3, 0] == pytest.approx(ratio * table.iloc[2, 0])
     assert table.iloc[0, 1] == pytest.approx(result.metrics["nominal"].disturbance_deviation_N)
     assert page.lead_values(table) == {"lead_dev_plain": table.iloc[2, 1],
@@ -113,7 +114,11 @@ def test_lead_table_and_its_check(rig, result):
     check = Checks()
     page.check_lead(check, table, True)
     assert check.failures == []
-    swapped = table.iloc[[0, 1, 3, 2]]
+    # The check reads its rows by name: swapping the two constants' deviations must fail it.
+    swapped = table.copy()
+    ours, corrected = page.LEAD_ROWS["ours"], page.LEAD_ROWS["corrected"]
+    swapped.loc[[ours, corrected], page.LEAD_DEVIATION] = \
+        table.loc[[corrected, ours], page.LEAD_DEVIATION].to_numpy()
     page.check_lead(check, swapped, True)
     assert len(check.failures) == 1
 

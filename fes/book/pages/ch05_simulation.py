@@ -49,6 +49,34 @@ RECORD_DRAWS = 200
 MOVES_MM = np.array([1, 2, 3, 4, 5, 6, 7, 8, 10, 12, 15], dtype=float)
 """The position moves (mm) of the sweep that shows the deviation does not grow with the move."""
 
+THESIS_MOVES_MM = (5.0, 10.0)
+"""The two position moves of thesis section 5.1 (mm), which :func:`fes.scenarios.simulations` runs
+and the sweep :data:`MOVES_MM` contains."""
+
+PLOT_LEAD_IN_S = 0.05
+"""How long before the position move the plots of the move begin (s): the force has settled."""
+
+STEP_LEAD_IN_S = 0.02
+"""How long before the force step its plot begins (s)."""
+
+STEP_PLOT_S = 0.2
+"""How long after the force step its plot runs (s): the rate-limited ramp and the settling."""
+
+POSITION_PLOT_S = 0.4
+"""How long after the move starts the position part's plot runs (s): the move and its stop."""
+
+DEVIATION_PLOT_S = 0.6
+"""How long after the move starts the force-error plots run (s): both pulses and the recovery."""
+
+LEAD_ROWS = {"none": "none",
+             "thesis": "thesis's constant (thesis eq. 4.45)",
+             "ours": "mean |Fs| above the bandwidth (ours)",
+             "corrected": "the same, times l_p / l"}
+"""The rows of :func:`lead_table`, by short name."""
+
+LEAD_DEVIATION = f"largest deviation, {THESIS_MOVES_MM[0]:g} mm (N)"
+"""The deviation column of :func:`lead_table`."""
+
 REQUIREMENT_SCENARIOS = (
     ("req.force_at_speed",
      "1000 N held while the screw runs at the largest speed over its stroke"),
@@ -106,10 +134,11 @@ def plot_references(result: scenarios.Simulations):
     force_axis.set_ylabel("Force (N)")
     force_axis.set_title("References")
     force_axis.legend()
-    position_axis.plot(t, 1e3 * refs.position_target_m, label="position target, 5 mm")
+    position_axis.plot(t, 1e3 * refs.position_target_m,
+                       label=f"position target, {THESIS_MOVES_MM[0]:g} mm")
     position_axis.plot(t, 1e3 * refs.position_ref_m, label="shaped position command")
     position_axis.plot(t, 1e3 * result.references_10mm.position_ref_m,
-                       label="shaped command, 10 mm")
+                       label=f"shaped command, {THESIS_MOVES_MM[1]:g} mm")
     position_axis.set_xlabel("Time (s)")
     position_axis.set_ylabel("Position (mm)")
     position_axis.legend()
@@ -131,7 +160,8 @@ def plot_position_part(result: scenarios.Simulations):
     """
     refs, nominal = result.references_5mm, result.runs["nominal"]
     t = refs.time_s
-    window = _window(t, 1.95, 2.4)
+    window = _window(t, scenarios.DISTURBANCE_TIME_S - PLOT_LEAD_IN_S,
+                     scenarios.DISTURBANCE_TIME_S + POSITION_PLOT_S)
     figure, (pos_axis, cur_axis) = plt.subplots(2, 1, figsize=(7.0, 5.0), sharex=True)
     pos_axis.plot(t[window], 1e3 * refs.position_ref_m[window], label="position command")
     pos_axis.plot(t[window], 1e3 * nominal.position_m[0][window], "--", label="position")
@@ -156,11 +186,11 @@ def plot_step(result: scenarios.Simulations):
     Returns
     -------
     matplotlib.figure.Figure
-        Reference and force (N) around the step at 1 s.
+        Reference and force (N) around the step at :data:`fes.scenarios.STEP_TIME_S`.
     """
     refs, runs = result.references_5mm, result.runs
     t = refs.time_s
-    window = _window(t, 0.98, 1.2)
+    window = _window(t, scenarios.STEP_TIME_S - STEP_LEAD_IN_S, scenarios.STEP_TIME_S + STEP_PLOT_S)
     figure, _ = plots.time_plot(
         t[window], {"reference": refs.force_ref_N[window],
                     "force": runs["nominal"].force_N[0][window],
@@ -382,13 +412,15 @@ def plot_disturbance(result: scenarios.Simulations):
     """
     refs, runs, setup = result.references_5mm, result.runs, result.setup
     t = refs.time_s
-    window = _window(t, 1.95, 2.6)
+    window = _window(t, scenarios.DISTURBANCE_TIME_S - PLOT_LEAD_IN_S,
+                     scenarios.DISTURBANCE_TIME_S + DEVIATION_PLOT_S)
     figure, (five, ten) = plt.subplots(2, 1, figsize=(7.0, 6.0), sharex=True)
     fed_label = ("feedforward, filter Fs" if setup.feedforward_gain is None
                  else f"feedforward {setup.feedforward_gain:.3g}")
     for axis, (plain, fed, reference, label) in zip(
-            (five, ten), (("nominal", "feedforward_5mm", refs, "5 mm"),
-                          ("nominal_10mm", "feedforward_10mm", result.references_10mm, "10 mm"))):
+            (five, ten), (("nominal", "feedforward_5mm", refs, f"{THESIS_MOVES_MM[0]:g} mm"),
+                          ("nominal_10mm", "feedforward_10mm", result.references_10mm,
+                           f"{THESIS_MOVES_MM[1]:g} mm"))):
         axis.plot(t[window], (runs[plain].force_N[0] - reference.force_ref_N)[window],
                   label="no feedforward")
         axis.plot(t[window], (runs[fed].force_N[0] - reference.force_ref_N)[window],
@@ -524,8 +556,8 @@ def move_sweep_values(sweep: MoveSweep) -> dict[str, float]:
     moves, deviation = sweep.moves_mm, sweep.deviation_N
     worst = int(np.argmax(deviation))
     return {"move_worst_mm": float(moves[worst]),
-            "move_dev_5": float(deviation[moves == 5][0]),
-            "move_dev_10": float(deviation[moves == 10][0]),
+            "move_dev_5": float(deviation[np.isclose(moves, THESIS_MOVES_MM[0])][0]),
+            "move_dev_10": float(deviation[np.isclose(moves, THESIS_MOVES_MM[1])][0]),
             "move_best_mm": float(moves[np.argmin(deviation[moves > moves[worst]]) + worst + 1])}
 
 
@@ -564,16 +596,16 @@ def lead_table(rig: DataFolder, result: scenarios.Simulations) -> pd.DataFrame:
     setup, refs = result.setup, result.references_5mm
     designed_gain = pipeline.designs(rig).feedforward_ours_constant
     candidates = {
-        "none": 0.0,
-        "thesis's constant (thesis eq. 4.45)": claims.claims_by_id()["ff.constant"].thesis,
-        "mean |Fs| above the bandwidth (ours)": designed_gain,
-        "the same, times l_p / l": feedforward.lead_corrected(designed_gain, setup.plant.lead_m,
-                                                             setup.position_lead_m),
+        LEAD_ROWS["none"]: 0.0,
+        LEAD_ROWS["thesis"]: claims.claims_by_id()["ff.constant"].thesis,
+        LEAD_ROWS["ours"]: designed_gain,
+        LEAD_ROWS["corrected"]: feedforward.lead_corrected(designed_gain, setup.plant.lead_m,
+                                                            setup.position_lead_m),
     }
     rows = {}
     for label, gain in candidates.items():
         fed = scenarios.run(setup, refs, feedforward=gain)
-        rows[label] = {"gain": gain, "largest deviation, 5 mm (N)": scenarios.step_metrics(
+        rows[label] = {"gain": gain, LEAD_DEVIATION: scenarios.step_metrics(
             refs, fed.force_N[0]).disturbance_deviation_N}
     return pd.DataFrame(rows).T
 
@@ -591,7 +623,8 @@ def lead_values(table: pd.DataFrame) -> dict[str, float]:
     dict
         ``lead_dev_plain`` and ``lead_dev_corrected`` (N).
     """
-    return {"lead_dev_plain": table.iloc[2, 1], "lead_dev_corrected": table.iloc[3, 1]}
+    return {"lead_dev_plain": table.loc[LEAD_ROWS["ours"], LEAD_DEVIATION],
+            "lead_dev_corrected": table.loc[LEAD_ROWS["corrected"], LEAD_DEVIATION]}
 
 
 def check_lead(check: Checks, table: pd.DataFrame, is_reference: bool) -> None:
@@ -608,8 +641,9 @@ def check_lead(check: Checks, table: pd.DataFrame, is_reference: bool) -> None:
         Whether the data folder is the thesis reference.
     """
     if is_reference:
-        deviation = table.iloc[:, 1]
-        check.that(deviation.iloc[3] < deviation.iloc[2] < deviation.iloc[0],
+        deviation = table[LEAD_DEVIATION]
+        check.that(deviation[LEAD_ROWS["corrected"]] < deviation[LEAD_ROWS["ours"]]
+                   < deviation[LEAD_ROWS["none"]],
                    "the lead-corrected constant leaves a smaller deviation than our plain "
                    "constant, and that one a smaller deviation than no feedforward")
 
@@ -631,7 +665,8 @@ def plot_monte_carlo(result: scenarios.Simulations):
     """
     refs, runs = result.references_5mm, result.runs
     t = refs.time_s
-    window = _window(t, 1.95, 2.6)
+    window = _window(t, scenarios.DISTURBANCE_TIME_S - PLOT_LEAD_IN_S,
+                     scenarios.DISTURBANCE_TIME_S + DEVIATION_PLOT_S)
     figure, grid = plt.subplots(2, 2, figsize=(10.5, 6.0), sharex=True)
     for axis, current_axis, name, label in zip(grid[:, 0], grid[:, 1],
                                                ("monte_carlo", "monte_carlo_noise"),
