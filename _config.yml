@@ -73,6 +73,10 @@ sphinx:
     # The live panel of section 4.9 needs a kernel; its output is removed from the page, so
     # the site loads no widget JavaScript from a CDN.
     nb_ipywidgets_js: {}
+    # The ledger reads every stage of the pipeline: started first, it computes the longest of
+    # them (the lead interval's mu sweeps) while the other kernels draw their pages, instead of
+    # alone at the end (fes.sphinxext.execution_order).
+    fes_execution_first: [book/ledger]
     html_theme_options:
       use_download_button: true
       use_source_button: true

@@ -34,7 +34,8 @@ myst-nb's ``force`` mode does.
 Config values: ``fes_execution_jobs`` (kernels at once; 0, the default, means one more than the
 cores, so that a kernel starting up or waiting for a stage another one computes leaves no core
 idle; ``FES_JOBS`` overrides it), ``fes_notebook_caches_kept`` (executed-notebook caches kept,
-newest first; default 6). The kernels inherit the one BLAS thread per process that importing
+newest first; default 6), ``fes_execution_first`` (docnames the kernels start with, before the
+longest-first order of :func:`execution_order`). The kernels inherit the one BLAS thread per process that importing
 ``fes`` sets (see :mod:`fes`): the kernels are the parallelism, and BLAS threads spinning on small
 matrices would only take cores from the other kernels (measured here: a build on 2 cores took
 35 s instead of 55 s).
@@ -53,7 +54,7 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable, Mapping
 
 from fes import __version__, cache, settings
 from fes.book import notebook
@@ -404,8 +405,7 @@ def _env_before_read_docs(app, env, docnames: list[str]) -> None:
         return  # myst-nb executes them one by one as it reads them
     durations_path = Path(app.config.nb_execution_cache_path).parent / DURATIONS_FILE
     durations = _read_durations(durations_path)
-    # Longest first; without a record of the last build, a notebook's size is the estimate.
-    pending.sort(key=lambda item: -durations.get(item[0], item[1].stat().st_size / 2e3))
+    pending = execution_order(pending, durations, app.config.fes_execution_first)
     from sphinx.util import logging
 
     logger = logging.getLogger(__name__)
@@ -437,6 +437,42 @@ def _env_before_read_docs(app, env, docnames: list[str]) -> None:
                               app.config.nb_execution_allow_errors, record)
     _write_durations(durations_path, durations)
     logger.info(f"fes: executed {len(pending)} notebooks in {time.perf_counter() - start:.1f} s")
+
+
+def execution_order(pending: list, durations: Mapping[str, float], first: Iterable[str]) -> list:
+    """The order the kernels take the notebooks in: ``first`` as given, then longest first.
+
+    A notebook's time is the one the last build recorded, or without a record its size (one
+    second per 2 kB). ``first`` names notebooks whose time understates their place: the ledger
+    reads every stage of the pipeline, and started last it computes the longest of them (the
+    lead interval's mu sweeps) alone while the other kernels are done.
+
+    Parameters
+    ----------
+    pending : list of (docname, path, notebook)
+        The notebooks to execute.
+    durations : Mapping of str to float
+        Seconds per docname, from the last build.
+    first : Iterable of str
+        Docnames to start before the others, in this order (``fes_execution_first``).
+
+    Returns
+    -------
+    list
+        ``pending`` in execution order.
+
+    >>> from pathlib import Path
+    >>> items = [(name, Path("."), None) for name in ("a", "b", "ledger")]
+    >>> [name for name, _, _ in execution_order(items, {"a": 5.0, "b": 9.0, "ledger": 1.0}, ["ledger"])]
+    ['ledger', 'b', 'a']
+    """
+    rank = {name: index for index, name in enumerate(first)}
+
+    def estimate(item) -> float:
+        docname, path = item[0], item[1]
+        return durations[docname] if docname in durations else path.stat().st_size / 2e3
+
+    return sorted(pending, key=lambda item: (rank.get(item[0], len(rank)), -estimate(item)))
 
 
 def _read_durations(path: Path) -> dict[str, float]:
@@ -727,6 +763,7 @@ def setup(app) -> dict[str, Any]:
     app.add_config_value("fes_inputs_stamp", "", "env")
     app.add_config_value("fes_execution_jobs", 0, "")
     app.add_config_value("fes_notebook_caches_kept", 6, "")
+    app.add_config_value("fes_execution_first", (), "")
     app.connect("config-inited", _config_inited, priority=900)
     app.connect("env-before-read-docs", _env_before_read_docs)
     app.connect("build-finished", _build_finished)
