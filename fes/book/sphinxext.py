@@ -763,7 +763,7 @@ def setup(app) -> dict[str, Any]:
     app.add_config_value("fes_inputs_stamp", "", "env")
     app.add_config_value("fes_execution_jobs", 0, "")
     app.add_config_value("fes_notebook_caches_kept", 6, "")
-    app.add_config_value("fes_execution_first", (), "")
+    app.add_config_value("fes_execution_first", [], "", types=[list, tuple])
     app.connect("config-inited", _config_inited, priority=900)
     app.connect("env-before-read-docs", _env_before_read_docs)
     app.connect("build-finished", _build_finished)
