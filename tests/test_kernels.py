@@ -54,3 +54,25 @@ def test_an_executed_notebook_matches_its_source_in_jupyter_cache(tmp_path):
     store.cache_notebook_bundle(CacheBundleIn(executed, str(path)), check_validity=False,
                                 overwrite=True)
     assert store.match_cache_notebook(nbformat.read(path, as_version=4)) is not None
+
+
+def test_a_figure_in_a_notebook_is_rendered_once(tmp_path):
+    """plots.use_book_style leaves one full rendering per figure (the inline backend's PNG): no
+    crop to the drawn extent and no redraw by pyplot's own hook after the cell."""
+    # A rendering that completes: matplotlib's print_figure also starts one only to find its
+    # renderer, and stops it before anything is drawn.
+    counting = ("import matplotlib.backends.backend_agg as agg\n"
+                "renders = []\n"
+                "_draw = agg.FigureCanvasAgg.draw\n"
+                "agg.FigureCanvasAgg.draw = lambda self: (_draw(self), renders.append(1))[0]\n"
+                "import matplotlib.pyplot as plt\n"
+                "from fes import plots\n"
+                "plots.use_book_style()")
+    drawing = "figure, axis = plt.subplots()\naxis.semilogx([1, 10, 100], [1, 2, 3])\naxis.set_title('t')"
+    items = [("figure", tmp_path / "figure.ipynb", notebook(counting, drawing, "print(len(renders))"))]
+    finished = []
+    kernels.execute_notebooks(items, jobs=1, timeout=60, allow_errors=False, done=finished.append)
+    cells = finished[0].notebook.cells
+    assert finished[0].error is None
+    assert any("image/png" in o.get("data", {}) for o in cells[1].outputs), "the figure was shown"
+    assert "".join(o.get("text", "") for o in cells[2].outputs).split() == ["1"]

@@ -44,9 +44,12 @@ HZ_PER_RAD_S = 1.0 / (2.0 * np.pi)
 def use_book_style() -> None:
     """Apply :data:`STYLE` to matplotlib (the notebooks call this once).
 
-    In a notebook it also stops the inline backend from cropping figures to their drawn extent:
-    constrained layout already fits every label inside the figure, and the crop costs a second
-    rendering of every figure.
+    In a notebook it also stops two renderings of every figure that nobody sees: the inline
+    backend's crop to the drawn extent (constrained layout already fits every label inside the
+    figure), and pyplot's own redraw of every stale figure after each cell
+    (:func:`matplotlib.pyplot.uninstall_repl_displayhook`), which renders into a canvas the inline
+    backend then renders again to make its PNG. Measured on chapter 4's page: three draws per
+    figure before, two after.
     """
     mpl.rcParams.update(STYLE)
     try:
@@ -56,6 +59,10 @@ def use_book_style() -> None:
     shell = get_ipython()
     if shell is not None and "IPKernelApp" in getattr(shell, "config", {}):
         shell.run_line_magic("config", "InlineBackend.print_figure_kwargs = {'bbox_inches': None}")
+        backend = mpl.get_backend()
+        if "inline" in backend:
+            plt.switch_backend(backend)  # load it now: loading it later would install the hook again
+            plt.uninstall_repl_displayhook()
 
 
 def _frequency_axis(omega_rad_s: ArrayLike, unit: str) -> tuple[np.ndarray, str]:
