@@ -520,8 +520,7 @@ def reduce_controller(controller: control.StateSpace, order: int) -> control.Sta
     """Balanced residualisation to ``order`` states (``balred`` with ``matchdc``).
 
     In balanced coordinates the removed states' derivatives are set to zero (singular
-    perturbation) instead of the states being dropped (truncation): the DC gain is kept exactly
-    and the error moves to high frequency.
+    perturbation) instead of the states being dropped (truncation): the DC gain is kept exactly.
 
     The weight W3 leaves a pole at -1.5e6 rad/s in the controller, far above what a 1 kHz
     controller can realise; it carries almost no Hankel energy and is the one removed.

@@ -39,10 +39,9 @@ class PrefilterStep:
 def prefilter_step(prefilter: control.TransferFunction, step_N: float) -> PrefilterStep:
     """Jump and largest rate of the prefiltered reference for a step of ``step_N`` (section 4.6).
 
-    Evaluated from the state-space form: the jump is the feedthrough ``D`` times the step, and
-    after it the rate is ``C x'`` with ``x' = A x + B`` times the step, taken at its largest on a
-    fine time grid from ``t = 0+``. (Chapter 4's prefilter exercise derives both in closed form for
-    a first-order lead-lag, so they are not given here.)
+    Both are evaluated from the filter's state-space form, the rate taken at its largest on a fine
+    time grid from ``t = 0+``. (Chapter 4's prefilter exercise derives both in closed form for a
+    first-order lead-lag, so they are not given here.)
 
     Parameters
     ----------
