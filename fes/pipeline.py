@@ -426,6 +426,53 @@ def sampled_loops(rig: DataFolder) -> "sampled.SampledLoops":
     return _stage("sampled_loops", rig, compute)
 
 
+def gamma_sweep(rig: DataFolder) -> "synthesis.GammaSweep":
+    """The central controller's bound swept from just above the optimum to far above it, on our
+    plant with the folder's weights (:func:`fes.synthesis.gamma_sweep`, chapter 4's choice of
+    gamma).
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    GammaSweep
+        The central controller at each multiple of the optimum, and the H2 limit (cached).
+    """
+    def compute() -> "synthesis.GammaSweep":
+        from fes.design import synthesis
+
+        chosen = designs(rig)
+        return synthesis.gamma_sweep(chosen.ours.plant, chosen.ours.weights,
+                                     chosen.optimal.gamma)
+
+    return _stage("gamma_sweep", rig, compute)
+
+
+def move_sweep(rig: DataFolder) -> "scenarios.MoveSweep":
+    """The largest force deviation after position moves of :data:`fes.scenarios.SWEPT_MOVES_MM`
+    (:func:`fes.scenarios.move_sweep`, the scenario of thesis Figure 5.4 with other moves).
+
+    Parameters
+    ----------
+    rig : DataFolder
+        The data folder.
+
+    Returns
+    -------
+    MoveSweep
+        The moves and their largest deviations (cached).
+    """
+    def compute() -> "scenarios.MoveSweep":
+        from fes.sim import scenarios
+
+        return scenarios.move_sweep(setup(rig))
+
+    return _stage("move_sweep", rig, compute)
+
+
 def brute_force(rig: DataFolder) -> "robust.BruteForceLevels":
     """The brute-force cross-check of our controller's mu margins
     (:func:`fes.robust.brute_force_levels`).

@@ -200,9 +200,10 @@ def test_figures_are_returned(rig, designs, chosen, omega, disturbance, implemen
 
 
 def test_gamma_sweep_and_its_check(rig, designs, chosen):
-    sweep = page.gamma_sweep(designs, chosen)
+    sweep = page.gamma_sweep(rig)
     assert len(sweep.table) == len(page.GAMMA_SWEEP_FACTORS)
-    layer = synthesis.gamma_sweep(designs.ours.plant, chosen, designs.optimal.gamma)
+    layer = pipeline.gamma_sweep(rig)  # the stage the page reads, computed once per run
+    assert layer.factors[0] > 1.0 and layer.gamma[0] > designs.optimal.gamma
     np.testing.assert_array_equal(sweep.table.index, layer.factors)
     np.testing.assert_array_equal(sweep.table["PM (deg)"], layer.phase_margin_deg)
     np.testing.assert_array_equal(sweep.table["fastest pole, W3's aside (rad/s)"],

@@ -86,17 +86,19 @@ def test_disturbance_table_and_values(rig, result):
 
 
 def test_move_sweep_values_read_the_sweep():
-    sweep = page.MoveSweep(np.array([1.0, 5.0, 7.0, 10.0, 12.0]),
-                           np.array([10.0, 40.0, 50.0, 20.0, 30.0]))
+    sweep = scenarios.MoveSweep(np.array([1.0, 5.0, 7.0, 10.0, 12.0]),
+                                np.array([10.0, 40.0, 50.0, 20.0, 30.0]))
     assert page.move_sweep_values(sweep) == {"move_worst_mm": 7.0, "move_dev_5": 40.0,
                                              "move_dev_10": 20.0, "move_best_mm": 10.0}
 
 
 @pytest.mark.slow
-def test_move_sweep_on_the_reference(result):
-    sweep = page.move_sweep(result.setup)
-    assert sweep.deviation_N.shape == page.MOVES_MM.shape
-    five = sweep.deviation_N[page.MOVES_MM == 5][0]
+def test_move_sweep_on_the_reference(rig, result):
+    sweep = page.move_sweep(rig)
+    moves = np.asarray(scenarios.SWEPT_MOVES_MM)
+    np.testing.assert_array_equal(sweep.moves_mm, moves)
+    assert sweep.deviation_N.shape == moves.shape
+    five = sweep.deviation_N[moves == 5][0]
     assert five == pytest.approx(result.metrics["nominal"].disturbance_deviation_N, rel=1e-6)
     assert axes_of(page.plot_move_sweep(sweep)) == 1
 

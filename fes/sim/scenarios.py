@@ -17,6 +17,7 @@ from typing import Any, Mapping
 
 import control
 import numpy as np
+from numpy.typing import ArrayLike
 
 from fes.design import robust, synthesis
 from fes.modelling import plant
@@ -1207,6 +1208,39 @@ def plant_input_loops(setup: Setup, observer: simulate.ForceEstimator,
     """
     return PlantInputLoops(plant_input_margins(setup, omega_rad_s),
                            plant_input_margins(setup, omega_rad_s, observer))
+
+
+SWEPT_MOVES_MM = (1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0, 15.0)
+"""The position moves (mm) of :func:`move_sweep`, which show that the deviation does not grow
+with the move; the thesis's 5 and 10 mm among them."""
+
+
+@dataclass(frozen=True)
+class MoveSweep:
+    """The largest force deviation after each position move (:func:`move_sweep`)."""
+
+    moves_mm: np.ndarray
+    deviation_N: np.ndarray
+
+
+def move_sweep(setup: Setup, moves_mm: ArrayLike = SWEPT_MOVES_MM) -> MoveSweep:
+    """The scenario of thesis Figure 5.4 for each move (:func:`deviation_by_move`).
+
+    Parameters
+    ----------
+    setup : Setup
+        The rig, controllers, limits and sample time.
+    moves_mm : array_like, optional
+        The moves (mm).
+
+    Returns
+    -------
+    MoveSweep
+        The moves and their largest deviations (N).
+    """
+    moves = np.asarray(moves_mm, dtype=float)
+    deviation, _ = deviation_by_move(setup, 1e-3 * moves)
+    return MoveSweep(moves, deviation)
 
 
 def deviation_by_move(setup: Setup, moves_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -1666,24 +1666,21 @@ def gamma_sweep_table(sweep: synthesis.GammaSweep) -> pd.DataFrame:
                          "PM (deg)": sweep.phase_margin_deg}).set_index("gamma / gamma_opt")
 
 
-def gamma_sweep(designs, chosen: weights.Weights) -> GammaSweepTable:
-    """Sweep the central controller's bound from just above the optimum to far above it
-    (:func:`fes.design.synthesis.gamma_sweep` at :data:`GAMMA_SWEEP_FACTORS`).
+def gamma_sweep(rig: DataFolder) -> GammaSweepTable:
+    """The sweep of the central controller's bound from just above the optimum to far above it
+    (the stage :func:`fes.pipeline.gamma_sweep`, at :data:`GAMMA_SWEEP_FACTORS`), as a table.
 
     Parameters
     ----------
-    designs : fes.pipeline.Designs
-        The chapter's controllers.
-    chosen : weights.Weights
-        The weights.
+    rig : DataFolder
+        The data folder.
 
     Returns
     -------
     GammaSweepTable
         The table and the H2 limit.
     """
-    sweep = synthesis.gamma_sweep(designs.ours.plant, chosen, designs.optimal.gamma,
-                                  GAMMA_SWEEP_FACTORS)
+    sweep = pipeline.gamma_sweep(rig)
     return GammaSweepTable(gamma_sweep_table(sweep), sweep.h2_analysis)
 
 

@@ -46,12 +46,9 @@ spare"."""
 RECORD_DRAWS = 200
 """Records drawn per length for the mean band of the thesis's Gaussian."""
 
-MOVES_MM = np.array([1, 2, 3, 4, 5, 6, 7, 8, 10, 12, 15], dtype=float)
-"""The position moves (mm) of the sweep that shows the deviation does not grow with the move."""
-
 THESIS_MOVES_MM = (5.0, 10.0)
 """The two position moves of thesis section 5.1 (mm), which :func:`fes.scenarios.simulations` runs
-and the sweep :data:`MOVES_MM` contains."""
+and the sweep :data:`fes.scenarios.SWEPT_MOVES_MM` contains."""
 
 PLOT_LEAD_IN_S = 0.05
 """How long before the position move the plots of the move begin (s): the force has settled."""
@@ -487,41 +484,29 @@ def disturbance_values(rig: DataFolder, result: scenarios.Simulations) -> dict[s
     }
 
 
-@dataclass(frozen=True)
-class MoveSweep:
-    """The largest deviation after position moves of several sizes, no feedforward."""
-
-    moves_mm: np.ndarray
-    """The moves (mm)."""
-    deviation_N: np.ndarray
-    """The largest force deviation after each (N)."""
-
-
-def move_sweep(setup: scenarios.Setup, moves_mm: np.ndarray = MOVES_MM) -> MoveSweep:
-    """The scenario of thesis Figure 5.4 for each move (:func:`fes.scenarios.deviation_by_move`).
+def move_sweep(rig: DataFolder) -> scenarios.MoveSweep:
+    """The largest force deviation after each position move of
+    :data:`fes.scenarios.SWEPT_MOVES_MM` (the stage :func:`fes.pipeline.move_sweep`).
 
     Parameters
     ----------
-    setup : scenarios.Setup
-        The sampled loops.
-    moves_mm : numpy.ndarray, optional
-        The moves (mm).
+    rig : DataFolder
+        The data folder.
 
     Returns
     -------
-    MoveSweep
+    scenarios.MoveSweep
         The moves and their largest deviations.
     """
-    deviation, _ = scenarios.deviation_by_move(setup, 1e-3 * moves_mm)
-    return MoveSweep(moves_mm, deviation)
+    return pipeline.move_sweep(rig)
 
 
-def plot_move_sweep(sweep: MoveSweep):
+def plot_move_sweep(sweep: scenarios.MoveSweep):
     """The largest deviation against the move.
 
     Parameters
     ----------
-    sweep : MoveSweep
+    sweep : scenarios.MoveSweep
         The sweep.
 
     Returns
@@ -539,12 +524,12 @@ def plot_move_sweep(sweep: MoveSweep):
     return figure
 
 
-def move_sweep_values(sweep: MoveSweep) -> dict[str, float]:
+def move_sweep_values(sweep: scenarios.MoveSweep) -> dict[str, float]:
     """Where the deviation peaks, where it next falls to its least, and the 5 and 10 mm values.
 
     Parameters
     ----------
-    sweep : MoveSweep
+    sweep : scenarios.MoveSweep
         The sweep, with moves of 5 and 10 mm among them.
 
     Returns
